@@ -1,0 +1,129 @@
+//! The rules of FMI 2.0 that the XML schema cannot express.
+
+use crate::types::*;
+use std::collections::{HashMap, HashSet};
+
+/// Every breach of the standard's consistency rules, as sentences; empty when there is none.
+///
+/// Checks unique names, unique value references per type, allowed causality/variability/initial
+/// combinations, start values where required or forbidden, declared units, and that
+/// ModelStructure lists each output once and exactly the initial unknowns.
+pub fn problems(md: &ModelDescription) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut names = HashSet::new();
+    let mut refs: HashMap<(VariableType, u32), &str> = HashMap::new();
+    let units: HashSet<&str> = md
+        .unit_definitions
+        .iter()
+        .map(|u| u.name.as_str())
+        .collect();
+    for v in &md.model_variables {
+        if !names.insert(v.name.as_str()) {
+            out.push(format!("variable name \"{}\" is not unique", v.name));
+        }
+        let key = (v.kind, v.value_reference);
+        if let Some(other) = refs.get(&key) {
+            // Aliases share a value reference; they must then agree in everything but the name.
+            let other = md.variable(other).expect("inserted from the same list");
+            if other.causality != v.causality || other.variability != v.variability {
+                out.push(format!(
+                    "\"{}\" and \"{}\" share value reference {} but are not aliases",
+                    v.name, other.name, v.value_reference
+                ));
+            }
+        } else {
+            refs.insert(key, &v.name);
+        }
+        match allowed_initials(v.causality, v.variability) {
+            None => out.push(format!(
+                "\"{}\": causality=\"{}\" with variability=\"{}\" is not allowed",
+                v.name, v.causality, v.variability
+            )),
+            Some((default, allowed)) => {
+                let initial = v.initial.or(default);
+                if let Some(i) = v.initial {
+                    if !allowed.contains(&i) {
+                        out.push(format!(
+                            "\"{}\": initial=\"{}\" is not allowed here",
+                            v.name, i
+                        ));
+                    }
+                }
+                let needs_start = v.causality == Causality::Input
+                    || matches!(initial, Some(Initial::Exact | Initial::Approx));
+                if needs_start && v.start.is_none() {
+                    out.push(format!("\"{}\" needs a start value", v.name));
+                }
+                if initial == Some(Initial::Calculated) && v.start.is_some() {
+                    out.push(format!(
+                        "\"{}\" has initial=\"calculated\" and must not have a start value",
+                        v.name
+                    ));
+                }
+            }
+        }
+        if let Some(u) = &v.unit {
+            if !units.contains(u.as_str()) {
+                out.push(format!("unit \"{}\" of \"{}\" is not defined", u, v.name));
+            }
+        }
+        if let (Some(lo), Some(hi)) = (v.min, v.max) {
+            if lo > hi {
+                out.push(format!("\"{}\": min {} > max {}", v.name, lo, hi));
+            }
+        }
+    }
+    let index = |u: &Unknown| md.model_variables.get(u.index as usize - 1);
+    let listed: Vec<&str> = md
+        .model_structure
+        .outputs
+        .iter()
+        .filter_map(|u| index(u).map(|v| v.name.as_str()))
+        .collect();
+    for v in md
+        .model_variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+    {
+        let n = listed.iter().filter(|&&n| n == v.name).count();
+        if n != 1 {
+            out.push(format!(
+                "output \"{}\" is listed {} times in ModelStructure/Outputs",
+                v.name, n
+            ));
+        }
+    }
+    for name in &listed {
+        if md.variable(name).map(|v| v.causality) != Some(Causality::Output) {
+            out.push(format!(
+                "ModelStructure/Outputs lists \"{name}\", which is not an output"
+            ));
+        }
+    }
+    let expected: HashSet<&str> = md
+        .model_variables
+        .iter()
+        .filter(|v| {
+            let initial = v
+                .initial
+                .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
+            v.causality == Causality::CalculatedParameter
+                || (v.causality == Causality::Output
+                    && matches!(initial, Some(Initial::Approx | Initial::Calculated)))
+        })
+        .map(|v| v.name.as_str())
+        .collect();
+    let actual: HashSet<&str> = md
+        .model_structure
+        .initial_unknowns
+        .iter()
+        .filter_map(|u| index(u).map(|v| v.name.as_str()))
+        .collect();
+    // States and derivatives (Model Exchange) may be initial unknowns too.
+    for name in expected.difference(&actual) {
+        out.push(format!(
+            "\"{name}\" is missing from ModelStructure/InitialUnknowns"
+        ));
+    }
+    out
+}

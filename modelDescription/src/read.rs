@@ -1,0 +1,501 @@
+//! Reading modelDescription.xml with quick-xml.
+//!
+//! The text is first read into a small element tree that remembers the line of each element,
+//! then turned into [`ModelDescription`], so that every error names a line, an element and,
+//! where it applies, an attribute.
+
+use crate::types::*;
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+use std::fmt;
+use std::str::FromStr;
+
+/// What is wrong with a modelDescription.xml, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadError {
+    /// 1-based line of the element concerned (0 if the document has none).
+    pub line: usize,
+    /// The element concerned, e.g. `ScalarVariable`.
+    pub element: String,
+    /// The attribute concerned, if any.
+    pub attribute: Option<String>,
+    pub message: String,
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "modelDescription.xml line {}: <{}>",
+            self.line, self.element
+        )?;
+        if let Some(a) = &self.attribute {
+            write!(f, " attribute \"{a}\"")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+struct Element {
+    name: String,
+    line: usize,
+    attrs: Vec<(String, String)>,
+    children: Vec<Element>,
+}
+
+impl Element {
+    fn error(&self, attribute: Option<&str>, message: impl Into<String>) -> ReadError {
+        ReadError {
+            line: self.line,
+            element: self.name.clone(),
+            attribute: attribute.map(str::to_string),
+            message: message.into(),
+        }
+    }
+
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn required(&self, key: &str) -> Result<&str, ReadError> {
+        self.attr(key)
+            .ok_or_else(|| self.error(Some(key), "required attribute is missing"))
+    }
+
+    fn parsed<T: FromStr>(&self, key: &str) -> Result<Option<T>, ReadError>
+    where
+        T::Err: fmt::Display,
+    {
+        match self.attr(key) {
+            None => Ok(None),
+            Some(text) => text
+                .trim()
+                .parse::<T>()
+                .map(Some)
+                .map_err(|e| self.error(Some(key), format!("cannot read \"{text}\": {e}"))),
+        }
+    }
+
+    fn double(&self, key: &str) -> Result<Option<f64>, ReadError> {
+        match self.attr(key) {
+            None => Ok(None),
+            Some(text) => parse_double(text)
+                .map(Some)
+                .ok_or_else(|| self.error(Some(key), format!("\"{text}\" is not an xs:double"))),
+        }
+    }
+
+    fn boolean(&self, key: &str) -> Result<Option<bool>, ReadError> {
+        match self.attr(key).map(str::trim) {
+            None => Ok(None),
+            Some("true" | "1") => Ok(Some(true)),
+            Some("false" | "0") => Ok(Some(false)),
+            Some(text) => Err(self.error(
+                Some(key),
+                format!("\"{text}\" is not a boolean (true, false, 1, 0)"),
+            )),
+        }
+    }
+
+    fn flag(&self, key: &str) -> Result<bool, ReadError> {
+        Ok(self.boolean(key)?.unwrap_or(false))
+    }
+
+    fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+
+    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+
+    fn list<T: FromStr>(&self, key: &str) -> Result<Option<Vec<T>>, ReadError>
+    where
+        T::Err: fmt::Display,
+    {
+        match self.attr(key) {
+            None => Ok(None),
+            Some(text) => text
+                .split_whitespace()
+                .map(|item| {
+                    item.parse::<T>()
+                        .map_err(|e| self.error(Some(key), format!("cannot read \"{item}\": {e}")))
+                })
+                .collect::<Result<Vec<T>, _>>()
+                .map(Some),
+        }
+    }
+}
+
+/// xs:double, including INF, -INF and NaN.
+fn parse_double(text: &str) -> Option<f64> {
+    match text.trim() {
+        "INF" | "+INF" => Some(f64::INFINITY),
+        "-INF" => Some(f64::NEG_INFINITY),
+        "NaN" => Some(f64::NAN),
+        t if t.contains("inf") || t.contains("nan") || t.contains("Inf") => None,
+        t => t.parse().ok(),
+    }
+}
+
+fn line_of(text: &str, byte: usize) -> usize {
+    text.as_bytes()[..byte.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+fn element_from(text: &str, e: &BytesStart, start: usize) -> Result<Element, ReadError> {
+    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+    let line = line_of(text, start);
+    let mut attrs = Vec::new();
+    for attr in e.attributes() {
+        let attr = attr.map_err(|err| ReadError {
+            line,
+            element: name.clone(),
+            attribute: None,
+            message: format!("malformed attribute: {err}"),
+        })?;
+        let key = String::from_utf8_lossy(attr.key.as_ref()).into_owned();
+        let value = attr
+            .unescape_value()
+            .map_err(|err| ReadError {
+                line,
+                element: name.clone(),
+                attribute: Some(key.clone()),
+                message: format!("malformed value: {err}"),
+            })?
+            .into_owned();
+        attrs.push((key, value));
+    }
+    Ok(Element {
+        name,
+        line,
+        attrs,
+        children: Vec::new(),
+    })
+}
+
+fn parse_tree(text: &str) -> Result<Element, ReadError> {
+    let mut reader = Reader::from_str(text);
+    reader.config_mut().trim_text(true);
+    let mut stack: Vec<Element> = Vec::new();
+    let mut root: Option<Element> = None;
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = reader.read_event().map_err(|err| {
+            let at = reader.error_position() as usize;
+            ReadError {
+                line: line_of(text, at),
+                element: stack.last().map(|e| e.name.clone()).unwrap_or_default(),
+                attribute: None,
+                message: format!("malformed XML: {err}"),
+            }
+        })?;
+        // The event starts at the first '<' after the previous one ended.
+        let start = text[before..]
+            .find('<')
+            .map(|i| before + i)
+            .unwrap_or(before);
+        match event {
+            Event::Start(e) => stack.push(element_from(text, &e, start)?),
+            Event::Empty(e) => {
+                let el = element_from(text, &e, start)?;
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(el),
+                    None => root = Some(el),
+                }
+            }
+            Event::End(_) => {
+                let el = stack.pop().expect("quick-xml checks that end tags match");
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(el),
+                    None => root = Some(el),
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if let Some(open) = stack.last() {
+        return Err(open.error(None, "element is not closed before the end of the document"));
+    }
+    root.ok_or_else(|| ReadError {
+        line: 0,
+        element: String::new(),
+        attribute: None,
+        message: "the document has no root element".into(),
+    })
+}
+
+/// Reads modelDescription.xml text. FMI 2.0 only: another fmiVersion is an error.
+pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
+    let root = parse_tree(text)?;
+    if root.name != "fmiModelDescription" {
+        return Err(root.error(None, "the root element must be <fmiModelDescription>"));
+    }
+    let fmi_version = root.required("fmiVersion")?.to_string();
+    if !fmi_version.starts_with("2.") {
+        return Err(root.error(
+            Some("fmiVersion"),
+            format!("\"{fmi_version}\" is not an FMI 2.0 version (2.0, 2.0.x)"),
+        ));
+    }
+    let text_attr = |k: &str| root.attr(k).map(str::to_string);
+    let mut md = ModelDescription {
+        fmi_version,
+        model_name: root.required("modelName")?.to_string(),
+        guid: root.required("guid")?.to_string(),
+        description: text_attr("description"),
+        author: text_attr("author"),
+        version: text_attr("version"),
+        copyright: text_attr("copyright"),
+        license: text_attr("license"),
+        generation_tool: text_attr("generationTool"),
+        generation_date_and_time: text_attr("generationDateAndTime"),
+        variable_naming_convention: text_attr("variableNamingConvention"),
+        number_of_event_indicators: root.parsed("numberOfEventIndicators")?,
+        ..ModelDescription::default()
+    };
+    if let Some(me) = root.child("ModelExchange") {
+        md.model_exchange = Some(ModelExchange {
+            model_identifier: me.required("modelIdentifier")?.to_string(),
+        });
+    }
+    if let Some(cs) = root.child("CoSimulation") {
+        md.co_simulation = Some(read_co_simulation(cs)?);
+    }
+    if let Some(units) = root.child("UnitDefinitions") {
+        for u in units.children_named("Unit") {
+            md.unit_definitions.push(read_unit(u)?);
+        }
+    }
+    if let Some(types) = root.child("TypeDefinitions") {
+        for t in types.children_named("SimpleType") {
+            md.type_definitions.push(read_simple_type(t)?);
+        }
+    }
+    if let Some(cats) = root.child("LogCategories") {
+        for c in cats.children_named("Category") {
+            md.log_categories.push(LogCategory {
+                name: c.required("name")?.to_string(),
+                description: c.attr("description").map(str::to_string),
+            });
+        }
+    }
+    if let Some(de) = root.child("DefaultExperiment") {
+        md.default_experiment = Some(DefaultExperiment {
+            start_time: de.double("startTime")?,
+            stop_time: de.double("stopTime")?,
+            tolerance: de.double("tolerance")?,
+            step_size: de.double("stepSize")?,
+        });
+    }
+    let vars = root
+        .child("ModelVariables")
+        .ok_or_else(|| root.error(None, "the required element <ModelVariables> is missing"))?;
+    for v in vars.children_named("ScalarVariable") {
+        md.model_variables.push(read_variable(v)?);
+    }
+    let ms = root
+        .child("ModelStructure")
+        .ok_or_else(|| root.error(None, "the required element <ModelStructure> is missing"))?;
+    md.model_structure = read_model_structure(ms, md.model_variables.len())?;
+    Ok(md)
+}
+
+fn read_co_simulation(cs: &Element) -> Result<CoSimulation, ReadError> {
+    Ok(CoSimulation {
+        model_identifier: cs.required("modelIdentifier")?.to_string(),
+        needs_execution_tool: cs.flag("needsExecutionTool")?,
+        can_handle_variable_communication_step_size: cs
+            .flag("canHandleVariableCommunicationStepSize")?,
+        can_interpolate_inputs: cs.flag("canInterpolateInputs")?,
+        max_output_derivative_order: cs.parsed("maxOutputDerivativeOrder")?.unwrap_or(0),
+        can_run_asynchronuously: cs.flag("canRunAsynchronuously")?,
+        can_be_instantiated_only_once_per_process: cs
+            .flag("canBeInstantiatedOnlyOncePerProcess")?,
+        can_not_use_memory_management_functions: cs.flag("canNotUseMemoryManagementFunctions")?,
+        can_get_and_set_fmu_state: cs.flag("canGetAndSetFMUstate")?,
+        can_serialize_fmu_state: cs.flag("canSerializeFMUstate")?,
+        provides_directional_derivative: cs.flag("providesDirectionalDerivative")?,
+    })
+}
+
+fn read_unit(u: &Element) -> Result<Unit, ReadError> {
+    let base_unit = match u.child("BaseUnit") {
+        None => None,
+        Some(b) => {
+            let exp = |k: &str| -> Result<i32, ReadError> { Ok(b.parsed(k)?.unwrap_or(0)) };
+            Some(BaseUnit {
+                kg: exp("kg")?,
+                m: exp("m")?,
+                s: exp("s")?,
+                a: exp("A")?,
+                k: exp("K")?,
+                mol: exp("mol")?,
+                cd: exp("cd")?,
+                rad: exp("rad")?,
+                factor: b.double("factor")?.unwrap_or(1.0),
+                offset: b.double("offset")?.unwrap_or(0.0),
+            })
+        }
+    };
+    let mut display_units = Vec::new();
+    for d in u.children_named("DisplayUnit") {
+        display_units.push(DisplayUnit {
+            name: d.required("name")?.to_string(),
+            factor: d.double("factor")?.unwrap_or(1.0),
+            offset: d.double("offset")?.unwrap_or(0.0),
+        });
+    }
+    Ok(Unit {
+        name: u.required("name")?.to_string(),
+        base_unit,
+        display_units,
+    })
+}
+
+fn type_element(parent: &Element) -> Result<(&Element, VariableType), ReadError> {
+    for c in &parent.children {
+        let kind = match c.name.as_str() {
+            "Real" => VariableType::Real,
+            "Integer" => VariableType::Integer,
+            "Boolean" => VariableType::Boolean,
+            "String" => VariableType::String,
+            "Enumeration" => VariableType::Enumeration,
+            _ => continue,
+        };
+        return Ok((c, kind));
+    }
+    Err(parent.error(
+        None,
+        "has no type element (Real, Integer, Boolean, String or Enumeration)",
+    ))
+}
+
+fn read_simple_type(t: &Element) -> Result<SimpleType, ReadError> {
+    let (e, kind) = type_element(t)?;
+    Ok(SimpleType {
+        name: t.required("name")?.to_string(),
+        description: t.attr("description").map(str::to_string),
+        kind,
+        unit: e.attr("unit").map(str::to_string),
+    })
+}
+
+fn read_variable(v: &Element) -> Result<ScalarVariable, ReadError> {
+    let name = v.required("name")?.to_string();
+    let value_reference: u32 = v
+        .parsed("valueReference")?
+        .ok_or_else(|| v.error(Some("valueReference"), "required attribute is missing"))?;
+    let causality = v.parsed("causality")?.unwrap_or(Causality::Local);
+    let variability = v.parsed("variability")?.unwrap_or(Variability::Continuous);
+    let initial = v.parsed("initial")?;
+    let (e, kind) = type_element(v)?;
+    let (min, max, nominal) = match kind {
+        VariableType::Real => (e.double("min")?, e.double("max")?, e.double("nominal")?),
+        VariableType::Integer | VariableType::Enumeration => (
+            e.parsed::<i64>("min")?.map(|x| x as f64),
+            e.parsed::<i64>("max")?.map(|x| x as f64),
+            None,
+        ),
+        _ => (None, None, None),
+    };
+    if let Some(start) = e.attr("start") {
+        let ok = match kind {
+            VariableType::Real => parse_double(start).is_some(),
+            VariableType::Integer | VariableType::Enumeration => {
+                start.trim().parse::<i64>().is_ok()
+            }
+            VariableType::Boolean => matches!(start.trim(), "true" | "false" | "1" | "0"),
+            VariableType::String => true,
+        };
+        if !ok {
+            return Err(e.error(
+                Some("start"),
+                format!(
+                    "\"{start}\" is not a valid {} value (variable \"{name}\")",
+                    kind.element()
+                ),
+            ));
+        }
+    }
+    Ok(ScalarVariable {
+        value_reference,
+        description: v.attr("description").map(str::to_string),
+        causality,
+        variability,
+        initial,
+        can_handle_multiple_set_per_time_instant: v
+            .boolean("canHandleMultipleSetPerTimeInstant")?,
+        kind,
+        declared_type: e.attr("declaredType").map(str::to_string),
+        quantity: e.attr("quantity").map(str::to_string),
+        unit: e.attr("unit").map(str::to_string),
+        display_unit: e.attr("displayUnit").map(str::to_string),
+        min,
+        max,
+        nominal,
+        start: e.attr("start").map(str::to_string),
+        derivative: e.parsed("derivative")?,
+        reinit: e.boolean("reinit")?,
+        name,
+    })
+}
+
+fn read_unknowns(parent: Option<&Element>, n_variables: usize) -> Result<Vec<Unknown>, ReadError> {
+    let Some(parent) = parent else {
+        return Ok(Vec::new());
+    };
+    let in_range = |u: &Element, key: &str, i: u32| {
+        if i == 0 || i as usize > n_variables {
+            Err(u.error(
+                Some(key),
+                format!("index {i} is outside ModelVariables (1 to {n_variables})"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let mut out = Vec::new();
+    for u in parent.children_named("Unknown") {
+        let index: u32 = u
+            .parsed("index")?
+            .ok_or_else(|| u.error(Some("index"), "required attribute is missing"))?;
+        in_range(u, "index", index)?;
+        let dependencies: Option<Vec<u32>> = u.list("dependencies")?;
+        for &d in dependencies.iter().flatten() {
+            in_range(u, "dependencies", d)?;
+        }
+        let dependencies_kind: Option<Vec<DependencyKind>> = u.list("dependenciesKind")?;
+        if let (Some(d), Some(k)) = (&dependencies, &dependencies_kind) {
+            if d.len() != k.len() {
+                return Err(u.error(
+                    Some("dependenciesKind"),
+                    format!("has {} entries but dependencies has {}", k.len(), d.len()),
+                ));
+            }
+        }
+        out.push(Unknown {
+            index,
+            dependencies,
+            dependencies_kind,
+        });
+    }
+    Ok(out)
+}
+
+fn read_model_structure(ms: &Element, n: usize) -> Result<ModelStructure, ReadError> {
+    Ok(ModelStructure {
+        outputs: read_unknowns(ms.child("Outputs"), n)?,
+        derivatives: read_unknowns(ms.child("Derivatives"), n)?,
+        initial_unknowns: read_unknowns(ms.child("InitialUnknowns"), n)?,
+    })
+}

@@ -1,0 +1,228 @@
+use model_description::*;
+
+fn sample() -> ModelDescription {
+    let mut phi = ScalarVariable::new(
+        "phi_H",
+        7,
+        VariableType::Real,
+        Causality::Output,
+        Variability::Continuous,
+    );
+    phi.description = Some("pitch angle <horizontal> & \"quoted\"".into());
+    phi.unit = Some("rad".into());
+    phi.initial = Some(Initial::Calculated);
+    let mut u = ScalarVariable::new(
+        "U_R",
+        1,
+        VariableType::Real,
+        Causality::Input,
+        Variability::Continuous,
+    );
+    u.start = Some("7.0331".into());
+    u.unit = Some("V".into());
+    u.min = Some(f64::NEG_INFINITY);
+    u.max = Some(16.0);
+    u.nominal = Some(1e-5);
+    let mut lin = ScalarVariable::new(
+        "linear",
+        2,
+        VariableType::Boolean,
+        Causality::Parameter,
+        Variability::Fixed,
+    );
+    lin.start = Some("false".into());
+    let mut n = ScalarVariable::new(
+        "n",
+        3,
+        VariableType::Integer,
+        Causality::Parameter,
+        Variability::Tunable,
+    );
+    n.start = Some("-4".into());
+    n.min = Some(-10.0);
+    let mut s = ScalarVariable::new(
+        "label",
+        4,
+        VariableType::String,
+        Causality::Parameter,
+        Variability::Fixed,
+    );
+    s.start = Some("a < b".into());
+    ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: "Test".into(),
+        guid: "{1234}".into(),
+        description: Some("a test".into()),
+        generation_tool: Some("tests".into()),
+        generation_date_and_time: Some("2026-12-14T00:00:00Z".into()),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(CoSimulation {
+            model_identifier: "Test".into(),
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            max_output_derivative_order: 1,
+            ..Default::default()
+        }),
+        unit_definitions: vec![
+            Unit {
+                name: "rad".into(),
+                base_unit: Some(BaseUnit {
+                    rad: 1,
+                    ..Default::default()
+                }),
+                display_units: vec![DisplayUnit {
+                    name: "deg".into(),
+                    factor: 0.017453292519943295,
+                    offset: 0.0,
+                }],
+            },
+            Unit {
+                name: "V".into(),
+                base_unit: Some(BaseUnit {
+                    kg: 1,
+                    m: 2,
+                    s: -3,
+                    a: -1,
+                    ..Default::default()
+                }),
+                display_units: vec![],
+            },
+        ],
+        type_definitions: vec![SimpleType {
+            name: "Angle".into(),
+            description: None,
+            kind: VariableType::Real,
+            unit: Some("rad".into()),
+        }],
+        log_categories: vec![LogCategory {
+            name: "logEvents".into(),
+            description: Some("events".into()),
+        }],
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(10.0),
+            tolerance: None,
+            step_size: Some(1e-3),
+        }),
+        model_variables: vec![u, lin, n, s, phi],
+        model_structure: ModelStructure {
+            outputs: vec![Unknown {
+                index: 5,
+                dependencies: Some(vec![]),
+                dependencies_kind: None,
+            }],
+            derivatives: vec![],
+            initial_unknowns: vec![Unknown {
+                index: 5,
+                dependencies: Some(vec![1]),
+                dependencies_kind: Some(vec![DependencyKind::Dependent]),
+            }],
+        },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn written_xml_reads_back_identical() {
+    let md = sample();
+    let xml = to_xml(&md);
+    let back = from_xml(&xml).expect("reads back");
+    assert_eq!(back, md);
+    // And the second round is byte-identical.
+    assert_eq!(to_xml(&back), xml);
+    assert!(problems(&md).is_empty(), "{:?}", problems(&md));
+}
+
+#[test]
+fn doubles_round_trip_bit_exact() {
+    for x in [
+        0.0298,
+        1e-5,
+        60.0 * std::f64::consts::PI / 180.0,
+        7.033_103_254_2,
+        -0.0,
+        1e300,
+        f64::MIN_POSITIVE,
+    ] {
+        let t = format_f64(x);
+        assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{t}");
+    }
+    assert_eq!(format_f64(f64::INFINITY), "INF");
+}
+
+fn err(xml: &str) -> ReadError {
+    from_xml(xml).expect_err("must be rejected")
+}
+
+#[test]
+fn malformed_xml_names_the_line() {
+    let e = err("<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<ModelVariables>\n</ModelVariable>\n");
+    assert_eq!(e.line, 4, "{e}");
+    assert!(e.to_string().contains("malformed XML"), "{e}");
+}
+
+#[test]
+fn missing_attribute_names_element_and_attribute() {
+    let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<ModelVariables>\n  <ScalarVariable name=\"x\">\n<Real/></ScalarVariable>\n</ModelVariables><ModelStructure/></fmiModelDescription>";
+    let e = err(xml);
+    assert_eq!(
+        (e.line, e.element.as_str(), e.attribute.as_deref()),
+        (3, "ScalarVariable", Some("valueReference")),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_enum_value_lists_the_allowed_ones() {
+    let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"><ModelVariables>\n<ScalarVariable name=\"x\" valueReference=\"1\" causality=\"inputt\"><Real/></ScalarVariable></ModelVariables><ModelStructure/></fmiModelDescription>";
+    let e = err(xml);
+    assert_eq!(e.attribute.as_deref(), Some("causality"));
+    assert!(
+        e.message.contains("parameter, calculatedParameter, input"),
+        "{e}"
+    );
+}
+
+#[test]
+fn incomplete_documents_are_rejected() {
+    assert!(err("").message.contains("no root"));
+    assert!(
+        err("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">")
+            .message
+            .contains("not closed")
+    );
+    assert!(
+        err("<fmiModelDescription fmiVersion=\"3.0\" modelName=\"m\" guid=\"g\"/>")
+            .message
+            .contains("FMI 2.0")
+    );
+    assert!(
+        err("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"/>")
+            .message
+            .contains("ModelVariables")
+    );
+    let bad_start = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"><ModelVariables><ScalarVariable name=\"x\" valueReference=\"1\"><Real start=\"abc\"/></ScalarVariable></ModelVariables><ModelStructure/></fmiModelDescription>";
+    assert_eq!(err(bad_start).attribute.as_deref(), Some("start"));
+    let bad_index = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"><ModelVariables/><ModelStructure><Outputs><Unknown index=\"3\"/></Outputs></ModelStructure></fmiModelDescription>";
+    assert!(err(bad_index).message.contains("outside ModelVariables"));
+}
+
+#[test]
+fn consistency_problems_are_found() {
+    let mut md = sample();
+    md.model_variables[4].start = Some("1".into()); // calculated output with a start
+    md.model_variables[0].start = None; // input without start
+    md.model_structure.outputs.clear();
+    md.model_variables[1].variability = Variability::Continuous; // continuous parameter
+    let p = problems(&md).join("\n");
+    for needle in [
+        "must not have a start",
+        "needs a start value",
+        "listed 0 times",
+        "is not allowed",
+    ] {
+        assert!(p.contains(needle), "{needle} not in {p}");
+    }
+}
