@@ -1,1 +1,352 @@
+//! A generic FMI 2.0 co-simulation export layer.
+//!
+//! A model is a plain Rust struct that implements [`Model`]: a variable table (names, value
+//! references, causality, units, bounds, getters and setters) and its physics (`update`,
+//! `start`, `do_step`). This crate owns everything of FMI: the state machine, argument checks,
+//! logging through the importer's logger, FMU states and their serialization, the
+//! modelDescription.xml and the GUID, both derived from the variable table.
+//! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model.
 
+pub mod api;
+pub mod description;
+pub mod docs;
+pub mod instance;
+pub mod logging;
+pub mod model;
+pub mod snapshot;
+pub mod state;
+pub mod units;
+
+pub use description::{guid, model_description};
+pub use model::*;
+
+#[doc(hidden)]
+pub use fmi_sys;
+
+/// Exports the FMI 2.0 common and co-simulation functions for the model type `$model`.
+///
+/// Use it once per cdylib. Each function is checked at compile time against the pointer type
+/// that bindgen made from the official `fmi2Functions.h` (`fmi2DoStepTYPE`, ...), so the ABI
+/// is the header's, not a guess.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        mod fmi2_exports {
+            use super::*;
+            use $crate::api;
+            use $crate::fmi_sys::fmi2::*;
+            type M = $model;
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const fmi2Char {
+                api::get_types_platform()
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetVersion() -> *const fmi2Char {
+                api::get_version()
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cats: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { api::set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: fmi2String,
+                kind: fmi2Type,
+                guid: fmi2String,
+                resources: fmi2String,
+                functions: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                logging_on: fmi2Boolean,
+            ) -> fmi2Component {
+                unsafe {
+                    api::instantiate::<M>(
+                        name, kind, guid, resources, functions, visible, logging_on,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+                unsafe { api::free_instance::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                tol_defined: fmi2Boolean,
+                tol: fmi2Real,
+                start: fmi2Real,
+                stop_defined: fmi2Boolean,
+                stop: fmi2Real,
+            ) -> fmi2Status {
+                unsafe {
+                    api::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { api::enter_initialization_mode::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { api::exit_initialization_mode::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                unsafe { api::terminate::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                unsafe { api::reset::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::get_real::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { api::get_integer::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { api::get_boolean::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
+                unsafe { api::get_string::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::set_real::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { api::set_integer::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { api::set_boolean::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { api::set_string::<M>(c, vr, n, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { api::get_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { api::set_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { api::free_fmu_state::<M>(c, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
+                unsafe { api::serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                bytes: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
+                unsafe { api::serialize_fmu_state::<M>(c, s, bytes, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                bytes: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { api::deserialize_fmu_state::<M>(c, bytes, size, s) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                _unknowns: *const fmi2ValueReference,
+                _n_unknowns: usize,
+                _knowns: *const fmi2ValueReference,
+                _n_knowns: usize,
+                _dv_known: *const fmi2Real,
+                _dv_unknown: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::get_directional_derivative::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _order: *const fmi2Integer,
+                _value: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::set_real_input_derivatives::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _order: *const fmi2Integer,
+                _value: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::get_real_output_derivatives::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                no_prior: fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { api::do_step::<M>(c, t, h, no_prior) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                unsafe { api::cancel_step::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Status,
+            ) -> fmi2Status {
+                unsafe { api::get_status::<M>(c, k, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { api::get_real_status::<M>(c, k, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { api::get_integer_status::<M>(c, k, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { api::get_boolean_status::<M>(c, k, v) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
+                unsafe { api::get_string_status::<M>(c, k, v) }
+            }
+
+            // Each export has exactly the type that bindgen made from fmi2Functions.h.
+            const _: [(); 0] = {
+                let _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+                let _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
+                let _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+                let _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
+                let _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+                let _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+                let _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+                let _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+                let _: fmi2TerminateTYPE = Some(fmi2Terminate);
+                let _: fmi2ResetTYPE = Some(fmi2Reset);
+                let _: fmi2GetRealTYPE = Some(fmi2GetReal);
+                let _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+                let _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+                let _: fmi2GetStringTYPE = Some(fmi2GetString);
+                let _: fmi2SetRealTYPE = Some(fmi2SetReal);
+                let _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+                let _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+                let _: fmi2SetStringTYPE = Some(fmi2SetString);
+                let _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+                let _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+                let _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+                let _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+                let _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+                let _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+                let _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+                let _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+                let _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+                let _: fmi2DoStepTYPE = Some(fmi2DoStep);
+                let _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
+                let _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
+                let _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+                let _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+                let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+                let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+                []
+            };
+        }
+    };
+}

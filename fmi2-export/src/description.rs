@@ -1,0 +1,170 @@
+//! modelDescription.xml and the GUID, both derived from a model's variable table.
+
+use crate::logging::CATEGORIES;
+use crate::model::{Access, Dependencies, Model, Variable};
+use model_description::*;
+use std::collections::BTreeSet;
+
+/// The start value of `v` as the XML writes it, read from the model's `Default`.
+fn start_text<M: Model>(v: &Variable<M>, m: &M) -> String {
+    match v.access {
+        Access::Real { get, .. } => format_f64(get(m)),
+        Access::Integer { get, .. } => get(m).to_string(),
+        Access::Boolean { get, .. } => get(m).to_string(),
+    }
+}
+
+/// Whether the XML carries a start value for `v` (inputs and initial exact/approx).
+pub(crate) fn has_start<M>(v: &Variable<M>) -> bool {
+    let initial = v
+        .initial
+        .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
+    v.causality == Causality::Input || matches!(initial, Some(Initial::Exact | Initial::Approx))
+}
+
+/// The GUID of the model: a name-based UUID (v5) of everything the XML says of its variables,
+/// so that the binary and modelDescription.xml agree by construction and any change to the
+/// table gives a new GUID.
+pub fn guid<M: Model>() -> String {
+    let m = M::default();
+    let mut text = format!("{}|{}", M::INFO.identifier, M::INFO.version);
+    for v in M::variables() {
+        text.push_str(&format!(
+            "|{};{};{:?};{};{};{:?};{};{:?};{:?};{};{:?}",
+            v.name,
+            v.value_reference,
+            v.kind(),
+            v.causality,
+            v.variability,
+            v.initial,
+            v.unit,
+            v.min,
+            v.max,
+            v.min_exclusive,
+            has_start(v).then(|| start_text(v, &m))
+        ));
+    }
+    format!(
+        "{{{}}}",
+        uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, text.as_bytes())
+    )
+}
+
+/// The 1-based index of each variable by name.
+fn index_of<M>(vars: &[Variable<M>], name: &str) -> Result<u32, String> {
+    vars.iter()
+        .position(|v| v.name == name)
+        .map(|i| i as u32 + 1)
+        .ok_or_else(|| {
+            format!("ModelStructure names \"{name}\", which is not in the variable table")
+        })
+}
+
+/// modelDescription for the model. An error if the table names an unknown unit or dependency.
+pub fn model_description<M: Model>(
+    generation_date_and_time: &str,
+) -> Result<ModelDescription, String> {
+    let info = &M::INFO;
+    let m = M::default();
+    let vars = M::variables();
+    let mut units = BTreeSet::new();
+    let mut model_variables = Vec::new();
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    for (i, v) in vars.iter().enumerate() {
+        let mut sv = ScalarVariable::new(
+            v.name,
+            v.value_reference,
+            v.kind(),
+            v.causality,
+            v.variability,
+        );
+        sv.description = (!v.description.is_empty()).then(|| v.description.to_string());
+        sv.initial = v.initial;
+        if !v.unit.is_empty() {
+            units.insert(v.unit);
+            sv.unit = Some(v.unit.to_string());
+        }
+        sv.min = v.min;
+        sv.max = v.max;
+        sv.nominal = v.nominal;
+        if has_start(v) {
+            sv.start = Some(start_text(v, &m));
+        }
+        model_variables.push(sv);
+        let index = i as u32 + 1;
+        if v.causality == Causality::Output {
+            let dependencies = match v.dependencies {
+                Dependencies::None => None,
+                Dependencies::StatesOnly => Some(vec![]),
+                Dependencies::Inputs(names) => Some(
+                    names
+                        .iter()
+                        .map(|n| index_of(vars, n))
+                        .collect::<Result<Vec<_>, _>>()?,
+                ),
+            };
+            outputs.push(Unknown {
+                index,
+                dependencies,
+                dependencies_kind: None,
+            });
+        }
+        let initial = v
+            .initial
+            .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
+        if v.causality == Causality::CalculatedParameter
+            || (v.causality == Causality::Output && initial != Some(Initial::Exact))
+        {
+            // No dependencies attribute: the unknown may depend on every known at initialization.
+            initial_unknowns.push(Unknown {
+                index,
+                dependencies: None,
+                dependencies_kind: None,
+            });
+        }
+    }
+    let unit_definitions = units
+        .iter()
+        .map(|u| {
+            crate::units::unit(u)
+                .ok_or_else(|| format!("unit \"{u}\" is not known to fmi2-export's unit table"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.identifier.into(),
+        guid: guid::<M>(),
+        description: Some(info.description.into()),
+        author: Some(info.author.into()),
+        version: Some(info.version.into()),
+        generation_tool: Some(format!("fmi2-export {}", env!("CARGO_PKG_VERSION"))),
+        generation_date_and_time: Some(generation_date_and_time.into()),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(CoSimulation {
+            model_identifier: info.identifier.into(),
+            can_handle_variable_communication_step_size: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..CoSimulation::default()
+        }),
+        unit_definitions,
+        log_categories: CATEGORIES
+            .iter()
+            .map(|c| LogCategory {
+                name: c.name.into(),
+                description: Some(c.description.into()),
+            })
+            .collect(),
+        default_experiment: Some(info.default_experiment),
+        model_variables,
+        model_structure: ModelStructure {
+            outputs,
+            derivatives: vec![],
+            initial_unknowns,
+        },
+        ..ModelDescription::default()
+    })
+}

@@ -1,0 +1,293 @@
+//! One FMU instance: the model, the state machine, the importer's logger and the checked
+//! access to variables. All state lives here, on the heap, one per fmi2Component.
+
+use crate::logging::{self, CATEGORIES};
+use crate::model::{Access, Causality, Model, Variability, Variable};
+use crate::state::{Allowed, State};
+use fmi_sys::fmi2::*;
+use std::ffi::{c_char, CString};
+
+/// The importer's logger: `(env, instanceName, status, category, format, ...)`.
+pub type Logger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+
+/// Which kind of FMI value a function handles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+            Kind::String => "String",
+        }
+    }
+}
+
+/// Where an instance's messages go: the importer's logger, with the categories that are on.
+pub struct LogSink {
+    name: CString,
+    env: fmi2ComponentEnvironment,
+    logger: Logger,
+    categories_on: [bool; CATEGORIES.len()],
+    category_names: [CString; CATEGORIES.len()],
+}
+
+impl LogSink {
+    /// Whether messages of `category` reach the importer.
+    pub fn is_on(&self, category: usize) -> bool {
+        self.categories_on[category]
+    }
+
+    /// Sends `message` to the importer's logger if `category` is on.
+    pub fn log(&self, category: usize, status: fmi2Status, message: &str) {
+        if !self.categories_on[category] {
+            return;
+        }
+        let text = c_string(message);
+        // SAFETY: the logger was checked non-null at instantiation; the message is passed as
+        // the argument of "%s", so a '%' in it is never read as a format directive.
+        unsafe {
+            (self.logger)(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                self.category_names[category].as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+}
+
+/// An FMU instance of model `M`.
+pub struct Instance<M: Model> {
+    pub(crate) sink: LogSink,
+    pub(crate) state: State,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) tolerance: Option<f64>,
+    pub(crate) last_successful_time: f64,
+    pub(crate) model: M,
+    /// Variable index by value reference, one table per type (value references are per type).
+    by_reference: [Vec<Option<u16>>; 3],
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance in state Instantiated, with the model's start values.
+    pub fn new(
+        name: &str,
+        env: fmi2ComponentEnvironment,
+        logger: Logger,
+        logging_on: bool,
+    ) -> Self {
+        let mut by_reference: [Vec<Option<u16>>; 3] = Default::default();
+        for (i, v) in M::variables().iter().enumerate() {
+            let t = &mut by_reference[kind_slot(v)];
+            let vr = v.value_reference as usize;
+            if t.len() <= vr {
+                t.resize(vr + 1, None);
+            }
+            t[vr] = Some(i as u16);
+        }
+        Instance {
+            sink: LogSink {
+                name: c_string(name),
+                env,
+                logger,
+                categories_on: CATEGORIES.map(|c| logging_on || c.on_by_default),
+                category_names: CATEGORIES.map(|c| c_string(c.name)),
+            },
+            state: State::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            tolerance: None,
+            last_successful_time: 0.0,
+            model: M::default(),
+            by_reference,
+        }
+    }
+
+    /// The instance name given to fmi2Instantiate.
+    pub fn instance_name(&self) -> &str {
+        self.sink.name.to_str().unwrap_or("?")
+    }
+
+    /// The current state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// Sends `message` to the importer's logger if `category` is on.
+    pub fn log(&self, category: usize, status: fmi2Status, message: &str) {
+        self.sink.log(category, status, message)
+    }
+
+    /// Logs an error of `function`, moves to state Error, and returns fmi2Error.
+    pub fn error(&mut self, function: &str, message: &str) -> fmi2Status {
+        self.log(
+            logging::ERROR,
+            fmi2Status_fmi2Error,
+            &format!("{function}: {message}"),
+        );
+        if self.state != State::Fatal {
+            self.state = State::Error;
+        }
+        fmi2Status_fmi2Error
+    }
+
+    /// Checks that `function` may be called in the current state.
+    pub fn check_state(&mut self, function: &str, allowed: Allowed) -> Result<(), fmi2Status> {
+        if allowed.contains(self.state) {
+            return Ok(());
+        }
+        let states: Vec<String> = allowed.states().iter().map(|s| format!("{s:?}")).collect();
+        let expected = if states.is_empty() {
+            "never, since this FMU does not run steps asynchronously".to_string()
+        } else {
+            format!("only in {}", states.join(", "))
+        };
+        Err(self.error(
+            function,
+            &format!(
+                "illegal call sequence: called in state {:?}; allowed {expected}",
+                self.state
+            ),
+        ))
+    }
+
+    /// Turns categories on or off (fmi2SetDebugLogging); all of them if `names` is empty.
+    pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
+        let mut indices = Vec::new();
+        for n in names {
+            match CATEGORIES.iter().position(|c| c.name == n) {
+                Some(i) => indices.push(i),
+                None => {
+                    let known: Vec<&str> = CATEGORIES.iter().map(|c| c.name).collect();
+                    return Err(format!(
+                        "unknown log category \"{n}\"; the categories are {}",
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        if indices.is_empty() {
+            self.sink.categories_on = [on; CATEGORIES.len()];
+        }
+        for i in indices {
+            self.sink.categories_on[i] = on;
+        }
+        Ok(())
+    }
+
+    /// The variable of `kind` with value reference `vr`.
+    pub fn variable(&self, kind: Kind, vr: u32) -> Option<&'static Variable<M>> {
+        let slot = match kind {
+            Kind::Real => 0,
+            Kind::Integer => 1,
+            Kind::Boolean => 2,
+            Kind::String => return None,
+        };
+        let i = (*self.by_reference[slot].get(vr as usize)?)?;
+        Some(&M::variables()[i as usize])
+    }
+
+    /// The variable for `vr`, or an error message that names the reference and the type.
+    pub fn lookup(&self, kind: Kind, vr: u32) -> Result<&'static Variable<M>, String> {
+        self.variable(kind, vr).ok_or_else(|| {
+            format!(
+                "unknown value reference {vr}: no {} variable of {} has it",
+                kind.name(),
+                M::INFO.identifier
+            )
+        })
+    }
+
+    /// Why `v` cannot be set in the current state, if it cannot.
+    pub fn not_settable(&self, v: &Variable<M>) -> Option<String> {
+        let allowed = match (v.causality, v.variability) {
+            (Causality::Input, _) => matches!(
+                self.state,
+                State::Instantiated | State::InitializationMode | State::StepComplete
+            ),
+            (Causality::Parameter, Variability::Tunable) => matches!(
+                self.state,
+                State::Instantiated | State::InitializationMode | State::StepComplete
+            ),
+            (Causality::Parameter, _) => {
+                matches!(self.state, State::Instantiated | State::InitializationMode)
+            }
+            _ => {
+                return Some(format!(
+                    "\"{}\" is {} {} and cannot be set",
+                    v.name,
+                    article(v.causality.as_str()),
+                    v.causality
+                ))
+            }
+        };
+        (!allowed).then(|| {
+            let when = if v.causality == Causality::Input || v.variability == Variability::Tunable {
+                "Instantiated, InitializationMode and StepComplete"
+            } else {
+                "Instantiated and InitializationMode"
+            };
+            format!(
+                "\"{}\" ({} {}) can be set only in {when}, not in {:?}",
+                v.name, v.variability, v.causality, self.state
+            )
+        })
+    }
+}
+
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+fn kind_slot<M>(v: &Variable<M>) -> usize {
+    match v.access {
+        Access::Real { .. } => 0,
+        Access::Integer { .. } => 1,
+        Access::Boolean { .. } => 2,
+    }
+}
+
+/// A C string of `s`, with any NUL byte (which C cannot carry) shown as U+FFFD.
+pub(crate) fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{fffd}")).expect("NUL bytes were replaced")
+}
+
+/// A Rust string of a C string from the importer; `None` for NULL.
+///
+/// # Safety
+/// `p` is NULL or points to a NUL-terminated string.
+pub(crate) unsafe fn rust_string(p: *const c_char) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        Some(
+            unsafe { std::ffi::CStr::from_ptr(p) }
+                .to_string_lossy()
+                .into_owned(),
+        )
+    }
+}

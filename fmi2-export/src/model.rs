@@ -1,0 +1,186 @@
+//! What a model provides: its variable table and its physics. Nothing here knows of C.
+
+pub use model_description::{Causality, DefaultExperiment, Initial, Variability};
+
+/// How the FMI layer reads and writes one variable of a model `M`.
+///
+/// `get` may compute (an output from states and inputs); `set` stores the raw value and is
+/// also used to restore a serialized FMU state, so it exists for every settable variable.
+pub enum Access<M> {
+    Real {
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+    },
+    Integer {
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+    },
+    Boolean {
+        get: fn(&M) -> bool,
+        set: Option<fn(&mut M, bool)>,
+    },
+}
+
+/// Which inputs an output depends on directly (direct feedthrough), for ModelStructure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Dependencies {
+    /// Not an output, or not declared.
+    None,
+    /// The output depends on the states only (no direct feedthrough).
+    StatesOnly,
+    /// The output depends on these inputs (by name) and on the states.
+    Inputs(&'static [&'static str]),
+}
+
+/// One row of a model's variable table: everything modelDescription.xml says of the variable,
+/// and how to reach it. The start value is not here: it is read from `M::default()`.
+pub struct Variable<M> {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    /// A unit name known to [`crate::units`], or "" for none.
+    pub unit: &'static str,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// The value must be strictly greater than `min` (e.g. an inertia > 0). The XML can only
+    /// say `min`; the layer enforces the strict bound and names it in its error.
+    pub min_exclusive: bool,
+    pub nominal: Option<f64>,
+    pub dependencies: Dependencies,
+    pub access: Access<M>,
+}
+
+impl<M> Variable<M> {
+    /// A variable with no unit, bounds or dependencies; fill the rest with struct update syntax.
+    pub const fn new(
+        name: &'static str,
+        value_reference: u32,
+        causality: Causality,
+        variability: Variability,
+        access: Access<M>,
+    ) -> Self {
+        Variable {
+            name,
+            value_reference,
+            description: "",
+            causality,
+            variability,
+            initial: None,
+            unit: "",
+            min: None,
+            max: None,
+            min_exclusive: false,
+            nominal: None,
+            dependencies: Dependencies::None,
+            access,
+        }
+    }
+
+    /// The FMI type of the variable.
+    pub fn kind(&self) -> model_description::VariableType {
+        match self.access {
+            Access::Real { .. } => model_description::VariableType::Real,
+            Access::Integer { .. } => model_description::VariableType::Integer,
+            Access::Boolean { .. } => model_description::VariableType::Boolean,
+        }
+    }
+
+    /// The allowed range as text for error messages, e.g. "(0, inf)" or "[-1.0472, 1.0472]".
+    pub fn range_text(&self) -> String {
+        let lo = self.min.map_or("-inf".to_string(), |x| x.to_string());
+        let hi = self.max.map_or("inf".to_string(), |x| x.to_string());
+        let open = if self.min_exclusive || self.min.is_none() {
+            '('
+        } else {
+            '['
+        };
+        let close = if self.max.is_none() { ')' } else { ']' };
+        format!("{open}{lo}, {hi}{close}")
+    }
+
+    /// Whether `x` is allowed (finite and within the bounds).
+    pub fn admits(&self, x: f64) -> bool {
+        if !x.is_finite() {
+            return false;
+        }
+        let above = match self.min {
+            Some(lo) if self.min_exclusive => x > lo,
+            Some(lo) => x >= lo,
+            None => true,
+        };
+        above && self.max.is_none_or(|hi| x <= hi)
+    }
+}
+
+/// The identity of a model: what modelDescription.xml and the documentation say of it.
+pub struct ModelInfo {
+    /// modelIdentifier: the name of the shared library and of the .fmu.
+    pub identifier: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub author: &'static str,
+    pub default_experiment: DefaultExperiment,
+}
+
+/// An error a model reports; the layer turns it into fmi2Error and a log line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelError(pub String);
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// How a step can go wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// The step could not be completed but the instance is intact (fmi2Discard); the model
+    /// must leave its state as it was before the step.
+    Discard(String),
+    /// The instance cannot go on (fmi2Error).
+    Error(String),
+}
+
+/// What a step may use from the importer: the tolerance given to fmi2SetupExperiment and a
+/// sink for event messages (category logEvents).
+pub struct StepContext<'a> {
+    pub tolerance: Option<f64>,
+    pub events: &'a mut dyn FnMut(&str),
+}
+
+/// A model that the layer can export as an FMI 2.0 co-simulation FMU.
+///
+/// The layer owns the call sequence, argument checks, logging and FMU state; the model owns its
+/// variables and physics. `Clone` is the deep copy behind fmi2GetFMUstate.
+pub trait Model: Clone + Default + Send + 'static {
+    /// Who the model is.
+    const INFO: ModelInfo;
+
+    /// The variable table: the single source of the value references, modelDescription.xml,
+    /// the documentation and the GUID.
+    fn variables() -> &'static [Variable<Self>];
+
+    /// Checks the parameters together (beyond each variable's own range) and computes what
+    /// depends on them (calculated parameters, cached matrices). Called when the importer
+    /// enters and leaves initialization mode, after each set in initialization mode, and after
+    /// an FMU state was deserialized.
+    fn update(&mut self) -> Result<(), ModelError>;
+
+    /// Sets the initial state from the start parameters (after [`Model::update`] succeeded).
+    fn start(&mut self);
+
+    /// Advances the model from `t` to `t + h` with the inputs held constant.
+    fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError>;
+
+    /// The internal state that is not in the variable table (integrator states, contact
+    /// flags), for serialization. Together with the settable variables it must determine the
+    /// model completely.
+    fn save_internal(&self, out: &mut Vec<f64>);
+
+    /// Restores what [`Model::save_internal`] wrote; an error if it cannot be the model's.
+    fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError>;
+}

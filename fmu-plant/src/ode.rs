@@ -1,0 +1,257 @@
+//! An embedded Runge-Kutta method of Dormand and Prince, order 5(4), with the continuous
+//! extension of Hairer, Norsett and Wanner (Solving ODEs I, section II.6), for dense output
+//! and event location.
+//!
+//! Written here rather than taken from a crate because the plant needs, all at once: state
+//! events located on the dense output with a change of the right-hand side after each, fixed-
+//! size arrays with no allocation per step, and a step that can be rolled back whole.
+//! The Rust ODE crates offer some of these, none all.
+
+/// Nodes c_i of the tableau.
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+/// The fifth-order weights (also row 7: the method is first-same-as-last).
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+/// Fifth- minus fourth-order weights: the local error estimate.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+/// Coefficients of the continuous extension.
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// One attempted step from `t` to `t + h`: the new state, the derivative there (the next
+/// step's first stage), the error estimate and the dense-output polynomial.
+#[derive(Debug, Clone, Copy)]
+pub struct Step<const N: usize> {
+    pub t: f64,
+    pub h: f64,
+    pub x1: [f64; N],
+    /// f(t + h, x1).
+    pub k7: [f64; N],
+    /// The weighted RMS norm of the local error estimate; the step is acceptable if <= 1.
+    pub error: f64,
+    dense: [[f64; N]; 5],
+}
+
+impl<const N: usize> Step<N> {
+    /// The solution at `t + theta*h`, 0 <= theta <= 1, to fourth order.
+    pub fn at(&self, time: f64) -> [f64; N] {
+        let th = ((time - self.t) / self.h).clamp(0.0, 1.0);
+        let th1 = 1.0 - th;
+        let r = &self.dense;
+        std::array::from_fn(|i| {
+            r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])))
+        })
+    }
+}
+
+fn axpy<const N: usize>(x: &[f64; N], terms: &[(f64, &[f64; N])]) -> [f64; N] {
+    std::array::from_fn(|i| x[i] + terms.iter().map(|(a, k)| a * k[i]).sum::<f64>())
+}
+
+/// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
+pub fn step<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N],
+    t: f64,
+    x: &[f64; N],
+    k1: &[f64; N],
+    h: f64,
+    rtol: f64,
+    atol: &[f64; N],
+) -> Step<N> {
+    let k2 = f(t + C[1] * h, &axpy(x, &[(h * A21, k1)]));
+    let k3 = f(t + C[2] * h, &axpy(x, &[(h * A31, k1), (h * A32, &k2)]));
+    let k4 = f(
+        t + C[3] * h,
+        &axpy(x, &[(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
+    );
+    let k5 = f(
+        t + C[4] * h,
+        &axpy(
+            x,
+            &[
+                (h * A51, k1),
+                (h * A52, &k2),
+                (h * A53, &k3),
+                (h * A54, &k4),
+            ],
+        ),
+    );
+    let k6 = f(
+        t + h,
+        &axpy(
+            x,
+            &[
+                (h * A61, k1),
+                (h * A62, &k2),
+                (h * A63, &k3),
+                (h * A64, &k4),
+                (h * A65, &k5),
+            ],
+        ),
+    );
+    let x1 = axpy(
+        x,
+        &[
+            (h * B1, k1),
+            (h * B3, &k3),
+            (h * B4, &k4),
+            (h * B5, &k5),
+            (h * B6, &k6),
+        ],
+    );
+    let k7 = f(t + h, &x1);
+    let mut sum = 0.0;
+    for i in 0..N {
+        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let scale = atol[i] + rtol * x[i].abs().max(x1[i].abs());
+        sum += (e / scale) * (e / scale);
+    }
+    let error = (sum / N as f64).sqrt();
+    let mut dense = [[0.0; N]; 5];
+    for i in 0..N {
+        let diff = x1[i] - x[i];
+        let bspl = h * k1[i] - diff;
+        dense[0][i] = x[i];
+        dense[1][i] = diff;
+        dense[2][i] = bspl;
+        dense[3][i] = diff - h * k7[i] - bspl;
+        dense[4][i] =
+            h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+    }
+    Step {
+        t,
+        h,
+        x1,
+        k7,
+        error,
+        dense,
+    }
+}
+
+/// The step size after a step with weighted error `error`: the usual controller with safety
+/// factor 0.9, growth at most 5 and shrinkage at most 0.2 per step.
+pub fn next_step_size(h: f64, error: f64) -> f64 {
+    let factor = if error == 0.0 {
+        5.0
+    } else {
+        0.9 * error.powf(-0.2)
+    };
+    h * factor.clamp(0.2, 5.0)
+}
+
+/// The first time in `[t0, t1]` where `g` changes sign from `g0 = g(t0)` to `g1 = g(t1)`,
+/// by the Illinois variant of regula falsi, to within `tol` in time.
+pub fn locate_root(
+    mut g: impl FnMut(f64) -> f64,
+    t0: f64,
+    t1: f64,
+    g0: f64,
+    g1: f64,
+    tol: f64,
+) -> f64 {
+    let (mut a, mut b, mut ga, mut gb) = (t0, t1, g0, g1);
+    let mut side = 0;
+    for _ in 0..200 {
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let mut m = (a * gb - b * ga) / (gb - ga);
+        if !(m > a && m < b) {
+            m = 0.5 * (a + b);
+        }
+        let gm = g(m);
+        if gm == 0.0 {
+            return m;
+        }
+        if (gm > 0.0) == (ga > 0.0) {
+            a = m;
+            ga = gm;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = m;
+            gb = gm;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    // The right end: g has certainly crossed there.
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// x' = -x + sin(t) from x(0) = 1, exact: 1.5 e^-t + (sin t - cos t)/2.
+    fn exact(t: f64) -> f64 {
+        1.5 * (-t).exp() + 0.5 * (t.sin() - t.cos())
+    }
+
+    #[test]
+    fn fifth_order_convergence_and_dense_output() {
+        let mut f = |t: f64, x: &[f64; 1]| [-x[0] + t.sin()];
+        let mut errors = vec![];
+        for n in [10, 20, 40] {
+            let h = 1.0 / n as f64;
+            let (mut t, mut x) = (0.0, [1.0]);
+            let mut k1 = f(t, &x);
+            let mut worst_dense: f64 = 0.0;
+            for _ in 0..n {
+                let s = step(&mut f, t, &x, &k1, h, 1e-10, &[1e-10]);
+                let mid = t + 0.37 * h;
+                worst_dense = worst_dense.max((s.at(mid)[0] - exact(mid)).abs());
+                t += h;
+                x = s.x1;
+                k1 = s.k7;
+            }
+            errors.push((x[0] - exact(1.0)).abs());
+            assert!(worst_dense < 1e-6, "dense output error {worst_dense}");
+        }
+        // Halving h divides the global error by about 2^5 = 32.
+        for w in errors.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!(
+                ratio > 25.0 && ratio < 40.0,
+                "order ratio {ratio} from {errors:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn root_of_a_cosine() {
+        let t = locate_root(|t| t.cos(), 1.0, 2.0, 1f64.cos(), 2f64.cos(), 1e-14);
+        assert!((t - std::f64::consts::FRAC_PI_2).abs() < 1e-13);
+    }
+}

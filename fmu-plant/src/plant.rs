@@ -1,0 +1,455 @@
+//! The helicopter plant as a model for the FMI layer: parameters, inputs, state, and a step
+//! that integrates (1.1)-(1.10) with the mechanical stops located as events.
+#![allow(non_snake_case)]
+
+use crate::ode;
+use crate::physics::{self, ix, Coefficients, Equilibrium, LinearModel, Params, State};
+use fmi2_export::{ModelError, StepContext, StepError};
+
+/// The relative tolerance when the importer gives none to fmi2SetupExperiment.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// Whether an axis rests against one of its mechanical stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contact {
+    Free = 0,
+    AtMin = 1,
+    AtMax = 2,
+}
+
+/// The two axes, as indices into [`HeliPlant::contact`].
+const AXES: [Axis; 2] = [
+    Axis {
+        name: "phi_H",
+        phi: ix::PHI_H,
+        omega: ix::OMEGA_H,
+    },
+    Axis {
+        name: "phi_V",
+        phi: ix::PHI_V,
+        omega: ix::OMEGA_V,
+    },
+];
+
+struct Axis {
+    name: &'static str,
+    phi: usize,
+    omega: usize,
+}
+
+/// Event functions: per axis the upper and the lower stop, then the zero crossings of
+/// omega_R and omega_S, where sign(w)*w^2 has a kink.
+const N_EVENTS: usize = 6;
+
+/// The nonlinear 2-DoF helicopter of the IfA lab (or, with `linear`, its linearization).
+#[derive(Debug, Clone)]
+pub struct HeliPlant {
+    /// Helipar.m.
+    pub p: Params,
+    pub phistart_H: f64,
+    pub phistart_V: f64,
+    pub omegastart_R: f64,
+    pub omegastart_S: f64,
+    /// Start the rotors at the equilibrium speeds of the current parameters instead of
+    /// `omegastart_R`, `omegastart_S`.
+    pub rotors_start_at_equilibrium: bool,
+    /// Integrate the linear model of section 2.1 instead of (1.1)-(1.10).
+    pub linear: bool,
+    /// Rotor voltages as given (before the saturation (1.8), (1.9)).
+    pub U_R: f64,
+    pub U_S: f64,
+    coefficients: Coefficients,
+    /// The equilibrium (2.1) of the current parameters.
+    pub eq: Equilibrium,
+    /// The linear model of the current parameters at `eq`.
+    pub lin: LinearModel,
+    /// The state: absolute values for the nonlinear model; for the linear one, deviations
+    /// from the equilibrium as in (2.7).
+    x: State,
+    contact: [Contact; 2],
+    /// The step size the integrator proposes for its next step.
+    h_next: f64,
+}
+
+impl Default for HeliPlant {
+    /// Helipar.m's parameters, inputs and rotor speeds at the equilibrium, at rest at 0 rad.
+    fn default() -> Self {
+        let p = Params::default();
+        let eq = physics::equilibrium(&p).expect("Helipar.m has an equilibrium");
+        let mut plant = HeliPlant {
+            p,
+            phistart_H: 0.0,
+            phistart_V: 0.0,
+            omegastart_R: eq.omega_R,
+            omegastart_S: eq.omega_S,
+            rotors_start_at_equilibrium: true,
+            linear: false,
+            U_R: eq.U_R,
+            U_S: eq.U_S,
+            coefficients: Coefficients::new(&p),
+            eq,
+            lin: physics::linear_model(&p, &eq),
+            x: [0.0; 6],
+            contact: [Contact::Free; 2],
+            h_next: 1e-3,
+        };
+        fmi2_export::Model::start(&mut plant);
+        plant
+    }
+}
+
+impl HeliPlant {
+    /// The voltages the motors see, (1.8) and (1.9).
+    pub fn saturated_inputs(&self) -> (f64, f64) {
+        (
+            physics::sat(self.U_R, self.p.u_max_phi),
+            physics::sat(self.U_S, self.p.u_max_psi),
+        )
+    }
+
+    /// The absolute state [omega_R, phi_H, omega_H, omega_S, phi_V, omega_V], in either mode.
+    pub fn state(&self) -> State {
+        let mut x = self.x;
+        if self.linear {
+            x[ix::OMEGA_R] += self.eq.omega_R;
+            x[ix::OMEGA_S] += self.eq.omega_S;
+        }
+        x
+    }
+
+    /// The contact state of the horizontal and the vertical axis.
+    pub fn contacts(&self) -> [Contact; 2] {
+        self.contact
+    }
+
+    /// The motor currents (B.15), (B.16) at the saturated voltages.
+    pub fn currents(&self) -> (f64, f64) {
+        let (u_r, u_s) = self.saturated_inputs();
+        physics::currents(&self.p, &self.state(), u_r, u_s)
+    }
+
+    /// Whether either motor current exceeds i_max.
+    pub fn overcurrent(&self) -> bool {
+        let (i_r, i_s) = self.currents();
+        i_r.abs() > self.p.i_max || i_s.abs() > self.p.i_max
+    }
+
+    fn limits(&self, axis: usize) -> (f64, f64) {
+        if axis == 0 {
+            (self.p.phi_minH, self.p.phi_maxH)
+        } else {
+            (self.p.phi_minV, self.p.phi_maxV)
+        }
+    }
+
+    /// The derivative of the state in the current contact mode.
+    fn derivative(&self, contact: &[Contact; 2], x: &State, u_r: f64, u_s: f64) -> State {
+        if self.linear {
+            return self.lin.rhs(x, [u_r - self.eq.U_R, u_s - self.eq.U_S]);
+        }
+        let mut dx = physics::rhs(&self.p, &self.coefficients, x, u_r, u_s);
+        for (axis, c) in AXES.iter().zip(contact) {
+            if *c != Contact::Free {
+                dx[axis.phi] = 0.0;
+                dx[axis.omega] = 0.0;
+            }
+        }
+        dx
+    }
+
+    fn torques(&self, x: &State, u_r: f64, u_s: f64) -> [f64; 2] {
+        let t = physics::axis_torques(&self.p, &self.coefficients, x, u_r, u_s);
+        [t.M_H, t.M_V]
+    }
+
+    /// The event functions; an event is a sign change of one of them.
+    fn event_values(
+        &self,
+        contact: &[Contact; 2],
+        x: &State,
+        u_r: f64,
+        u_s: f64,
+    ) -> [f64; N_EVENTS] {
+        let mut g = [-1.0; N_EVENTS];
+        if self.linear {
+            return g; // the linear model of Task 9.1 has neither stops nor kinks
+        }
+        let torque = self.torques(x, u_r, u_s);
+        for (a, axis) in AXES.iter().enumerate() {
+            let (lo, hi) = self.limits(a);
+            match contact[a] {
+                Contact::Free => {
+                    g[2 * a] = x[axis.phi] - hi;
+                    g[2 * a + 1] = lo - x[axis.phi];
+                }
+                // Resting on a stop: the event is the torque turning away from it.
+                Contact::AtMax => g[2 * a] = -torque[a],
+                Contact::AtMin => g[2 * a + 1] = torque[a],
+            }
+        }
+        g[4] = x[ix::OMEGA_R];
+        g[5] = x[ix::OMEGA_S];
+        g
+    }
+
+    /// Makes the contact modes consistent with the state at time `t`: an axis at or past a
+    /// stop rests there (angle at the limit, velocity 0) while its torque pushes into it, and
+    /// leaves when the torque turns away. Reports each change through `events`.
+    fn settle(
+        &self,
+        t: f64,
+        contact: &mut [Contact; 2],
+        x: &mut State,
+        u_r: f64,
+        u_s: f64,
+        events: &mut dyn FnMut(&str),
+    ) {
+        if self.linear {
+            return;
+        }
+        for (a, axis) in AXES.iter().enumerate() {
+            let (lo, hi) = self.limits(a);
+            let before = contact[a];
+            if contact[a] == Contact::Free && (x[axis.phi] >= hi || x[axis.phi] <= lo) {
+                let at_max = x[axis.phi] >= hi;
+                x[axis.phi] = if at_max { hi } else { lo };
+                x[axis.omega] = 0.0; // the stop is inelastic
+                let torque = self.torques(x, u_r, u_s)[a];
+                let pushes_in = if at_max { torque > 0.0 } else { torque < 0.0 };
+                if pushes_in {
+                    contact[a] = if at_max {
+                        Contact::AtMax
+                    } else {
+                        Contact::AtMin
+                    };
+                }
+                let side = if at_max { "upper" } else { "lower" };
+                events(&format!(
+                    "t = {t:.9}: {} hits its {side} stop at {} rad{}",
+                    axis.name,
+                    x[axis.phi],
+                    if pushes_in {
+                        " and rests there"
+                    } else {
+                        " and leaves it at once"
+                    }
+                ));
+            } else if before != Contact::Free {
+                let torque = self.torques(x, u_r, u_s)[a];
+                let leaves = if before == Contact::AtMax {
+                    torque < 0.0
+                } else {
+                    torque > 0.0
+                };
+                if leaves {
+                    contact[a] = Contact::Free;
+                    events(&format!(
+                        "t = {t:.9}: {} leaves its stop (torque {torque:.6} N m)",
+                        axis.name
+                    ));
+                }
+            }
+        }
+    }
+
+    /// Integrates from `t0` to `t_end` with the inputs held; on failure nothing changes.
+    fn integrate(
+        &mut self,
+        t0: f64,
+        t_end: f64,
+        rtol: f64,
+        events: &mut dyn FnMut(&str),
+    ) -> Result<(), StepError> {
+        let (u_r, u_s) = self.saturated_inputs();
+        let mut x = self.x;
+        let mut contact = self.contact;
+        let nominal_R = self.eq.omega_R.abs().max(1.0);
+        let nominal_S = self.eq.omega_S.abs().max(1.0);
+        let atol = [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol];
+        let mut t = t0;
+        let mut k1 = self.derivative(&contact, &x, u_r, u_s);
+        let mut h_proposed = self.h_next;
+        let (mut n_steps, mut n_events) = (0u32, 0u32);
+        let end_slack = 1e-14 * t_end.abs().max(1.0);
+        while t_end - t > end_slack {
+            let remaining = t_end - t;
+            let last = h_proposed >= remaining;
+            let h = if last { remaining } else { h_proposed };
+            let mut f = |_t: f64, y: &State| self.derivative(&contact, y, u_r, u_s);
+            let s = ode::step(&mut f, t, &x, &k1, h, rtol, &atol);
+            n_steps += 1;
+            if n_steps > 1_000_000 {
+                return Err(StepError::Discard(format!(
+                    "more than a million integrator steps before t = {t}"
+                )));
+            }
+            // NaN counts as a failed step.
+            let accepted = s.error <= 1.0;
+            if !accepted {
+                h_proposed = if s.error.is_finite() {
+                    ode::next_step_size(h, s.error)
+                } else {
+                    0.2 * h
+                };
+                if h_proposed < 1e-13 * t.abs().max(1.0) {
+                    return Err(StepError::Discard(format!(
+                        "the integrator's step size fell below {h_proposed:e} s at t = {t} (state {x:?})"
+                    )));
+                }
+                continue;
+            }
+            let h_next = ode::next_step_size(h, s.error);
+            h_proposed = if last { h_proposed.max(h_next) } else { h_next };
+            let t1 = if last { t_end } else { t + h };
+            // The earliest sign change of an event function inside the step, if any.
+            let g0 = self.event_values(&contact, &x, u_r, u_s);
+            let g1 = self.event_values(&contact, &s.x1, u_r, u_s);
+            let mut first: Option<f64> = None;
+            for i in 0..N_EVENTS {
+                let crosses = (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
+                if crosses {
+                    let g = |time: f64| self.event_values(&contact, &s.at(time), u_r, u_s)[i];
+                    let te = ode::locate_root(g, t, t1, g0[i], g1[i], 1e-14 * t1.abs().max(1.0));
+                    first = Some(first.map_or(te, |f: f64| f.min(te)));
+                }
+            }
+            match first {
+                Some(te) if te < t1 => {
+                    x = s.at(te);
+                    t = te;
+                }
+                _ => {
+                    x = s.x1;
+                    t = t1;
+                    k1 = s.k7;
+                    if first.is_none() {
+                        continue;
+                    }
+                }
+            }
+            self.settle(t, &mut contact, &mut x, u_r, u_s, events);
+            k1 = self.derivative(&contact, &x, u_r, u_s);
+            n_events += 1;
+            if n_events > 10_000 {
+                return Err(StepError::Discard(format!(
+                    "more than 10000 events in one step before t = {t}: the contact chatters"
+                )));
+            }
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Discard(format!(
+                "the state became non-finite before t = {t_end}"
+            )));
+        }
+        self.x = x;
+        self.contact = contact;
+        self.h_next = h_proposed;
+        Ok(())
+    }
+
+    /// Checks what no single variable's range can express.
+    fn check(&self) -> Result<(), ModelError> {
+        let p = &self.p;
+        let err = |m: String| Err(ModelError(m));
+        if p.phi_minH >= p.phi_maxH {
+            return err(format!(
+                "phi_minH = {} must be less than phi_maxH = {}",
+                p.phi_minH, p.phi_maxH
+            ));
+        }
+        if p.phi_minV >= p.phi_maxV {
+            return err(format!(
+                "phi_minV = {} must be less than phi_maxV = {}",
+                p.phi_minV, p.phi_maxV
+            ));
+        }
+        if !(p.phi_minH..=p.phi_maxH).contains(&self.phistart_H) {
+            return err(format!(
+                "phistart_H = {} is outside the stops [phi_minH, phi_maxH] = [{}, {}]",
+                self.phistart_H, p.phi_minH, p.phi_maxH
+            ));
+        }
+        if !(p.phi_minV..=p.phi_maxV).contains(&self.phistart_V) {
+            return err(format!(
+                "phistart_V = {} is outside the stops [phi_minV, phi_maxV] = [{}, {}]",
+                self.phistart_V, p.phi_minV, p.phi_maxV
+            ));
+        }
+        if p.phi_maxH.abs() >= std::f64::consts::FRAC_PI_2
+            || p.phi_minH.abs() >= std::f64::consts::FRAC_PI_2
+        {
+            return err("the stops of the horizontal axis must lie within (-pi/2, pi/2)".into());
+        }
+        Ok(())
+    }
+}
+
+impl fmi2_export::Model for HeliPlant {
+    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+
+    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+        crate::variables::VARIABLES
+    }
+
+    fn update(&mut self) -> Result<(), ModelError> {
+        self.check()?;
+        self.coefficients = Coefficients::new(&self.p);
+        self.eq = physics::equilibrium(&self.p).map_err(ModelError)?;
+        self.lin = physics::linear_model(&self.p, &self.eq);
+        Ok(())
+    }
+
+    fn start(&mut self) {
+        let (w_R, w_S) = if self.rotors_start_at_equilibrium {
+            (self.eq.omega_R, self.eq.omega_S)
+        } else {
+            (self.omegastart_R, self.omegastart_S)
+        };
+        self.x = [w_R, self.phistart_H, 0.0, w_S, self.phistart_V, 0.0];
+        if self.linear {
+            self.x[ix::OMEGA_R] -= self.eq.omega_R;
+            self.x[ix::OMEGA_S] -= self.eq.omega_S;
+        }
+        self.contact = [Contact::Free; 2];
+        self.h_next = 1e-3;
+        let (u_r, u_s) = self.saturated_inputs();
+        let (mut contact, mut x) = (self.contact, self.x);
+        self.settle(0.0, &mut contact, &mut x, u_r, u_s, &mut |_| {});
+        self.contact = contact;
+        self.x = x;
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError> {
+        let rtol = ctx.tolerance.unwrap_or(DEFAULT_TOLERANCE).max(1e-13);
+        self.integrate(t, t + h, rtol, ctx.events)
+    }
+
+    fn save_internal(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&self.x);
+        out.extend(self.contact.iter().map(|c| *c as u8 as f64));
+        out.push(self.h_next);
+    }
+
+    fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
+        let bad = |m: &str| ModelError(format!("serialized plant state: {m}"));
+        if data.len() != 9 {
+            return Err(bad(&format!("{} internal values, expected 9", data.len())));
+        }
+        if data.iter().any(|v| !v.is_finite()) {
+            return Err(bad("non-finite value"));
+        }
+        let contact = |v: f64| match v {
+            0.0 => Ok(Contact::Free),
+            1.0 => Ok(Contact::AtMin),
+            2.0 => Ok(Contact::AtMax),
+            _ => Err(bad("unknown contact mode")),
+        };
+        if data[8] <= 0.0 {
+            return Err(bad("non-positive step size"));
+        }
+        self.x.copy_from_slice(&data[..6]);
+        self.contact = [contact(data[6])?, contact(data[7])?];
+        self.h_next = data[8];
+        Ok(())
+    }
+}

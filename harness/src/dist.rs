@@ -1,0 +1,114 @@
+//! `heli dist`: builds the FMU crates and packs each into `dist/<modelIdentifier>.fmu`.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One FMU of this repository: its crate, its shared library, its describe binary.
+pub struct FmuCrate {
+    pub package: &'static str,
+    pub library: &'static str,
+    pub describe: &'static str,
+    pub model_identifier: &'static str,
+}
+
+/// The FMUs this repository ships.
+pub const FMUS: &[FmuCrate] = &[FmuCrate {
+    package: "heli-plant",
+    library: "libheli_plant.so",
+    describe: "heli-plant-describe",
+    model_identifier: "HeliPlant",
+}];
+
+/// The workspace root (this crate's parent folder).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("harness/ has a parent")
+        .to_path_buf()
+}
+
+fn run(cmd: &mut Command) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{cmd:?} failed with {status}"))
+    }
+}
+
+/// Builds every FMU crate in release mode and writes `<out>/<id>.fmu`; returns their paths.
+pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
+    let root = workspace_root();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut build = Command::new(&cargo);
+    build
+        .current_dir(&root)
+        .args(["build", "--release", "--quiet"]);
+    for f in FMUS {
+        build.args(["-p", f.package]);
+    }
+    run(&mut build)?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let release = target.join("release");
+    fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    for f in FMUS {
+        let staging = out.join(format!(".{}", f.model_identifier));
+        let _ = fs::remove_dir_all(&staging);
+        run(Command::new(release.join(f.describe)).arg(&staging))?;
+        let bin = staging.join("binaries").join("linux64");
+        fs::create_dir_all(&bin).map_err(|e| e.to_string())?;
+        fs::copy(
+            release.join(f.library),
+            bin.join(format!("{}.so", f.model_identifier)),
+        )
+        .map_err(|e| format!("cannot copy {}: {e}", f.library))?;
+        let fmu = out.join(format!("{}.fmu", f.model_identifier));
+        zip_folder(&staging, &fmu)?;
+        fs::remove_dir_all(&staging).map_err(|e| e.to_string())?;
+        written.push(fmu);
+    }
+    Ok(written)
+}
+
+/// Packs the files below `dir` into the zip archive `to`, with '/' separators, sorted.
+fn zip_folder(dir: &Path, to: &Path) -> Result<(), String> {
+    let mut files = Vec::new();
+    collect(dir, dir, &mut files)?;
+    files.sort();
+    let file = fs::File::create(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for (name, path) in files {
+        zip.start_file(name, options).map_err(|e| e.to_string())?;
+        let bytes = fs::read(&path).map_err(|e| e.to_string())?;
+        zip.write_all(&bytes).map_err(|e| e.to_string())?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, PathBuf)>) -> Result<(), String> {
+    for entry in fs::read_dir(dir).map_err(|e| e.to_string())? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        if path.is_dir() {
+            collect(root, &path, out)?;
+        } else {
+            let rel = path.strip_prefix(root).expect("below root");
+            let name = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy())
+                .collect::<Vec<_>>()
+                .join("/");
+            out.push((name, path));
+        }
+    }
+    Ok(())
+}
