@@ -15,6 +15,8 @@ pub mod logging;
 pub mod model;
 pub mod snapshot;
 pub mod state;
+#[cfg(feature = "testing")]
+pub mod testing;
 pub mod units;
 
 pub use description::{guid, model_description};
