@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Runs every check and test: formatting, clippy, the Rust tests, packaging of the FMUs, and the
+# Python tests that load the FMUs in fmpy.
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+cd "$ROOT"
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --release -- -D warnings
+cargo test --workspace --release
+cargo run --release -q -p harness -- dist
+"$PYTHON" -m pytest tests -q

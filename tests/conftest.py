@@ -1,0 +1,95 @@
+"""Shared fixtures: the packed FMUs (built by `heli dist` before pytest runs) and a small
+driver around fmpy's FMU2Slave that records the FMU's log lines."""
+
+import ctypes
+import pathlib
+import shutil
+import tempfile
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.logging import addLoggerProxy
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PLANT_FMU = ROOT / 'dist' / 'HeliPlant.fmu'
+
+
+@pytest.fixture(scope='session')
+def plant_fmu():
+    if not PLANT_FMU.exists():
+        pytest.fail(f'{PLANT_FMU} is missing: run `cargo run --release -p harness -- dist` first')
+    return str(PLANT_FMU)
+
+
+@pytest.fixture(scope='session')
+def plant_unzipped(plant_fmu):
+    d = extract(plant_fmu, tempfile.mkdtemp())
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+class Driven:
+    """An FMU instance driven step by step, with its log lines in `self.log`."""
+
+    def __init__(self, unzipped, name='plant', guid=None, logging_on=False):
+        self.md = read_model_description(unzipped)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.log = []
+
+        def logger(env, instance, status, category, message):
+            self.log.append((status, category.decode(), message.decode()))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.fmu = FMU2Slave(guid=guid or self.md.guid, unzipDirectory=unzipped,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        self.t = 0.0
+
+    def set(self, **values):
+        for name, value in values.items():
+            if isinstance(value, bool):
+                self.fmu.setBoolean([self.vr[name]], [value])
+            else:
+                self.fmu.setReal([self.vr[name]], [float(value)])
+
+    def initialize(self, tolerance=None, **start):
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
+        self.set(**start)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        return self
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def step(self, h):
+        self.fmu.doStep(self.t, h)
+        self.t += h
+
+    def run_to(self, t_end, h):
+        while self.t < t_end - 1e-12:
+            self.step(min(h, t_end - self.t))
+
+    def messages(self):
+        return [m for _, _, m in self.log]
+
+
+
+@pytest.fixture
+def plant(plant_unzipped):
+    made = []
+
+    def make(**kw):
+        d = Driven(plant_unzipped, **kw)
+        made.append(d)
+        return d
+
+    yield make
+    for d in made:
+        try:
+            d.fmu.freeInstance()
+        except Exception:
+            pass

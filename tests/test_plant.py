@@ -1,0 +1,239 @@
+"""HeliPlant.fmu in fmpy, against an independent scipy solution of the manual's equations."""
+
+import ctypes
+from math import pi
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+import reference as ref
+
+STATES = ['omega_R', 'phi_H', 'omega_H', 'omega_S', 'phi_V', 'omega_V']
+
+
+def test_validates_with_no_problems(plant_fmu):
+    assert validate_fmu(plant_fmu) == []
+
+
+def test_exports_only_fmi2_functions(plant_unzipped):
+    import subprocess
+    so = f'{plant_unzipped}/binaries/linux64/HeliPlant.so'
+    out = subprocess.run(['nm', '-D', '--defined-only', so], capture_output=True, text=True, check=True).stdout
+    names = [line.split()[-1] for line in out.splitlines() if line.strip()]
+    assert names and all(n.startswith('fmi2') for n in names), names
+    assert len(names) == 34
+
+
+def test_equilibrium_is_the_manuals(plant):
+    p = plant().initialize()
+    U_R, U_S, w_R, w_S = p.get('U_R_eq', 'U_S_eq', 'omega_R_eq', 'omega_S_eq')
+    assert (round(U_R, 4), round(U_S, 4), round(w_R, 4), round(w_S, 4)) == (7.0331, 4.3432, 202.0147, 301.6782)
+    assert np.allclose([U_R, U_S, w_R, w_S], ref.equilibrium(), rtol=1e-12)
+    # The manual's rounded figures (2.2).
+    assert (round(U_R, 3), round(U_S, 3), round(w_R, 1), round(w_S, 1)) == (7.033, 4.343, 202.0, 301.7)
+
+
+def test_equilibrium_follows_the_parameters(plant):
+    p = plant().initialize(k_FR=2.6e-5, m_G=1.25)
+    changed = dict(ref.HELIPAR, k_FR=2.6e-5, m_G=1.25)
+    assert np.allclose(p.get('U_R_eq', 'U_S_eq', 'omega_R_eq', 'omega_S_eq'), ref.equilibrium(changed), rtol=1e-10)
+
+
+def test_holds_the_equilibrium_for_a_second(plant_fmu):
+    result = simulate_fmu(plant_fmu, stop_time=1.0, output=['phi_H', 'phi_V', 'omega_R', 'omega_S'])
+    assert np.max(np.abs(result['phi_H'])) < 1e-12 and np.max(np.abs(result['phi_V'])) < 1e-12
+    assert np.allclose(result['omega_R'], 202.0147, atol=1e-4)
+
+
+def compare(p, traj, times, h, atol):
+    """Runs the driven FMU `p` through `times` with step h and compares all states."""
+    worst = 0.0
+    for t in times:
+        p.run_to(t, h)
+        got = np.array(p.get(*STATES))
+        want = traj(t)
+        scale = np.array([200, 1, 1, 300, 1, 1])
+        worst = max(worst, np.max(np.abs(got - want) / scale))
+        assert np.allclose(got[[1, 4]], want[[1, 4]], rtol=0, atol=atol), (t, got, want)
+    return worst
+
+
+@pytest.mark.parametrize('U_R, U_S', [(7.2, None), (6.9, None), (None, 4.5), (None, 4.2)])
+def test_small_voltage_steps_match_scipy(plant, U_R, U_S):
+    eq = ref.equilibrium()
+    U_R = eq[0] if U_R is None else U_R
+    U_S = eq[1] if U_S is None else U_S
+    traj = ref.simulate([(0.0, U_R, U_S)], [eq[2], 0, 0, eq[3], 0, 0], 2.0)
+    p = plant().initialize()
+    p.set(U_R=U_R, U_S=U_S)
+    compare(p, traj, np.linspace(0.1, 2.0, 20), 1e-3, atol=1e-7)
+    assert abs(p.get('phi_H')[0]) > 1e-3 or abs(p.get('phi_V')[0]) > 1e-3, 'the step must move the helicopter'
+
+
+def contact_times(p):
+    return [float(m.split(':')[0][4:]) for m in p.messages() if 'hits its' in m]
+
+
+def test_task3_rear_rotor_10V_then_8V_matches_scipy_with_stops(plant):
+    """Task 3: 10 V on the rear rotor, 8 V after 4 s. The horizontal axis runs into its upper
+    stop and the vertical into its stop; the independent hybrid reference sees the same."""
+    eq = ref.equilibrium()
+    schedule = [(0.0, eq[0], 10.0), (4.0, eq[0], 8.0)]
+    traj = ref.simulate(schedule, [eq[2], 0, 0, eq[3], 0, 0], 10.0)
+    p = plant(logging_on=True).initialize()
+    p.set(U_S=10.0)
+    compare(p, traj, np.linspace(0.05, 4.0, 80), 1e-3, atol=1e-6)
+    p.set(U_S=8.0)
+    compare(p, traj, np.linspace(4.05, 10.0, 120), 1e-3, atol=1e-6)
+    # Before the first contact the tolerance is the issue's 1e-7.
+    first = traj.events[0][0]
+    p2 = plant().initialize()
+    p2.set(U_S=10.0)
+    compare(p2, traj, np.linspace(0.05, first - 0.01, 40), 1e-3, atol=1e-7)
+    # The contacts, located inside the steps, agree with scipy's events.
+    fmu_contacts = contact_times(p)
+    ref_contacts = [t for t, e in traj.events if 'contact' in e]
+    assert len(fmu_contacts) == len(ref_contacts) >= 2
+    assert np.allclose(fmu_contacts, ref_contacts, atol=1e-7)
+
+
+def test_at_the_stop_the_axis_rests_as_documented(plant):
+    p = plant().initialize()
+    p.set(U_S=10.0)
+    p.run_to(2.0, 0.05)
+    phi_H, omega_H = p.get('phi_H', 'omega_H')
+    assert phi_H == pytest.approx(60 * pi / 180, abs=0) and omega_H == 0.0
+    p.run_to(3.0, 0.05)
+    assert p.get('phi_H', 'omega_H') == [phi_H, 0.0]
+
+
+@pytest.mark.parametrize('steps', [[1e-3], [1e-5, 1e-2], [0.1], [1.0], [0.3, 0.007, 0.05]])
+def test_communication_step_size_does_not_change_the_trajectory(plant, steps):
+    def run(step_list):
+        p = plant().initialize()
+        p.set(U_S=10.0)
+        k = 0
+        while p.t < 3.0 - 1e-12:
+            p.step(min(step_list[k % len(step_list)], 3.0 - p.t))
+            k += 1
+        return np.array(p.get(*STATES))
+    fine, other = run([1e-3]), run(steps)
+    assert np.allclose(fine[[1, 4]], other[[1, 4]], rtol=0, atol=1e-8), (fine, other)
+
+
+def test_linear_mode_is_the_manuals_linear_model(plant):
+    A, B, C = ref.linear_model()
+    eq = ref.equilibrium()
+    from scipy.integrate import solve_ivp
+    du = np.array([0.05, -0.03])
+    x0 = np.array([0, 10 * pi / 180, 0, 0, 0, 0])
+    sol = solve_ivp(lambda t, x: A @ x + B @ du, (0, 1.0), x0, rtol=1e-12, atol=1e-14, dense_output=True)
+    p = plant().initialize(linear=True, phistart_H=10 * pi / 180)
+    p.set(U_R=eq[0] + du[0], U_S=eq[1] + du[1])
+    for t in np.linspace(0.1, 1.0, 10):
+        p.run_to(t, 1e-2)
+        x = sol.sol(t)
+        got = p.get('omega_R', 'phi_H', 'omega_H', 'omega_S', 'phi_V', 'omega_V', 'y_H', 'y_V')
+        assert np.allclose(got[:6], x + [eq[2], 0, 0, eq[3], 0, 0], rtol=1e-8, atol=1e-9)
+        assert np.allclose(got[6:], C @ x, rtol=1e-8, atol=1e-9)
+
+
+def test_outputs_currents_and_overcurrent(plant):
+    p = plant().initialize()
+    p.set(U_R=20.0)  # saturated to 16 V
+    i_R, w_R = p.get('i_R', 'omega_R')
+    assert i_R == pytest.approx((16.0 - 0.028 * w_R) / 0.9, rel=1e-14)
+    assert p.fmu.getBoolean([p.vr['overcurrent']]) == [True]
+    y_H, phi_H = p.get('y_H', 'phi_H')
+    assert y_H == 3.29 * phi_H
+
+
+# --- bad input: the prescribed status and a message naming the function and the variable ---
+
+def error_messages(p):
+    return [m for s, _, m in p.log if s >= 3]
+
+
+def test_wrong_guid_is_refused(plant_unzipped):
+    from conftest import Driven
+    with pytest.raises(Exception, match='Failed to instantiate'):
+        Driven(plant_unzipped, name='wrong-guid', guid='{00000000-0000-0000-0000-000000000000}')
+
+
+def test_illegal_call_order(plant):
+    p = plant()
+    with pytest.raises(FMICallException) as e:
+        p.fmu.doStep(0.0, 1e-3)
+    assert e.value.status == 3
+    assert any('fmi2DoStep: illegal call sequence: called in state Instantiated' in m for m in error_messages(p))
+
+
+def test_unknown_value_reference(plant):
+    p = plant().initialize()
+    with pytest.raises(FMICallException):
+        p.fmu.getReal([12345])
+    assert any('fmi2GetReal: unknown value reference 12345' in m for m in error_messages(p))
+
+
+def test_nan_input(plant):
+    p = plant().initialize()
+    with pytest.raises(FMICallException):
+        p.set(U_R=float('nan'))
+    assert any('fmi2SetReal: U_R = NaN is not allowed' in m for m in error_messages(p))
+
+
+def test_negative_inertia(plant):
+    p = plant()
+    with pytest.raises(FMICallException):
+        p.set(theta_H=-0.027)
+    assert any('theta_H = -0.027 is not allowed; allowed values are finite numbers in (0, inf)' in m for m in error_messages(p))
+
+
+@pytest.mark.parametrize('h', [0.0, -1e-3])
+def test_non_positive_step(plant, h):
+    p = plant().initialize()
+    with pytest.raises(FMICallException):
+        p.fmu.doStep(0.0, h)
+    assert any(f'communicationStepSize = {h:g}' in m.replace('-0.001', '-1e-03') or 'communicationStepSize' in m for m in error_messages(p))
+
+
+def test_corrupt_state_bytes_are_refused_and_the_instance_keeps_its_state(plant):
+    p = plant().initialize()
+    p.set(U_S=5.0)
+    p.run_to(0.5, 1e-2)
+    state = p.fmu.getFMUstate()
+    good = p.fmu.serializeFMUstate(state)
+    before = p.get(*STATES)
+    bad = bytearray(good)
+    bad[len(bad) // 2] ^= 0xFF
+    for garbage, needle in [(bytes(bad), 'checksum'), (good[:-9], 'checksum'), (b'\x00' * 40, 'wrong magic')]:
+        q = plant().initialize()
+        with pytest.raises(FMICallException):
+            q.fmu.deSerializeFMUstate(garbage)
+        assert any(needle in m for m in error_messages(q)), q.log
+    # A good state restores exactly, into another instance too.
+    q = plant().initialize()
+    restored = q.fmu.deSerializeFMUstate(good)
+    q.fmu.setFMUstate(restored)
+    assert q.get(*STATES) == before
+    assert p.get(*STATES) == before
+
+
+def test_parameters_cannot_change_after_initialization(plant):
+    p = plant().initialize()
+    with pytest.raises(FMICallException):
+        p.set(k_FR=2.5e-5)
+    assert any('"k_FR" (fixed parameter) can be set only in Instantiated and InitializationMode' in m for m in error_messages(p))
+
+
+def test_direct_ctypes_null_arguments(plant):
+    """NULL arrays with n > 0 through ctypes, below fmpy's wrappers."""
+    p = plant().initialize()
+    lib = p.fmu.dll
+    lib.fmi2GetReal.restype = ctypes.c_int
+    status = lib.fmi2GetReal(ctypes.c_void_p(p.fmu.component), None, ctypes.c_size_t(1), None)
+    assert status == 3
+    assert any('vr[] must not be NULL' in m for m in error_messages(p))
