@@ -14,12 +14,20 @@ pub struct FmuCrate {
 }
 
 /// The FMUs this repository ships.
-pub const FMUS: &[FmuCrate] = &[FmuCrate {
-    package: "heli-plant",
-    library: "libheli_plant.so",
-    describe: "heli-plant-describe",
-    model_identifier: "HeliPlant",
-}];
+pub const FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        package: "heli-plant",
+        library: "libheli_plant.so",
+        describe: "heli-plant-describe",
+        model_identifier: "HeliPlant",
+    },
+    FmuCrate {
+        package: "heli-controller",
+        library: "libheli_controller.so",
+        describe: "heli-controller-describe",
+        model_identifier: "HeliController",
+    },
+];
 
 /// The workspace root (this crate's parent folder).
 pub fn workspace_root() -> PathBuf {

@@ -1,0 +1,125 @@
+//! The controller as a model for the FMI layer: parameters, inputs, the LTI state, and the
+//! exact step.
+#![allow(non_snake_case)]
+
+use crate::lead::{self, Design, Discrete, Lti, NW, NZ};
+use fmi2_export::{ModelError, StepContext, StepError};
+use nalgebra::SVector;
+
+/// The decoupled controllers of the lab: a double lead (2.9) on phi, a lead (2.8) on psi.
+#[derive(Debug, Clone)]
+pub struct HeliController {
+    pub design: Design,
+    /// Feed-forward voltages added to the compensator outputs: the equilibrium (2.5).
+    pub U_FF_phi: f64,
+    pub U_FF_psi: f64,
+    /// The manual's factor -1 on the phi loop (G11 has a negative gain), +1 on psi.
+    pub sign_phi: f64,
+    pub sign_psi: f64,
+    // Inputs.
+    pub y_H: f64,
+    pub y_V: f64,
+    pub phi_ref: f64,
+    pub psi_ref: f64,
+    sys: Lti,
+    discrete: Option<Discrete>,
+    z: SVector<f64, NZ>,
+}
+
+impl Default for HeliController {
+    /// The design chosen by `heli design` (see `crate::defaults`).
+    fn default() -> Self {
+        let design = crate::defaults::DESIGN;
+        HeliController {
+            design,
+            U_FF_phi: crate::defaults::U_FF_PHI,
+            U_FF_psi: crate::defaults::U_FF_PSI,
+            sign_phi: -1.0,
+            sign_psi: 1.0,
+            y_H: 0.0,
+            y_V: 0.0,
+            phi_ref: 0.0,
+            psi_ref: 0.0,
+            sys: lead::controller(&design),
+            discrete: None,
+            z: SVector::zeros(),
+        }
+    }
+}
+
+impl HeliController {
+    fn inputs(&self) -> SVector<f64, NW> {
+        SVector::from([self.phi_ref, self.psi_ref, self.y_H, self.y_V])
+    }
+
+    /// [U_R, U_S, e_phi, e_psi] now.
+    pub fn outputs(&self) -> [f64; 4] {
+        let y = lead::outputs(&self.sys, &self.z, &self.inputs());
+        [
+            self.U_FF_phi + self.sign_phi * y[0],
+            self.U_FF_psi + self.sign_psi * y[1],
+            y[2],
+            y[3],
+        ]
+    }
+}
+
+impl fmi2_export::Model for HeliController {
+    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+
+    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+        crate::variables::VARIABLES
+    }
+
+    fn update(&mut self) -> Result<(), ModelError> {
+        for (name, s) in [("sign_phi", self.sign_phi), ("sign_psi", self.sign_psi)] {
+            if s != 1.0 && s != -1.0 {
+                return Err(ModelError(format!(
+                    "{name} = {s} is not allowed; allowed values are -1 and +1"
+                )));
+            }
+        }
+        self.sys = lead::controller(&self.design);
+        self.discrete = None;
+        Ok(())
+    }
+
+    fn start(&mut self) {
+        // The filters start at the references, so that the start causes no transient; the
+        // compensators start at rest.
+        self.z = SVector::zeros();
+        self.z[0] = self.phi_ref;
+        self.z[1] = self.psi_ref;
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, _ctx: &mut StepContext) -> Result<(), StepError> {
+        if self.discrete.as_ref().is_none_or(|d| d.h != h) {
+            self.discrete = Some(lead::discretize(&self.sys, h));
+        }
+        let d = self.discrete.as_ref().expect("just made");
+        let z = d.Phi * self.z + d.Gamma * self.inputs();
+        if z.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Discard(format!(
+                "the controller state became non-finite with h = {h}"
+            )));
+        }
+        self.z = z;
+        Ok(())
+    }
+
+    fn save_internal(&self, out: &mut Vec<f64>) {
+        out.extend(self.z.iter());
+    }
+
+    fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
+        if data.len() != NZ || data.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError(format!(
+                "serialized controller state: {} values, expected {NZ} finite ones",
+                data.len()
+            )));
+        }
+        self.z = SVector::from_column_slice(data);
+        self.discrete = None;
+        Ok(())
+    }
+}
