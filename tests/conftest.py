@@ -13,13 +13,34 @@ from fmpy.logging import addLoggerProxy
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANT_FMU = ROOT / 'dist' / 'HeliPlant.fmu'
+CONTROLLER_FMU = ROOT / 'dist' / 'HeliController.fmu'
+HELI = ROOT / 'target' / 'release' / 'heli'
+
+
+def _built(path):
+    if not path.exists():
+        pytest.fail(f'{path} is missing: run `cargo run --release -p harness -- dist` first')
+    return str(path)
 
 
 @pytest.fixture(scope='session')
 def plant_fmu():
-    if not PLANT_FMU.exists():
-        pytest.fail(f'{PLANT_FMU} is missing: run `cargo run --release -p harness -- dist` first')
-    return str(PLANT_FMU)
+    return _built(PLANT_FMU)
+
+
+@pytest.fixture(scope='session')
+def controller_fmu():
+    return _built(CONTROLLER_FMU)
+
+
+@pytest.fixture(scope='session')
+def design_report():
+    """`heli design --json`, run once."""
+    import json
+    import subprocess
+    out = subprocess.run([_built(HELI), 'design', '--json', '--plots', str(ROOT / 'out' / 'design')],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
 
 
 @pytest.fixture(scope='session')
@@ -78,18 +99,41 @@ class Driven:
 
 
 
-@pytest.fixture
-def plant(plant_unzipped):
+def _factory(unzipped):
     made = []
 
     def make(**kw):
-        d = Driven(plant_unzipped, **kw)
+        d = Driven(unzipped, **kw)
         made.append(d)
         return d
 
-    yield make
+    return make, made
+
+
+def _free(made):
     for d in made:
         try:
             d.fmu.freeInstance()
         except Exception:
             pass
+
+
+@pytest.fixture
+def plant(plant_unzipped):
+    make, made = _factory(plant_unzipped)
+    yield make
+    _free(made)
+
+
+@pytest.fixture(scope='session')
+def controller_unzipped(controller_fmu):
+    d = extract(controller_fmu, tempfile.mkdtemp())
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture
+def controller(controller_unzipped):
+    make, made = _factory(controller_unzipped)
+    yield make
+    _free(made)

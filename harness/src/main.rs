@@ -25,6 +25,33 @@ enum Command {
         #[arg(long, default_value = "dist")]
         out: PathBuf,
     },
+    /// The lab's design workflow (Tasks 4-8) from HeliPlant's parameters: linear model, G(s),
+    /// reduction, lead designs, margins, Nyquist, coupled and nonlinear checks.
+    Design {
+        /// Print the report as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Where the SVG plots go (Bode of G22, compensator and loop; Nyquist; step responses).
+        #[arg(long, default_value = "out/design")]
+        plots: PathBuf,
+    },
+}
+
+fn design(json: bool, plots: &std::path::Path) -> Result<(), String> {
+    let report = heli_design::design(&heli_plant::physics::Params::default())?;
+    let written = heli_design::plot::write_plots(&report, plots)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", report.text());
+        for p in written {
+            println!("plot: {}", p.display());
+        }
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -35,6 +62,7 @@ fn main() -> ExitCode {
                 println!("{}", f.display());
             }
         }),
+        Command::Design { json, plots } => design(json, &plots),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
