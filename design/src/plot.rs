@@ -15,6 +15,7 @@ fn lines(
     x_label: &str,
     y_label: &str,
     log_x: bool,
+    legend: SeriesLabelPosition,
     series: &[Series],
 ) -> Result<(), String> {
     let all = series.iter().flat_map(|s| s.1.iter());
@@ -63,6 +64,7 @@ fn lines(
             }
             chart
                 .configure_series_labels()
+                .position(legend.clone())
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -96,6 +98,7 @@ pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
         "omega [rad/s]",
         "|G| [dB]",
         true,
+        SeriesLabelPosition::LowerLeft,
         &[
             ("G22", mag(&b_g), BLUE),
             ("Gr_psi", mag(&b_c), GREEN),
@@ -110,6 +113,7 @@ pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
         "omega [rad/s]",
         "arg G [deg]",
         true,
+        SeriesLabelPosition::LowerLeft,
         &[
             ("G22", ph(&b_g), BLUE),
             ("Gr_psi", ph(&b_c), GREEN),
@@ -143,6 +147,7 @@ pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
         "Re",
         "Im",
         false,
+        SeriesLabelPosition::UpperLeft,
         &[
             ("-G11", ny(&g11.scaled(-1.0)), BLUE),
             ("-Gr_phi*G11", clip, RED),
@@ -162,6 +167,7 @@ pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
         "t [s]",
         "y",
         false,
+        SeriesLabelPosition::LowerRight,
         &[
             ("phi loop", step(&l_phi), RED),
             ("psi loop", step(&loop_psi), BLUE),
