@@ -79,7 +79,8 @@ fn lines(
     root.present().map_err(|e| e.to_string())
 }
 
-/// Writes bode_psi_magnitude.svg, bode_psi_phase.svg, nyquist_phi.svg and steps.svg into `dir`.
+/// Writes bode_psi_magnitude.svg, bode_psi_phase.svg, nyquist_phi.svg, steps.svg and
+/// compensator_steps.svg into `dir`.
 pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let (g11, g22) = &r.plants;
@@ -171,6 +172,25 @@ pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
         &[
             ("phi loop", step(&l_phi), RED),
             ("psi loop", step(&loop_psi), BLUE),
+        ],
+    )?;
+    written.push(p);
+    // Task 6.4: the compensators' own step responses.
+    let own = |g: &Zpk| {
+        let (num, den) = g.to_tf();
+        freq::step_response(&num, &den, 1e-3, 3.0)
+    };
+    let p = dir.join("compensator_steps.svg");
+    lines(
+        &p,
+        "Step responses of the compensators Gr_phi (2.9) and Gr_psi (2.8)",
+        "t [s]",
+        "u",
+        false,
+        SeriesLabelPosition::UpperRight,
+        &[
+            ("Gr_phi", own(&r.chosen.phi.lead.zpk()), RED),
+            ("Gr_psi", own(&gr_psi), BLUE),
         ],
     )?;
     written.push(p);
