@@ -1,0 +1,419 @@
+//! Importing an FMI 2.0 co-simulation FMU: extract it safely, read and check its
+//! modelDescription.xml, load its linux64 binary, instantiate it, and check every status.
+
+use crate::archive::{self, Extracted};
+use crate::fmu_log;
+use fmi_sys::fmi2::*;
+use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+use std::ffi::{CStr, CString};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The functions a co-simulation master calls; an FMU lacking one is refused when loaded.
+const REQUIRED: &[&str] = &[
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2GetReal",
+    "fmi2SetReal",
+    "fmi2GetInteger",
+    "fmi2SetInteger",
+    "fmi2GetBoolean",
+    "fmi2SetBoolean",
+    "fmi2DoStep",
+    "fmi2GetVersion",
+];
+
+/// A loaded FMU: its files, its description and its library, shared by its instances.
+pub struct Fmu {
+    pub path: PathBuf,
+    pub md: ModelDescription,
+    inner: Arc<Loaded>,
+}
+
+struct Loaded {
+    binding: Fmi2Binding,
+    // Kept alive while the library is loaded: its resources folder is the FMU's.
+    extracted: Extracted,
+}
+
+fn missing(b: &Fmi2Binding, name: &str) -> bool {
+    match name {
+        "fmi2Instantiate" => b.fmi2Instantiate.is_err(),
+        "fmi2FreeInstance" => b.fmi2FreeInstance.is_err(),
+        "fmi2SetupExperiment" => b.fmi2SetupExperiment.is_err(),
+        "fmi2EnterInitializationMode" => b.fmi2EnterInitializationMode.is_err(),
+        "fmi2ExitInitializationMode" => b.fmi2ExitInitializationMode.is_err(),
+        "fmi2Terminate" => b.fmi2Terminate.is_err(),
+        "fmi2GetReal" => b.fmi2GetReal.is_err(),
+        "fmi2SetReal" => b.fmi2SetReal.is_err(),
+        "fmi2GetInteger" => b.fmi2GetInteger.is_err(),
+        "fmi2SetInteger" => b.fmi2SetInteger.is_err(),
+        "fmi2GetBoolean" => b.fmi2GetBoolean.is_err(),
+        "fmi2SetBoolean" => b.fmi2SetBoolean.is_err(),
+        "fmi2DoStep" => b.fmi2DoStep.is_err(),
+        "fmi2GetVersion" => b.fmi2GetVersion.is_err(),
+        _ => false,
+    }
+}
+
+impl Fmu {
+    /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
+    /// binary and its functions.
+    pub fn open(path: &Path) -> Result<Fmu, String> {
+        let extracted = archive::extract(path, archive::Limits::default())?;
+        let xml_path = extracted.path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .map_err(|e| format!("{}: no readable modelDescription.xml: {e}", path.display()))?;
+        let md =
+            model_description::from_xml(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let Some(cs) = &md.co_simulation else {
+            return Err(format!(
+                "{}: \"{}\" is not a co-simulation FMU (its modelDescription.xml has no <CoSimulation> element)",
+                path.display(),
+                md.model_name
+            ));
+        };
+        let binary = extracted
+            .path()
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{}.so", cs.model_identifier));
+        if !binary.is_file() {
+            let found: Vec<String> = std::fs::read_dir(extracted.path().join("binaries"))
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
+                .unwrap_or_default();
+            return Err(format!(
+                "{}: no binary binaries/linux64/{}.so (platforms in the archive: {})",
+                path.display(),
+                cs.model_identifier,
+                if found.is_empty() {
+                    "none".into()
+                } else {
+                    found.join(", ")
+                }
+            ));
+        }
+        // SAFETY: loading an FMU's library runs its initializers; that is what importing means.
+        let binding = unsafe { Fmi2Binding::new(&binary) }
+            .map_err(|e| format!("{}: cannot load {}: {e}", path.display(), binary.display()))?;
+        let absent: Vec<&str> = REQUIRED
+            .iter()
+            .copied()
+            .filter(|f| missing(&binding, f))
+            .collect();
+        if !absent.is_empty() {
+            return Err(format!(
+                "{}: the binary does not export {}",
+                path.display(),
+                absent.join(", ")
+            ));
+        }
+        let version = unsafe { CStr::from_ptr(binding.fmi2GetVersion()) }
+            .to_string_lossy()
+            .into_owned();
+        if !version.starts_with("2.") {
+            return Err(format!(
+                "{}: fmi2GetVersion says \"{version}\", not 2.0",
+                path.display()
+            ));
+        }
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            md,
+            inner: Arc::new(Loaded { binding, extracted }),
+        })
+    }
+
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.md.variable(name)
+    }
+
+    /// Instantiates the FMU as `name`, with the harness's logger and the resource location URI.
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, String> {
+        fmu_log::install();
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            allocateMemory: Some(libc_calloc),
+            freeMemory: Some(libc_free),
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        });
+        let resources = self.inner.extracted.path().join("resources");
+        let uri = format!("file://{}", resources.display());
+        let (n, g, r) = (cstr(name), cstr(&self.md.guid), cstr(&uri));
+        let b = &self.inner.binding;
+        let c = unsafe {
+            b.fmi2Instantiate(
+                n.as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                g.as_ptr(),
+                r.as_ptr(),
+                &*callbacks,
+                0,
+                logging_on as i32,
+            )
+        };
+        if c.is_null() {
+            return Err(format!(
+                "{}: fmi2Instantiate of \"{name}\" returned NULL{}",
+                self.path.display(),
+                fmu_log::last_lines(name)
+            ));
+        }
+        Ok(Instance {
+            name: name.to_string(),
+            component: c,
+            inner: self.inner.clone(),
+            _callbacks: callbacks,
+            freed: false,
+        })
+    }
+}
+
+unsafe extern "C" fn libc_calloc(n: usize, size: usize) -> *mut std::ffi::c_void {
+    unsafe { calloc(n, size) }
+}
+
+unsafe extern "C" fn libc_free(p: *mut std::ffi::c_void) {
+    unsafe { free(p) }
+}
+
+unsafe extern "C" {
+    fn calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
+    fn free(p: *mut std::ffi::c_void);
+}
+
+fn cstr(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).expect("NUL replaced")
+}
+
+/// How an FMI call went wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CallError {
+    /// fmi2Discard: the run ends here, cleanly.
+    Discard(String),
+    /// fmi2Error or fmi2Fatal, with the FMU's last log lines.
+    Failed(String),
+}
+
+impl fmt::Display for CallError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CallError::Discard(m) | CallError::Failed(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<CallError> for String {
+    fn from(e: CallError) -> String {
+        e.to_string()
+    }
+}
+
+/// One instance of an FMU.
+pub struct Instance {
+    pub name: String,
+    component: fmi2Component,
+    inner: Arc<Loaded>,
+    _callbacks: Box<fmi2CallbackFunctions>,
+    freed: bool,
+}
+
+const STATUS: [&str; 6] = [
+    "fmi2OK",
+    "fmi2Warning",
+    "fmi2Discard",
+    "fmi2Error",
+    "fmi2Fatal",
+    "fmi2Pending",
+];
+
+impl Instance {
+    fn check(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
+        let label = STATUS
+            .get(status as usize)
+            .copied()
+            .unwrap_or("an unknown status");
+        match status {
+            s if s == fmi2Status_fmi2OK => Ok(()),
+            s if s == fmi2Status_fmi2Warning => {
+                log::warn!(target: "heli", "{}: {function} returned fmi2Warning", self.name);
+                Ok(())
+            }
+            s if s == fmi2Status_fmi2Discard => Err(CallError::Discard(format!(
+                "{}: {function} returned fmi2Discard{}",
+                self.name,
+                fmu_log::last_lines(&self.name)
+            ))),
+            _ => Err(CallError::Failed(format!(
+                "{}: {function} returned {label}{}",
+                self.name,
+                fmu_log::last_lines(&self.name)
+            ))),
+        }
+    }
+
+    fn b(&self) -> &Fmi2Binding {
+        &self.inner.binding
+    }
+
+    pub fn setup_experiment(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), CallError> {
+        let s = unsafe {
+            self.b().fmi2SetupExperiment(
+                self.component,
+                tolerance.is_some() as i32,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s)
+    }
+
+    pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
+        self.check("fmi2EnterInitializationMode", unsafe {
+            self.b().fmi2EnterInitializationMode(self.component)
+        })
+    }
+
+    pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
+        self.check("fmi2ExitInitializationMode", unsafe {
+            self.b().fmi2ExitInitializationMode(self.component)
+        })
+    }
+
+    pub fn terminate(&self) -> Result<(), CallError> {
+        self.check("fmi2Terminate", unsafe {
+            self.b().fmi2Terminate(self.component)
+        })
+    }
+
+    pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
+        self.check("fmi2DoStep", unsafe {
+            self.b().fmi2DoStep(self.component, t, h, 1)
+        })
+    }
+
+    pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+        self.check("fmi2GetReal", unsafe {
+            self.b()
+                .fmi2GetReal(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        })
+    }
+
+    pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
+        self.check("fmi2SetReal", unsafe {
+            self.b()
+                .fmi2SetReal(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        })
+    }
+
+    pub fn get_integer(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        self.check("fmi2GetInteger", unsafe {
+            self.b()
+                .fmi2GetInteger(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        })
+    }
+
+    pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+        self.check("fmi2SetInteger", unsafe {
+            self.b()
+                .fmi2SetInteger(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        })
+    }
+
+    pub fn get_boolean(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        self.check("fmi2GetBoolean", unsafe {
+            self.b()
+                .fmi2GetBoolean(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        })
+    }
+
+    pub fn set_boolean(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+        self.check("fmi2SetBoolean", unsafe {
+            self.b()
+                .fmi2SetBoolean(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        })
+    }
+
+    /// Reads one variable of any numeric type as f64 (Booleans as 0 or 1).
+    pub fn get(&self, v: &ScalarVariable) -> Result<f64, CallError> {
+        let vr = [v.value_reference];
+        match v.kind {
+            VariableType::Real => {
+                let mut x = [0.0];
+                self.get_real(&vr, &mut x)?;
+                Ok(x[0])
+            }
+            VariableType::Integer | VariableType::Enumeration => {
+                let mut x = [0];
+                self.get_integer(&vr, &mut x)?;
+                Ok(x[0] as f64)
+            }
+            VariableType::Boolean => {
+                let mut x = [0];
+                self.get_boolean(&vr, &mut x)?;
+                Ok((x[0] != 0) as i32 as f64)
+            }
+            VariableType::String => Err(CallError::Failed(format!(
+                "{}: String variable \"{}\" cannot be read as a number",
+                self.name, v.name
+            ))),
+        }
+    }
+
+    /// Writes one variable of any numeric type from f64.
+    pub fn set(&self, v: &ScalarVariable, x: f64) -> Result<(), CallError> {
+        let vr = [v.value_reference];
+        match v.kind {
+            VariableType::Real => self.set_real(&vr, &[x]),
+            VariableType::Integer | VariableType::Enumeration => {
+                self.set_integer(&vr, &[x.round() as i32])
+            }
+            VariableType::Boolean => self.set_boolean(&vr, &[(x != 0.0) as i32]),
+            VariableType::String => Err(CallError::Failed(format!(
+                "{}: String variable \"{}\" cannot be set from a number",
+                self.name, v.name
+            ))),
+        }
+    }
+
+    /// Terminates (when it can) and frees the instance.
+    pub fn free(mut self) {
+        self.release();
+    }
+
+    fn release(&mut self) {
+        if !self.freed {
+            unsafe { self.b().fmi2FreeInstance(self.component) };
+            self.freed = true;
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        self.release();
+    }
+}
+
+/// Whether a variable is an input a master may connect to.
+pub fn is_input(v: &ScalarVariable) -> bool {
+    v.causality == Causality::Input
+}

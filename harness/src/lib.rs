@@ -1,0 +1,20 @@
+//! The co-simulation harness of the helicopter lab, usable on any FMI 2.0 co-simulation FMU.
+//!
+//! - [`archive`]: safe extraction of `.fmu` files; [`fmu`]: loading, instantiation and
+//!   status-checked calls; [`fmu_log`]: where the FMUs' log lines go.
+//! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
+//! - [`master`]: the system, ordered by direct feedthrough, and its run.
+//! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
+//! - [`dist`]: building and packing this repository's FMUs.
+
+pub mod archive;
+pub mod check;
+pub mod dist;
+pub mod fmu;
+pub mod fmu_log;
+pub mod master;
+pub mod plot;
+pub mod results;
+pub mod scenario;
+pub mod signal;
+pub mod summary;

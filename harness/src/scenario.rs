@@ -1,0 +1,282 @@
+//! Scenario files (TOML): which FMUs, their parameters, connections, external input signals,
+//! timing, what to record and what to summarize.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A value given to a parameter or start value.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Bool(bool),
+    Number(f64),
+}
+
+impl Value {
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Value::Bool(b) => b as i32 as f64,
+            Value::Number(x) => x,
+        }
+    }
+}
+
+/// One FMU instance of the system.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuSpec {
+    /// The instance name, unique in the scenario.
+    pub name: String,
+    /// The .fmu file, relative to the scenario file.
+    pub path: PathBuf,
+    /// Parameters and start values, set before initialization.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Value>,
+}
+
+/// `from = "plant.y_H"`, `to = "controller.y_H"`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Connection {
+    pub from: String,
+    pub to: String,
+}
+
+/// How a table is interpolated between its rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    #[default]
+    Linear,
+    Hold,
+}
+
+/// An external input signal.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Signal {
+    Constant {
+        value: f64,
+    },
+    /// `before` until `time`, then `after`.
+    Step {
+        time: f64,
+        before: f64,
+        after: f64,
+    },
+    /// `from` until `start`, linearly to `to` at `end`, then `to`.
+    Ramp {
+        start: f64,
+        end: f64,
+        from: f64,
+        to: f64,
+    },
+    /// offset + amplitude sin(2 pi frequency t + phase), frequency in Hz, phase in rad.
+    Sine {
+        amplitude: f64,
+        frequency: f64,
+        #[serde(default)]
+        phase: f64,
+        #[serde(default)]
+        offset: f64,
+    },
+    /// A CSV table (relative to the scenario file) with a time column and a value column.
+    Table {
+        path: PathBuf,
+        #[serde(default = "time_column")]
+        time: String,
+        column: String,
+        #[serde(default)]
+        interpolation: Interpolation,
+    },
+}
+
+fn time_column() -> String {
+    "time".into()
+}
+
+/// `to = "controller.phi_ref"` driven by `signal`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Input {
+    pub to: String,
+    pub signal: Signal,
+}
+
+/// What to do with an algebraic loop among the connections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LoopPolicy {
+    /// Report it by name and stop.
+    #[default]
+    Error,
+    /// Solve it by fixed-point iteration at each communication point.
+    Iterate,
+}
+
+/// A controlled axis for the summary: its output, and its reference (a variable or a value).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSummary {
+    pub name: String,
+    pub output: String,
+    #[serde(default)]
+    pub reference: Option<String>,
+    #[serde(default)]
+    pub reference_value: Option<f64>,
+}
+
+/// A signal with a limit for the summary: its peak and the time it spends beyond the limit.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitSummary {
+    pub signal: String,
+    pub limit: f64,
+}
+
+/// What the summary reports.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SummarySpec {
+    #[serde(default)]
+    pub axis: Vec<AxisSummary>,
+    #[serde(default)]
+    pub limit: Vec<LimitSummary>,
+    /// Boolean signals whose time true is reported (e.g. plant.overcurrent).
+    #[serde(default)]
+    pub flag: Vec<String>,
+}
+
+/// The lab's heli_record.csv (Task 15, Heli_data_log.m): PHI_desired, PHI_actual, PSI_desired,
+/// PSI_actual, one row per output interval, no time column.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabRecord {
+    pub path: PathBuf,
+    pub phi_desired: String,
+    pub phi_actual: String,
+    pub psi_desired: String,
+    pub psi_actual: String,
+}
+
+/// A whole scenario.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub start: f64,
+    pub stop: f64,
+    /// The communication step size.
+    pub step: f64,
+    /// Recording interval; a multiple of `step`, by default `step`.
+    pub output_interval: Option<f64>,
+    /// Relative tolerance given to every FMU's fmi2SetupExperiment.
+    pub tolerance: Option<f64>,
+    #[serde(rename = "fmu")]
+    pub fmus: Vec<FmuSpec>,
+    #[serde(default, rename = "connection")]
+    pub connections: Vec<Connection>,
+    #[serde(default, rename = "input")]
+    pub inputs: Vec<Input>,
+    /// Variables to record, "instance.variable"; empty: every output of every instance.
+    #[serde(default)]
+    pub record: Vec<String>,
+    #[serde(default)]
+    pub algebraic_loops: LoopPolicy,
+    #[serde(default = "max_iterations")]
+    pub max_iterations: usize,
+    #[serde(default = "iteration_tolerance")]
+    pub iteration_tolerance: f64,
+    #[serde(default)]
+    pub summary: SummarySpec,
+    pub lab_record: Option<LabRecord>,
+    /// The folder of the scenario file; paths are relative to it.
+    #[serde(skip)]
+    pub dir: PathBuf,
+}
+
+fn max_iterations() -> usize {
+    100
+}
+
+fn iteration_tolerance() -> f64 {
+    1e-12
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let mut s: Scenario =
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        s.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        s.check().map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(s)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(format!("step = {} must be a finite number > 0", self.step));
+        }
+        if !(self.stop.is_finite() && self.stop > self.start) {
+            return Err(format!(
+                "stop = {} must be after start = {}",
+                self.stop, self.start
+            ));
+        }
+        let ratio = self.output_interval.unwrap_or(self.step) / self.step;
+        if (ratio - ratio.round()).abs() > 1e-9 || ratio < 0.5 {
+            return Err(format!(
+                "output_interval = {} must be a whole multiple of step = {}",
+                self.output_interval.unwrap_or(0.0),
+                self.step
+            ));
+        }
+        let mut names = std::collections::HashSet::new();
+        for f in &self.fmus {
+            if f.name.is_empty() || f.name.contains('.') {
+                return Err(format!(
+                    "[[fmu]] name \"{}\" must be non-empty and without '.'",
+                    f.name
+                ));
+            }
+            if !names.insert(&f.name) {
+                return Err(format!("[[fmu]] name \"{}\" is used twice", f.name));
+            }
+        }
+        if self.fmus.is_empty() {
+            return Err("the scenario names no [[fmu]]".into());
+        }
+        Ok(())
+    }
+
+    /// Recording every `record_every` communication steps.
+    pub fn record_every(&self) -> usize {
+        (self.output_interval.unwrap_or(self.step) / self.step).round() as usize
+    }
+
+    /// The number of communication steps.
+    pub fn steps(&self) -> usize {
+        ((self.stop - self.start) / self.step - 1e-9).ceil() as usize
+    }
+
+    /// A path of the scenario, relative to its folder.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.dir.join(p)
+        }
+    }
+}
+
+/// Splits "instance.variable" at the first '.'.
+pub fn split_name(full: &str) -> Result<(&str, &str), String> {
+    full.split_once('.')
+        .filter(|(a, b)| !a.is_empty() && !b.is_empty())
+        .ok_or_else(|| format!("\"{full}\" is not of the form instance.variable"))
+}

@@ -1,0 +1,156 @@
+//! The summary of a run: per axis rise time, overshoot, settling time (2 %) and steady-state
+//! error; per limited signal its peak and the time beyond the limit; per flag the time it is true.
+
+use crate::master::Run;
+use crate::scenario::SummarySpec;
+use serde::Serialize;
+
+/// The figures of one controlled axis.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct AxisFigures {
+    pub name: String,
+    pub initial: f64,
+    pub target: f64,
+    /// From 10 % to 90 % of the way from the initial value to the target [s].
+    pub rise_time: Option<f64>,
+    /// Beyond the target, relative to the distance travelled [%].
+    pub overshoot_percent: Option<f64>,
+    /// Last time the output is outside 2 % of the distance (or of the initial error) [s].
+    pub settling_time: Option<f64>,
+    /// target - output at the end.
+    pub steady_state_error: f64,
+}
+
+/// The figures of one limited signal.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LimitFigures {
+    pub signal: String,
+    pub limit: f64,
+    pub peak: f64,
+    pub time_beyond: f64,
+}
+
+/// The whole summary.
+#[derive(Debug, Clone, Serialize, PartialEq, Default)]
+pub struct Summary {
+    pub axes: Vec<AxisFigures>,
+    pub limits: Vec<LimitFigures>,
+    pub flags: Vec<(String, f64)>,
+}
+
+fn col(run: &Run, name: &str) -> Result<Vec<f64>, String> {
+    run.column(name)
+        .ok_or_else(|| format!("summary: \"{name}\" is not recorded (add it to record)"))
+}
+
+/// Time spent where `pred` holds, by the recorded intervals.
+fn time_where(t: &[f64], y: &[f64], pred: impl Fn(f64) -> bool) -> f64 {
+    // `+ 0.0`: an empty float sum is -0.0.
+    t.windows(2)
+        .zip(y)
+        .filter(|(_, &v)| pred(v))
+        .map(|(w, _)| w[1] - w[0])
+        .sum::<f64>()
+        + 0.0
+}
+
+/// Computes the summary of `run`.
+pub fn summarize(run: &Run, spec: &SummarySpec) -> Result<Summary, String> {
+    let t = run.times();
+    let mut s = Summary::default();
+    for a in &spec.axis {
+        let y = col(run, &a.output)?;
+        let target = match (&a.reference, a.reference_value) {
+            (Some(r), _) => *col(run, r)?.last().expect("rows"),
+            (None, Some(v)) => v,
+            (None, None) => 0.0,
+        };
+        let y0 = y[0];
+        let dist = target - y0;
+        let end = *y.last().expect("rows");
+        let (mut rise, mut overshoot) = (None, None);
+        let band = if dist.abs() > 1e-12 {
+            0.02 * dist.abs()
+        } else {
+            0.02 * y.iter().map(|v| (v - target).abs()).fold(0.0, f64::max)
+        };
+        if dist.abs() > 1e-12 {
+            let frac = |v: f64| (v - y0) / dist;
+            let t10 = t
+                .iter()
+                .zip(&y)
+                .find(|(_, &v)| frac(v) >= 0.1)
+                .map(|(t, _)| *t);
+            let t90 = t
+                .iter()
+                .zip(&y)
+                .find(|(_, &v)| frac(v) >= 0.9)
+                .map(|(t, _)| *t);
+            rise = t10.zip(t90).map(|(a, b)| b - a);
+            overshoot =
+                Some((y.iter().map(|&v| frac(v)).fold(f64::MIN, f64::max) - 1.0).max(0.0) * 100.0);
+        }
+        let outside = y.iter().rposition(|v| (v - target).abs() > band);
+        let settling = match outside {
+            None => Some(t[0]),
+            Some(i) if i + 1 < t.len() => Some(t[i + 1]),
+            Some(_) => None,
+        };
+        s.axes.push(AxisFigures {
+            name: a.name.clone(),
+            initial: y0,
+            target,
+            rise_time: rise,
+            overshoot_percent: overshoot,
+            settling_time: settling,
+            steady_state_error: target - end,
+        });
+    }
+    for l in &spec.limit {
+        let y = col(run, &l.signal)?;
+        s.limits.push(LimitFigures {
+            signal: l.signal.clone(),
+            limit: l.limit,
+            peak: y.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+            time_beyond: time_where(&t, &y, |v| v.abs() > l.limit),
+        });
+    }
+    for f in &spec.flag {
+        let y = col(run, f)?;
+        s.flags.push((f.clone(), time_where(&t, &y, |v| v != 0.0)));
+    }
+    Ok(s)
+}
+
+fn opt(x: Option<f64>, unit: &str) -> String {
+    x.map_or("-".into(), |v| format!("{v:.4} {unit}"))
+}
+
+impl Summary {
+    /// The summary as text.
+    pub fn text(&self) -> String {
+        let mut out = String::new();
+        for a in &self.axes {
+            out.push_str(&format!(
+                "{}: {:.6} -> {:.6}: rise {}, overshoot {}, settling (2 %) {}, steady-state error {:.3e}\n",
+                a.name,
+                a.initial,
+                a.target,
+                opt(a.rise_time, "s"),
+                a.overshoot_percent.map_or("-".into(), |v| format!("{v:.2} %")),
+                opt(a.settling_time, "s"),
+                a.steady_state_error
+            ));
+        }
+        for l in &self.limits {
+            out.push_str(&format!(
+                "{}: peak {:.4}, beyond {} for {:.4} s\n",
+                l.signal, l.peak, l.limit, l.time_beyond
+            ));
+        }
+        for (f, t) in &self.flags {
+            out.push_str(&format!("{f}: true for {t:.4} s\n"));
+        }
+        out
+    }
+}
