@@ -48,13 +48,9 @@ pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> Result<(), 
     let mut w = create(path)?;
     let err = |e: std::io::Error| format!("{}: {e}", path.display());
     writeln!(w, "PHI_desired,PHI_actual,PSI_desired,PSI_actual").map_err(err)?;
-    for i in 0..cols[0].len() {
-        writeln!(
-            w,
-            "{:?},{:?},{:?},{:?}",
-            cols[0][i], cols[1][i], cols[2][i], cols[3][i]
-        )
-        .map_err(err)?;
+    let [a, b, c, d] = &cols;
+    for (((a, b), c), d) in a.iter().zip(b).zip(c).zip(d) {
+        writeln!(w, "{a:?},{b:?},{c:?},{d:?}").map_err(err)?;
     }
     w.flush().map_err(err)
 }
