@@ -48,15 +48,28 @@ fn run(cmd: &mut Command) -> Result<(), String> {
     }
 }
 
-/// Builds every FMU crate in release mode and writes `<out>/<id>.fmu`; returns their paths.
+/// The small FMU the harness's own tests use.
+pub const TEST_GAIN: FmuCrate = FmuCrate {
+    package: "test-fmu-gain",
+    library: "libtest_fmu_gain.so",
+    describe: "test-fmu-gain-describe",
+    model_identifier: "Gain",
+};
+
+/// Builds this repository's FMU crates in release mode and writes `<out>/<id>.fmu`.
 pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
+    build_and_pack(FMUS, out)
+}
+
+/// Builds `fmus` in release mode and writes `<out>/<id>.fmu` for each; returns their paths.
+pub fn build_and_pack(fmus: &[FmuCrate], out: &Path) -> Result<Vec<PathBuf>, String> {
     let root = workspace_root();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut build = Command::new(&cargo);
     build
         .current_dir(&root)
         .args(["build", "--release", "--quiet"]);
-    for f in FMUS {
+    for f in fmus {
         build.args(["-p", f.package]);
     }
     run(&mut build)?;
@@ -66,7 +79,7 @@ pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
     let release = target.join("release");
     fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
-    for f in FMUS {
+    for f in fmus {
         let staging = out.join(format!(".{}", f.model_identifier));
         let _ = fs::remove_dir_all(&staging);
         run(Command::new(release.join(f.describe)).arg(&staging))?;
@@ -86,7 +99,7 @@ pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// Packs the files below `dir` into the zip archive `to`, with '/' separators, sorted.
-fn zip_folder(dir: &Path, to: &Path) -> Result<(), String> {
+pub fn zip_folder(dir: &Path, to: &Path) -> Result<(), String> {
     let mut files = Vec::new();
     collect(dir, dir, &mut files)?;
     files.sort();

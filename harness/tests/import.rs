@@ -1,0 +1,304 @@
+//! The importer and the master against the tests' own FMU (Gain) and broken archives.
+
+use harness::archive::{self, Limits};
+use harness::fmu::Fmu;
+use harness::master::System;
+use harness::scenario::Scenario;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Gain.fmu, built and packed once for all tests.
+fn gain_fmu() -> PathBuf {
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let out = harness::dist::workspace_root()
+            .join("target")
+            .join("test-fmus");
+        harness::dist::build_and_pack(&[harness::dist::TEST_GAIN], &out)
+            .expect("builds Gain.fmu")
+            .remove(0)
+    })
+    .clone()
+}
+
+fn scenario(dir: &Path, body: &str) -> Result<Scenario, String> {
+    let text = body.replace("GAIN", &gain_fmu().display().to_string());
+    let path = dir.join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    Scenario::load(&path)
+}
+
+fn run(body: &str) -> Result<harness::master::Run, String> {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), body)?;
+    let mut sys = System::build(&s, false)?;
+    sys.run(&s, |_| {})
+}
+
+const HEAD: &str = "stop = 1.0\nstep = 0.1\n";
+
+#[test]
+fn feedthrough_orders_the_exchange_whatever_the_file_order() {
+    // b is listed first and depends on a through a's direct feedthrough y = k u.
+    let r = run(&format!(
+        "{HEAD}record = [\"b.y\", \"b.x\", \"a.y\"]\n\
+         [[fmu]]\nname = \"b\"\npath = \"GAIN\"\nparameters = {{ k = 3.0 }}\n\
+         [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 2.0 }}\n\
+         [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n\
+         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"constant\", value = 1.5 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        r.column("b.y").unwrap(),
+        vec![9.0; 11],
+        "b.y = 3 * (2 * 1.5) from the first point on"
+    );
+    let x = r.column("b.x").unwrap();
+    for (t, x) in r.times().iter().zip(x) {
+        assert!((x - 3.0 * t).abs() < 1e-12, "b.x({t}) = {x}");
+    }
+}
+
+const LOOP: &str = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = { k = 0.5, c = 1.0 }\n\
+    [[fmu]]\nname = \"b\"\npath = \"GAIN\"\nparameters = { k = 0.5, c = 1.0 }\n\
+    [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n[[connection]]\nfrom = \"b.y\"\nto = \"a.u\"\n";
+
+#[test]
+fn an_algebraic_loop_is_named() {
+    let e = run(&format!("{HEAD}{LOOP}")).err().expect("refused");
+    assert!(
+        e.contains("algebraic loop")
+            && (e.contains("a.y -> b.u -> b.y -> a.u -> a.y")
+                || e.contains("b.y -> a.u -> a.y -> b.u -> b.y")),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_algebraic_loop_is_solved_when_asked() {
+    let r = run(&format!(
+        "{HEAD}algebraic_loops = \"iterate\"\nrecord = [\"a.y\", \"b.y\"]\n{LOOP}"
+    ))
+    .unwrap();
+    // y = 0.5 y + 1 in both: y = 2.
+    for y in r
+        .column("a.y")
+        .unwrap()
+        .into_iter()
+        .chain(r.column("b.y").unwrap())
+    {
+        assert!((y - 2.0).abs() < 1e-10, "{y}");
+    }
+}
+
+#[test]
+fn discard_ends_the_run_cleanly_and_error_stops_it_with_the_fmus_words() {
+    let r = run(&format!("{HEAD}record = [\"g.x\"]\n[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ discard_at = 0.5 }}\n")).unwrap();
+    let why = r.ended_early.clone().expect("ended early");
+    assert!(
+        why.contains("t = 0.5") && why.contains("fmi2Discard") && why.contains("asked to discard"),
+        "{why}"
+    );
+    assert_eq!(*r.times().last().unwrap(), 0.5);
+    let e = run(&format!(
+        "{HEAD}[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ error_at = 0.3 }}\n"
+    ))
+    .err()
+    .expect("fails");
+    assert!(
+        e.contains("fmi2DoStep returned fmi2Error")
+            && e.contains("asked to fail from t = 0.3")
+            && e.contains("[g]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn connections_are_checked() {
+    let two = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n[[fmu]]\nname = \"b\"\npath = \"GAIN\"\n";
+    for (conn, needle) in [
+        (
+            "from = \"a.nope\"\nto = \"b.u\"",
+            "has no variable \"nope\"",
+        ),
+        ("from = \"c.y\"\nto = \"b.u\"", "there is no instance \"c\""),
+        (
+            "from = \"a.u\"\nto = \"b.u\"",
+            "\"a.u\" has causality input, not output",
+        ),
+        (
+            "from = \"a.y\"\nto = \"b.y\"",
+            "\"b.y\" has causality output, not input",
+        ),
+        ("from = \"a.x\"\nto = \"b.u\"", "units differ (V.s -> V)"),
+        (
+            "from = \"a.y\"\nto = \"b.k\"",
+            "has causality parameter, not input",
+        ),
+    ] {
+        let e = run(&format!("{HEAD}{two}[[connection]]\n{conn}\n"))
+            .err()
+            .expect("refused");
+        assert!(
+            e.contains("connection 1") && e.contains(needle),
+            "{needle}: {e}"
+        );
+    }
+    let e = run(&format!("{HEAD}{two}[[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n[[input]]\nto = \"b.u\"\nsignal = {{ kind = \"constant\", value = 1 }}\n")).err().unwrap();
+    assert!(e.contains("already driven by connection 1"), "{e}");
+    let e = run(&format!(
+        "{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ kk = 1.0 }}\n"
+    ))
+    .err()
+    .unwrap();
+    assert!(e.contains("has no variable \"kk\""), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let e = scenario(dir.path(), "stop = 1.0\nstep = 0.1\nbogus = 3\n")
+        .err()
+        .unwrap();
+    assert!(e.contains("bogus"), "{e}");
+}
+
+/// A copy of Gain.fmu with its entries changed by `edit` (name, bytes) -> Some(new) or None to drop.
+fn rewritten(
+    edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>,
+    extra: &[(&str, &[u8])],
+) -> tempfile::NamedTempFile {
+    let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
+    let out = tempfile::Builder::new().suffix(".fmu").tempfile().unwrap();
+    let mut w = zip::ZipWriter::new(std::fs::File::create(out.path()).unwrap());
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for i in 0..src.len() {
+        let mut e = src.by_index(i).unwrap();
+        let name = e.name().to_string();
+        let mut bytes = Vec::new();
+        e.read_to_end(&mut bytes).unwrap();
+        if let Some((n, b)) = edit(&name, bytes) {
+            w.start_file(n, opts).unwrap();
+            w.write_all(&b).unwrap();
+        }
+    }
+    for (n, b) in extra {
+        w.start_file(*n, opts).unwrap();
+        w.write_all(b).unwrap();
+    }
+    w.finish().unwrap();
+    out
+}
+
+fn keep(n: &str, b: Vec<u8>) -> Option<(String, Vec<u8>)> {
+    Some((n.to_string(), b))
+}
+
+#[test]
+fn broken_archives_are_refused_with_a_reason() {
+    let slip = rewritten(keep, &[("../evil.txt", b"x")]);
+    assert!(Fmu::open(slip.path())
+        .err()
+        .unwrap()
+        .contains("points outside the extraction folder"));
+    let abs = rewritten(keep, &[("/tmp/evil.txt", b"x")]);
+    assert!(Fmu::open(abs.path())
+        .err()
+        .unwrap()
+        .contains("points outside"));
+    let no_bin = rewritten(
+        |n, b| {
+            if n.starts_with("binaries/") {
+                None
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(no_bin.path()).err().unwrap();
+    assert!(e.contains("no binary binaries/linux64/Gain.so"), "{e}");
+    let bad_xml = rewritten(
+        |n, b| {
+            if n == "modelDescription.xml" {
+                keep(n, b[..b.len() / 2].to_vec())
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(bad_xml.path()).err().unwrap();
+    assert!(e.contains("modelDescription.xml line"), "{e}");
+    let guid = rewritten(
+        |n, b| {
+            if n == "modelDescription.xml" {
+                let text = String::from_utf8(b).unwrap();
+                let start = text.find("guid=\"").unwrap() + 6;
+                let end = start + text[start..].find('"').unwrap();
+                keep(
+                    n,
+                    format!(
+                        "{}{{00000000-1111-2222-3333-444444444444}}{}",
+                        &text[..start],
+                        &text[end..]
+                    )
+                    .into_bytes(),
+                )
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let fmu = Fmu::open(guid.path()).unwrap();
+    let e = fmu.instantiate("wrong-guid", false).err().unwrap();
+    assert!(
+        e.contains("returned NULL") && e.contains("does not match the GUID of this binary"),
+        "{e}"
+    );
+    // A symbolic link entry.
+    let link = tempfile::Builder::new().suffix(".fmu").tempfile().unwrap();
+    let mut w = zip::ZipWriter::new(std::fs::File::create(link.path()).unwrap());
+    w.add_symlink(
+        "modelDescription.xml",
+        "/etc/passwd",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    w.finish().unwrap();
+    assert!(Fmu::open(link.path())
+        .err()
+        .unwrap()
+        .contains("symbolic link"));
+    // A bomb: 20 MB of zeros, over a 1 MB limit and far over the ratio.
+    let zeros = vec![0u8; 20 << 20];
+    let bomb = rewritten(keep, &[("resources/zeros.bin", &zeros)]);
+    let e = archive::extract(
+        bomb.path(),
+        Limits {
+            max_total: 1 << 20,
+            ..Limits::default()
+        },
+    )
+    .err()
+    .unwrap();
+    assert!(e.contains("zip bomb") || e.contains("unpacks to"), "{e}");
+    let e = archive::extract(bomb.path(), Limits::default())
+        .err()
+        .unwrap();
+    assert!(e.contains("zip bomb"), "{e}");
+    let not_zip = tempfile::NamedTempFile::new().unwrap();
+    std::fs::write(not_zip.path(), b"hello").unwrap();
+    assert!(Fmu::open(not_zip.path())
+        .err()
+        .unwrap()
+        .contains("not a zip archive"));
+}
+
+#[test]
+fn the_extraction_folder_is_removed() {
+    let x = archive::extract(&gain_fmu(), Limits::default()).unwrap();
+    let dir = x.path().to_path_buf();
+    assert!(dir.join("modelDescription.xml").is_file());
+    drop(x);
+    assert!(!dir.exists());
+}
