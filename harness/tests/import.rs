@@ -66,7 +66,7 @@ const LOOP: &str = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = { k = 0
 
 #[test]
 fn an_algebraic_loop_is_named() {
-    let e = run(&format!("{HEAD}{LOOP}")).err().expect("refused");
+    let e = run(&format!("{HEAD}{LOOP}")).expect_err("refused");
     assert!(
         e.contains("algebraic loop")
             && (e.contains("a.y -> b.u -> b.y -> a.u -> a.y")
@@ -104,8 +104,7 @@ fn discard_ends_the_run_cleanly_and_error_stops_it_with_the_fmus_words() {
     let e = run(&format!(
         "{HEAD}[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ error_at = 0.3 }}\n"
     ))
-    .err()
-    .expect("fails");
+    .expect_err("fails");
     assert!(
         e.contains("fmi2DoStep returned fmi2Error")
             && e.contains("asked to fail from t = 0.3")
@@ -137,9 +136,7 @@ fn connections_are_checked() {
             "has causality parameter, not input",
         ),
     ] {
-        let e = run(&format!("{HEAD}{two}[[connection]]\n{conn}\n"))
-            .err()
-            .expect("refused");
+        let e = run(&format!("{HEAD}{two}[[connection]]\n{conn}\n")).expect_err("refused");
         assert!(
             e.contains("connection 1") && e.contains(needle),
             "{needle}: {e}"
