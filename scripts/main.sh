@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job: builds and packs the FMUs into dist/, then runs the lab's Task 3 open-loop
-# experiment on HeliPlant.fmu, writing out/task3_open_loop.csv and printing a summary.
+# The main job: builds and packs the FMUs into dist/, then runs the lab's Task 9.2 closed loop
+# (the controllers on the nonlinear helicopter from phi_H(0) = 10 deg) with the harness,
+# writing out/task9_2_nonlinear.csv, .svg and .summary.txt.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
 cargo run --release -q -p harness -- dist
-"$PYTHON" examples/task3_open_loop.py dist/HeliPlant.fmu out/task3_open_loop.csv
+./target/release/heli run scenarios/task9_2_nonlinear.toml --out out

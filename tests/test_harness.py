@@ -1,0 +1,166 @@
+"""The harness (`heli run`, `heli check`) on the lab's scenarios, against an independent master
+written here with fmpy's FMU2Slave, and against the references in references/."""
+
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy.util import read_csv
+
+from conftest import HELI, ROOT, Driven
+
+SCENARIOS = sorted(p.stem for p in (ROOT / 'scenarios').glob('*.toml'))
+
+
+def heli(*args):
+    return subprocess.run([str(HELI), *map(str, args)], capture_output=True, text=True)
+
+
+@pytest.fixture(scope='module')
+def results(tmp_path_factory, plant_fmu, controller_fmu):
+    """Every scenario run once by the harness: name -> (csv path, stdout)."""
+    out = tmp_path_factory.mktemp('runs')
+    done = {}
+    for name in SCENARIOS:
+        r = heli('run', '--quiet', '--out', out, ROOT / 'scenarios' / f'{name}.toml')
+        assert r.returncode == 0, r.stderr
+        done[name] = (out / f'{name}.csv', r.stdout, out)
+    return done
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_scenario_matches_its_reference(results, name):
+    csv, _, _ = results[name]
+    r = heli('check', csv, ROOT / 'references' / f'{name}.csv')
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_every_scenario_has_a_reference():
+    assert SCENARIOS and all((ROOT / 'references' / f'{n}.csv').exists() for n in SCENARIOS)
+
+
+def fmpy_master(plant_dir, controller_dir, stop, h, every, phistart_H):
+    """The same closed loop as the harness, driven step by step with FMU2Slave: at each point
+    the plant's sensor voltages go to the controller, its voltages back to the plant, then
+    both step with their inputs held."""
+    p, c = Driven(plant_dir, name='plant'), Driven(controller_dir, name='controller')
+    for d in (p, c):
+        d.fmu.setupExperiment(startTime=0.0, stopTime=stop)
+    p.set(phistart_H=phistart_H)
+    vp, vc = p.vr, c.vr
+
+    def exchange():
+        y = p.fmu.getReal([vp['y_H'], vp['y_V']])
+        c.fmu.setReal([vc['y_H'], vc['y_V']], y)
+        u = c.fmu.getReal([vc['U_R'], vc['U_S']])
+        p.fmu.setReal([vp['U_R'], vp['U_S']], u)
+
+    for d in (p, c):
+        d.fmu.enterInitializationMode()
+    exchange()
+    for d in (p, c):
+        d.fmu.exitInitializationMode()
+    n = int(round(stop / h))
+    rows = []
+    for k in range(n + 1):
+        t = k * h
+        exchange()
+        if k % every == 0:
+            rows.append([t] + p.fmu.getReal([vp['phi_H'], vp['phi_V']]) + c.fmu.getReal([vc['U_R'], vc['U_S']]))
+        if k == n:
+            break
+        p.fmu.doStep(t, h)
+        c.fmu.doStep(t, h)
+    for d in (p, c):
+        d.fmu.terminate()
+        d.fmu.freeInstance()
+    return np.array(rows)
+
+
+def test_harness_equals_an_fmpy_driven_master(results, plant_unzipped, controller_unzipped):
+    csv, _, _ = results['task9_2_nonlinear']
+    h = read_csv(str(csv))
+    mine = fmpy_master(plant_unzipped, controller_unzipped, 10.0, 1e-3, 10, np.radians(10))
+    assert len(mine) == len(h)
+    assert np.allclose(h['time'], mine[:, 0], rtol=0, atol=1e-12)
+    for i, col in enumerate(['plant.phi_H', 'plant.phi_V', 'controller.U_R', 'controller.U_S'], start=1):
+        assert np.max(np.abs(h[col] - mine[:, i])) <= 1e-9, col
+
+
+def final(results, name, col):
+    return read_csv(str(results[name][0]))[col][-1]
+
+
+def test_task9_2_converges(results):
+    r = read_csv(str(results['task9_2_nonlinear'][0]))
+    assert abs(r['plant.phi_H'][-1]) < 1e-5 and abs(r['plant.phi_V'][-1]) < 1e-5
+    assert np.max(np.abs(r['plant.phi_H'])) < np.radians(60)  # never at a stop
+
+
+def test_task9_1_voltage_limits_change_the_response(results):
+    lim = read_csv(str(results['task9_1_linear_limited'][0]))
+    free = read_csv(str(results['task9_1_linear_unlimited'][0]))
+    assert np.max(np.abs(lim['plant.phi_H'] - free['plant.phi_H'])) > 0.05
+    assert abs(lim['plant.phi_H'][-1]) < 1e-5 and abs(free['plant.phi_H'][-1]) < 1e-5
+
+
+def test_lessons_learned_3_2(results):
+    # Reference steps: psi tracks exactly (G22 has an integrator), phi keeps a static error.
+    assert final(results, 'step_psi', 'plant.phi_V') == pytest.approx(np.radians(20), abs=1e-6)
+    ratio = final(results, 'step_phi', 'plant.phi_H') / np.radians(5)
+    assert 1.5 < ratio < 1.9, ratio
+    # The measured feed-forward voltages are input disturbances: constant errors on both axes.
+    assert final(results, 'measured_feedforward', 'plant.phi_H') == pytest.approx(0.0228, abs=5e-4)
+    assert final(results, 'measured_feedforward', 'plant.phi_V') == pytest.approx(-0.257, abs=2e-3)
+
+
+def test_task3_runs_into_both_stops(results):
+    r = read_csv(str(results['task3_open_loop'][0]))
+    assert r['plant.phi_H'][-1] == np.radians(60) and r['plant.phi_V'][-1] == pytest.approx(np.radians(170), abs=1e-12)
+
+
+def test_joystick_writes_the_labs_record(results):
+    _, _, out = results['joystick']
+    lines = (out / 'heli_record.csv').read_text().splitlines()
+    assert lines[0] == 'PHI_desired,PHI_actual,PSI_desired,PSI_actual'
+    assert len(lines) == 1 + 12001  # 12 s at 1 ms
+    data = np.loadtxt(out / 'heli_record.csv', delimiter=',', skiprows=1)
+    assert data.shape == (12001, 4)
+    assert np.max(data[:, 2]) == pytest.approx(0.35) and np.abs(data[-1, 3]) < 0.01
+
+
+def test_summary_reports_the_figures(results):
+    _, text, _ = results['task9_2_nonlinear']
+    assert 'phi: 0.174533 -> 0.000000: rise' in text and 'settling (2 %)' in text
+    assert 'controller.U_R: peak' in text and 'plant.overcurrent: true for' in text
+
+
+def test_check_names_the_first_violation(results, tmp_path):
+    csv, _, _ = results['task9_2_nonlinear']
+    ref = (ROOT / 'references' / 'task9_2_nonlinear.csv').read_text().splitlines()
+    cells = ref[101].split(',')
+    cells[1] = repr(float(cells[1]) + 1e-3)
+    ref[101] = ','.join(cells)
+    bad = tmp_path / 'bad.csv'
+    bad.write_text('\n'.join(ref) + '\n')
+    r = heli('check', csv, bad)
+    assert r.returncode == 1
+    assert 'plant.phi_H at t = 1' in r.stderr and 'but the reference is' in r.stderr, r.stderr
+    # The band method tolerates it when the band is wide enough, and not when it is narrow.
+    assert heli('check', '--band', '0.002', '--rel', '0.01', csv, bad).returncode == 0
+    assert heli('check', '--band', '0.0', '--rel', '1e-6', csv, bad).returncode == 1
+
+
+def test_bad_scenarios_exit_with_a_message(tmp_path):
+    s = (ROOT / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
+    for edit, needle in [
+        (s.replace('to = "controller.y_H"', 'to = "controller.y_Q"'), 'has no variable "y_Q"'),
+        (s.replace('stop = 10.0', 'stop = -1.0'), 'must be after start'),
+        (s.replace('../dist/HeliPlant.fmu', '../dist/Nope.fmu'), 'Nope.fmu: cannot open'),
+        (s + '\nnonsense = 1\n', 'nonsense'),
+    ]:
+        f = tmp_path / 'bad.toml'
+        f.write_text(edit.replace('../dist/', f'{ROOT}/dist/'))
+        r = heli('run', '--quiet', '--out', tmp_path, f)
+        assert r.returncode != 0 and needle in r.stderr, (needle, r.stderr)
