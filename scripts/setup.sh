@@ -1,15 +1,17 @@
 # Sourced by the other scripts: makes sure what the build and the tests need is installed.
 # - Debian's clang and libclang-dev: fmi-sys runs bindgen on the official FMI headers.
+# - Debian's libtbb12: the C++ engine in the ecospy wheel (a second SSP master in the tests).
 # - .venv: the pinned Python environment of tests/requirements.txt (fmpy, scipy, control, ...).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-if ! command -v clang >/dev/null 2>&1 || ! ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1; then
-    echo "setup: installing clang and libclang-dev (needed by bindgen in fmi-sys)" >&2
+if ! command -v clang >/dev/null 2>&1 || ! ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1 \
+    || ! ls /usr/lib/x86_64-linux-gnu/libtbb.so.12* >/dev/null 2>&1; then
+    echo "setup: installing clang, libclang-dev (bindgen in fmi-sys) and libtbb12 (ecospy)" >&2
     if [ "$(id -u)" -eq 0 ]; then
-        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-dev >/dev/null
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-dev libtbb12 >/dev/null
     else
-        echo "setup: please run: sudo apt-get install clang libclang-dev" >&2
+        echo "setup: please run: sudo apt-get install clang libclang-dev libtbb12" >&2
         exit 1
     fi
 fi

@@ -5,6 +5,7 @@
 //! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
 //! - [`master`]: the system, ordered by direct feedthrough, and its run.
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
+//! - [`ssp`]: the system as an SSP 1.0 package, written and read.
 //! - [`dist`]: building and packing this repository's FMUs.
 
 pub mod archive;
@@ -17,4 +18,5 @@ pub mod plot;
 pub mod results;
 pub mod scenario;
 pub mod signal;
+pub mod ssp;
 pub mod summary;

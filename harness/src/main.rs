@@ -1,7 +1,7 @@
 //! `heli`: the co-simulation harness of the helicopter lab.
 
 use clap::{Parser, Subcommand};
-use harness::{check, dist, fmu_log, master, plot, results, scenario, summary};
+use harness::{check, dist, fmu_log, master, plot, results, scenario, ssp, summary};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,7 +30,7 @@ enum Command {
     },
     /// Run a scenario (TOML): write the CSV, the SVG plot and the summary.
     Run {
-        /// The scenario file.
+        /// The scenario file (.toml), or an SSP package (.ssp) written by `heli ssp`.
         scenario: PathBuf,
         /// Where the results go: <out>/<scenario name>.csv, .svg, .summary.txt.
         #[arg(long, default_value = "out")]
@@ -41,6 +41,13 @@ enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+    },
+    /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
+    /// under resources/), which fmpy.ssp, ecospy and `heli run` can run.
+    Ssp {
+        scenario: PathBuf,
+        /// The .ssp file to write.
+        out: PathBuf,
     },
     /// Compare a result CSV with a reference CSV; exit 1 and name the first violation.
     Check {
@@ -93,7 +100,13 @@ fn design(json: bool, plots: &std::path::Path) -> Result<(), String> {
 const EXIT_VIOLATION: u8 = 1;
 
 fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
-    let s = scenario::Scenario::load(path)?;
+    // An SSP is extracted to a folder that lives until the run is over.
+    let (s, _ssp) = if path.extension().is_some_and(|e| e == "ssp") {
+        let loaded = ssp::load(path)?;
+        (loaded.scenario.clone(), Some(loaded))
+    } else {
+        (scenario::Scenario::load(path)?, None)
+    };
     let name = path
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
@@ -196,6 +209,14 @@ fn check_cmd(
     }
 }
 
+fn export_ssp(path: &Path, out: &Path) -> Result<(), String> {
+    let s = scenario::Scenario::load(path)?;
+    let system = master::System::build(&s, false)?;
+    ssp::export(&s, path, &system, out)?;
+    println!("{}", out.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     fmu_log::set_verbose(cli.verbose);
@@ -220,6 +241,7 @@ fn main() -> ExitCode {
             band,
             vars,
         } => check_cmd(&result, &reference, abs, rel, band, &vars),
+        Command::Ssp { scenario, out } => export_ssp(&scenario, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,407 @@
+//! The system of a scenario as an SSP 1.0 package: `SystemStructure.ssd` with the components,
+//! their connectors and connections and a parameter set, and the FMUs under `resources/`.
+//!
+//! SSP 1.0 has no place for the harness's timing, external signals, records and summary; they
+//! travel in an annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs and
+//! connections), which other tools ignore and `heli run` reads back.
+
+use crate::archive::{self, Extracted, Limits};
+use crate::master::System;
+use crate::scenario::{Scenario, Value};
+use model_description::{format_f64, VariableType};
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+const ANNOTATION: &str = "org.heli-fmu.scenario";
+/// The name of the parameter set of the system (ecospy selects it by name).
+pub const PARAMETER_SET: &str = "initialValues";
+
+type W = Writer<Vec<u8>>;
+
+fn start(w: &mut W, name: &str, attrs: &[(&str, &str)], empty: bool) {
+    let mut e = BytesStart::new(name);
+    for (k, v) in attrs {
+        e.push_attribute((*k, *v));
+    }
+    w.write_event(if empty {
+        Event::Empty(e)
+    } else {
+        Event::Start(e)
+    })
+    .expect("writes to memory");
+}
+
+fn end(w: &mut W, name: &str) {
+    w.write_event(Event::End(BytesEnd::new(name)))
+        .expect("writes to memory");
+}
+
+fn type_element(kind: VariableType) -> &'static str {
+    match kind {
+        VariableType::Real => "ssc:Real",
+        VariableType::Integer => "ssc:Integer",
+        VariableType::Boolean => "ssc:Boolean",
+        VariableType::String => "ssc:String",
+        VariableType::Enumeration => "ssc:Integer",
+    }
+}
+
+/// The scenario's TOML without what the SSD itself says (FMUs, connections).
+fn annotation_toml(text: &str) -> String {
+    let mut out = String::new();
+    let mut skipping = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            let sub_table_of_skipped =
+                skipping && (t.starts_with("[fmu.") || t.starts_with("[connection."));
+            skipping =
+                t.starts_with("[[fmu]]") || t.starts_with("[[connection]]") || sub_table_of_skipped;
+        }
+        if !skipping {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`.
+pub fn export(
+    s: &Scenario,
+    scenario_file: &Path,
+    system: &System,
+    to: &Path,
+) -> Result<(), String> {
+    let name = scenario_file
+        .file_stem()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "system".into());
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .expect("memory");
+    start(
+        &mut w,
+        "ssd:SystemStructureDescription",
+        &[
+            ("xmlns:ssd", SSD),
+            ("xmlns:ssc", SSC),
+            ("xmlns:ssv", SSV),
+            ("version", "1.0"),
+            ("name", &name),
+        ],
+        false,
+    );
+    start(&mut w, "ssd:System", &[("name", &name)], false);
+    // The parameters, with hierarchical names instance.variable.
+    start(&mut w, "ssd:ParameterBindings", &[], false);
+    start(&mut w, "ssd:ParameterBinding", &[], false);
+    start(&mut w, "ssd:ParameterValues", &[], false);
+    start(
+        &mut w,
+        "ssv:ParameterSet",
+        &[("version", "1.0"), ("name", PARAMETER_SET)],
+        false,
+    );
+    start(&mut w, "ssv:Parameters", &[], false);
+    for (spec, m) in s.fmus.iter().zip(&system.members) {
+        for (pname, value) in &spec.parameters {
+            let v = m
+                .fmu
+                .variable(pname)
+                .expect("checked when the system was built");
+            start(
+                &mut w,
+                "ssv:Parameter",
+                &[("name", &format!("{}.{pname}", spec.name))],
+                false,
+            );
+            let text = match (v.kind, value) {
+                (VariableType::Boolean, Value::Bool(b)) => b.to_string(),
+                (VariableType::Boolean, Value::Number(x)) => (*x != 0.0).to_string(),
+                (VariableType::Integer | VariableType::Enumeration, x) => {
+                    (x.as_f64().round() as i64).to_string()
+                }
+                (_, x) => format_f64(x.as_f64()),
+            };
+            let el = type_element(v.kind).replace("ssc:", "ssv:");
+            start(&mut w, &el, &[("value", &text)], true);
+            end(&mut w, "ssv:Parameter");
+        }
+    }
+    end(&mut w, "ssv:Parameters");
+    end(&mut w, "ssv:ParameterSet");
+    end(&mut w, "ssd:ParameterValues");
+    end(&mut w, "ssd:ParameterBinding");
+    end(&mut w, "ssd:ParameterBindings");
+    start(&mut w, "ssd:Elements", &[], false);
+    let mut sources: BTreeMap<String, PathBuf> = BTreeMap::new();
+    for m in &system.members {
+        let file = m
+            .fmu
+            .path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        sources.insert(file.clone(), m.fmu.path.clone());
+        start(
+            &mut w,
+            "ssd:Component",
+            &[
+                ("name", &m.name),
+                ("type", "application/x-fmu-sharedlibrary"),
+                ("source", &format!("resources/{file}")),
+            ],
+            false,
+        );
+        start(&mut w, "ssd:Connectors", &[], false);
+        // Every output, but only the inputs that a connection drives: SSP needs no more, and
+        // fmpy.ssp (0.3.32) wires an unconnected input connector to the previous connection's
+        // source.
+        let connected = |name: &str| {
+            system
+                .links
+                .iter()
+                .any(|l| system.members[l.to.member].name == m.name && l.to.var.name == name)
+        };
+        for v in m.fmu.md.model_variables.iter().filter(|v| {
+            v.causality == model_description::Causality::Output
+                || (v.causality == model_description::Causality::Input && connected(&v.name))
+        }) {
+            let kind = if v.causality == model_description::Causality::Input {
+                "input"
+            } else {
+                "output"
+            };
+            start(
+                &mut w,
+                "ssd:Connector",
+                &[("name", &v.name), ("kind", kind)],
+                false,
+            );
+            start(&mut w, type_element(v.kind), &[], true);
+            end(&mut w, "ssd:Connector");
+        }
+        end(&mut w, "ssd:Connectors");
+        end(&mut w, "ssd:Component");
+    }
+    end(&mut w, "ssd:Elements");
+    if !system.links.is_empty() {
+        start(&mut w, "ssd:Connections", &[], false);
+        for l in &system.links {
+            let (a, b) = (
+                &system.members[l.from.member].name,
+                &system.members[l.to.member].name,
+            );
+            start(
+                &mut w,
+                "ssd:Connection",
+                &[
+                    ("startElement", a),
+                    ("startConnector", &l.from.var.name),
+                    ("endElement", b),
+                    ("endConnector", &l.to.var.name),
+                ],
+                true,
+            );
+        }
+        end(&mut w, "ssd:Connections");
+    }
+    end(&mut w, "ssd:System");
+    start(
+        &mut w,
+        "ssd:DefaultExperiment",
+        &[
+            ("startTime", &format_f64(s.start)),
+            ("stopTime", &format_f64(s.stop)),
+        ],
+        true,
+    );
+    let text = std::fs::read_to_string(scenario_file)
+        .map_err(|e| format!("{}: {e}", scenario_file.display()))?;
+    start(&mut w, "ssd:Annotations", &[], false);
+    start(&mut w, "ssc:Annotation", &[("type", ANNOTATION)], false);
+    start(
+        &mut w,
+        "heli:Scenario",
+        &[
+            ("xmlns:heli", "urn:heli-fmu:scenario"),
+            ("toml", &annotation_toml(&text)),
+        ],
+        true,
+    );
+    end(&mut w, "ssc:Annotation");
+    end(&mut w, "ssd:Annotations");
+    end(&mut w, "ssd:SystemStructureDescription");
+    let ssd = w.into_inner();
+    // Tables of external signals go along, next to the SSD, as the scenario refers to them.
+    let file =
+        std::fs::File::create(to).map_err(|e| format!("cannot write {}: {e}", to.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {
+        zip.start_file(name, opts).map_err(|e| e.to_string())?;
+        zip.write_all(bytes).map_err(|e| e.to_string())
+    };
+    put("SystemStructure.ssd", &ssd)?;
+    for (file, path) in &sources {
+        put(
+            &format!("resources/{file}"),
+            &std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?,
+        )?;
+    }
+    for inp in &s.inputs {
+        if let crate::scenario::Signal::Table { path, .. } = &inp.signal {
+            let bytes =
+                std::fs::read(s.resolve(path)).map_err(|e| format!("{}: {e}", path.display()))?;
+            put(&path.to_string_lossy(), &bytes)?;
+        }
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// An SSP read back: the scenario and the folder it was extracted to (removed on drop).
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub extracted: Extracted,
+}
+
+fn local(name: &[u8]) -> String {
+    let n = String::from_utf8_lossy(name);
+    n.rsplit(':').next().unwrap_or(&n).to_string()
+}
+
+/// Reads an SSP package: its components, connections and parameter set, and the harness's
+/// annotation for timing, signals, records and summary (without it: DefaultExperiment's
+/// start and stop, 1000 steps, every output recorded).
+pub fn load(path: &Path) -> Result<Loaded, String> {
+    let extracted = archive::extract(path, Limits::default())?;
+    let ssd_path = extracted.path().join("SystemStructure.ssd");
+    let text = std::fs::read_to_string(&ssd_path)
+        .map_err(|e| format!("{}: no SystemStructure.ssd: {e}", path.display()))?;
+    let mut r = quick_xml::Reader::from_str(&text);
+    r.config_mut().trim_text(true);
+    let (mut components, mut connections, mut parameters) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut start_time, mut stop_time, mut toml_text) = (0.0, None, None);
+    let mut parameter: Option<String> = None;
+    let mut depth_component = 0usize;
+    loop {
+        let ev = r
+            .read_event()
+            .map_err(|e| format!("{}: SystemStructure.ssd: {e}", path.display()))?;
+        let (e, is_start) = match &ev {
+            Event::Start(e) => (e.clone(), true),
+            Event::Empty(e) => (e.clone(), false),
+            Event::End(e) => {
+                if local(e.name().as_ref()) == "Parameter" {
+                    parameter = None;
+                }
+                if local(e.name().as_ref()) == "Component" {
+                    depth_component = 0;
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let attr = |k: &str| -> Option<String> {
+            e.attributes()
+                .filter_map(|a| a.ok())
+                .find(|a| local(a.key.as_ref()) == k)
+                .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
+        };
+        match local(e.name().as_ref()).as_str() {
+            "Component" => {
+                components.push((
+                    attr("name").unwrap_or_default(),
+                    attr("source").unwrap_or_default(),
+                ));
+                depth_component = is_start as usize;
+            }
+            "Connection" => connections.push((
+                attr("startElement"),
+                attr("startConnector"),
+                attr("endElement"),
+                attr("endConnector"),
+            )),
+            "Parameter" => parameter = attr("name"),
+            "Real" | "Integer" | "Boolean" if parameter.is_some() && depth_component == 0 => {
+                let v = attr("value").ok_or_else(|| {
+                    format!("{}: parameter {:?} has no value", path.display(), parameter)
+                })?;
+                let value = match v.as_str() {
+                    "true" => Value::Bool(true),
+                    "false" => Value::Bool(false),
+                    x => Value::Number(x.parse().map_err(|_| {
+                        format!(
+                            "{}: parameter {:?} = \"{x}\" is not a number",
+                            path.display(),
+                            parameter
+                        )
+                    })?),
+                };
+                parameters.push((parameter.clone().expect("checked"), value));
+            }
+            "DefaultExperiment" => {
+                start_time = attr("startTime")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0.0);
+                stop_time = attr("stopTime").and_then(|v| v.parse().ok());
+            }
+            "Scenario" => toml_text = attr("toml"),
+            _ => {}
+        }
+    }
+    let mut toml_body = toml_text.unwrap_or_else(|| {
+        let stop = stop_time.unwrap_or(1.0);
+        format!(
+            "start = {start_time:?}\nstop = {stop:?}\nstep = {:?}\n",
+            (stop - start_time) / 1000.0
+        )
+    });
+    // The FMUs, their parameters and the connections, from the SSD.
+    for (name, source) in &components {
+        toml_body.push_str(&format!(
+            "\n[[fmu]]\nname = {name:?}\npath = {source:?}\n[fmu.parameters]\n"
+        ));
+        for (p, v) in parameters
+            .iter()
+            .filter_map(|(p, v)| p.strip_prefix(&format!("{name}.")).map(|rest| (rest, v)))
+        {
+            let text = match v {
+                Value::Bool(b) => b.to_string(),
+                Value::Number(x) => format!("{x:?}"),
+            };
+            toml_body.push_str(&format!("{p:?} = {text}\n"));
+        }
+    }
+    for (a, ac, b, bc) in &connections {
+        match (a, ac, b, bc) {
+            (Some(a), Some(ac), Some(b), Some(bc)) => toml_body.push_str(&format!(
+                "\n[[connection]]\nfrom = \"{a}.{ac}\"\nto = \"{b}.{bc}\"\n"
+            )),
+            _ => {
+                return Err(format!(
+                    "{}: connections to the system's own connectors are not supported",
+                    path.display()
+                ))
+            }
+        }
+    }
+    let scenario_path = extracted.path().join("scenario.toml");
+    std::fs::write(&scenario_path, toml_body).map_err(|e| e.to_string())?;
+    let scenario = Scenario::load(&scenario_path)
+        .map_err(|e| format!("{} (as read from the SSP): {e}", path.display()))?;
+    Ok(Loaded {
+        scenario,
+        extracted,
+    })
+}
