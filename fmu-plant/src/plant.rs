@@ -174,7 +174,13 @@ impl HeliPlant {
         if self.linear {
             return g; // the linear model of Task 9.1 has neither stops nor kinks
         }
-        let torque = self.torques(x, u_r, u_s);
+        // The torques matter only for an axis at rest on a stop; in free flight they are not
+        // computed (this runs twice per integrator step).
+        let torque = if contact.iter().any(|c| *c != Contact::Free) {
+            self.torques(x, u_r, u_s)
+        } else {
+            [0.0; 2]
+        };
         for (a, axis) in AXES.iter().enumerate() {
             let (lo, hi) = self.limits(a);
             match contact[a] {

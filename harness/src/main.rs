@@ -126,6 +126,7 @@ fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    let run_time = started.elapsed().as_secs_f64();
     let r = result?;
     let csv = out.join(format!("{name}.csv"));
     results::write_csv(&r, &csv)?;
@@ -156,11 +157,12 @@ fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
     } else {
         print!("{text}");
         println!(
-            "wrote {} and {} ({} points, {:.3} s wall time)",
+            "wrote {} and {} ({} points; the run took {:.4} s of wall time, {:.0} times faster than real time)",
             csv.display(),
             svg.display(),
             r.times().len(),
-            started.elapsed().as_secs_f64()
+            run_time,
+            (s.stop - s.start) / run_time
         );
     }
     match r.ended_early {
