@@ -863,21 +863,40 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| OK) }
 }
 
-/// The answer of a status function: a value, or Discard because the kind is undefined here.
-fn status_kind_undefined<M: Model>(
-    inst: &Instance<M>,
-    function: &str,
+/// A status function: checks the state and the value pointer, then answers `kind` with
+/// `answer`; `None` means the kind is not defined for this function here (fmi2Discard, since
+/// fmi2DoStep never returns fmi2Pending).
+unsafe fn status_query<M: Model, T>(
+    c: fmi2Component,
+    function: &'static str,
     kind: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
-    inst.log(
-        DISCARD,
-        DISCARD_STATUS,
-        &format!(
-            "{function}: status kind {kind} is not defined for this function here \
-             (fmi2DoStep never returns fmi2Pending)"
-        ),
-    );
-    DISCARD_STATUS
+    unsafe {
+        with::<M>(c, function, state::GET_STATUS, |inst| {
+            if value.is_null() {
+                return null(inst, function, "value");
+            }
+            match answer(inst, kind) {
+                Some(v) => {
+                    *value = v;
+                    OK
+                }
+                None => {
+                    inst.log(
+                        DISCARD,
+                        DISCARD_STATUS,
+                        &format!(
+                            "{function}: status kind {kind} is not defined for this function here \
+                             (fmi2DoStep never returns fmi2Pending)"
+                        ),
+                    );
+                    DISCARD_STATUS
+                }
+            }
+        })
+    }
 }
 
 pub unsafe fn get_status<M: Model>(
@@ -885,15 +904,7 @@ pub unsafe fn get_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetStatus";
-    unsafe {
-        with::<M>(c, F, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, F, "value");
-            }
-            status_kind_undefined(inst, F, kind)
-        })
-    }
+    unsafe { status_query::<M, _>(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
 pub unsafe fn get_real_status<M: Model>(
@@ -901,18 +912,9 @@ pub unsafe fn get_real_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetRealStatus";
     unsafe {
-        with::<M>(c, F, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, F, "value");
-            }
-            if kind == fmi2StatusKind_fmi2LastSuccessfulTime {
-                *value = inst.last_successful_time;
-                OK
-            } else {
-                status_kind_undefined(inst, F, kind)
-            }
+        status_query::<M, _>(c, "fmi2GetRealStatus", kind, value, |inst, k| {
+            (k == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(inst.last_successful_time)
         })
     }
 }
@@ -922,15 +924,7 @@ pub unsafe fn get_integer_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetIntegerStatus";
-    unsafe {
-        with::<M>(c, F, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, F, "value");
-            }
-            status_kind_undefined(inst, F, kind)
-        })
-    }
+    unsafe { status_query::<M, _>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
 pub unsafe fn get_boolean_status<M: Model>(
@@ -938,20 +932,11 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetBooleanStatus";
+    // A discarded step leaves the model intact: the master may retry with a smaller step, so
+    // the FMU never asks to terminate.
     unsafe {
-        with::<M>(c, F, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, F, "value");
-            }
-            if kind == fmi2StatusKind_fmi2Terminated {
-                // A discarded step leaves the model intact: the master may retry with a smaller
-                // step, so the FMU never asks to terminate.
-                *value = fmi2False as fmi2Boolean;
-                OK
-            } else {
-                status_kind_undefined(inst, F, kind)
-            }
+        status_query::<M, _>(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
+            (k == fmi2StatusKind_fmi2Terminated).then_some(fmi2False as fmi2Boolean)
         })
     }
 }
@@ -961,13 +946,5 @@ pub unsafe fn get_string_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetStringStatus";
-    unsafe {
-        with::<M>(c, F, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return null(inst, F, "value");
-            }
-            status_kind_undefined(inst, F, kind)
-        })
-    }
+    unsafe { status_query::<M, _>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }

@@ -23,8 +23,25 @@ pub const INFO: ModelInfo = ModelInfo {
 
 const INF: Option<f64> = None;
 
-/// A fixed parameter of Helipar.m: `param!(field, vr, unit, min, max, exclusive_min, "text")`.
+/// A fixed parameter: `param!(field, vr, unit, min, max, exclusive_min, "text")` for a field of
+/// Helipar.m's `Params`, or `param!(self field, ...)` for a field of the plant itself.
 macro_rules! param {
+    (self $field:ident, $vr:expr, $unit:expr, $desc:expr) => {
+        Variable {
+            description: $desc,
+            unit: $unit,
+            ..Variable::new(
+                stringify!($field),
+                $vr,
+                Causality::Parameter,
+                Variability::Fixed,
+                Access::Real {
+                    get: |m: &HeliPlant| m.$field,
+                    set: Some(|m: &mut HeliPlant, x| m.$field = x),
+                },
+            )
+        }
+    };
     ($field:ident, $vr:expr, $unit:expr, $min:expr, $max:expr, $excl:expr, $desc:expr) => {
         Variable {
             description: $desc,
@@ -489,62 +506,10 @@ pub static VARIABLES: &[Variable<HeliPlant>] = &[
         "Vertical angle sensor gain"
     ),
     // Initial state
-    Variable {
-        description: "Initial horizontal angle (Helipar.m phistart_H)",
-        unit: "rad",
-        ..Variable::new(
-            "phistart_H",
-            40,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Real {
-                get: |m| m.phistart_H,
-                set: Some(|m, x| m.phistart_H = x),
-            },
-        )
-    },
-    Variable {
-        description: "Initial vertical angle (Helipar.m phistart_V)",
-        unit: "rad",
-        ..Variable::new(
-            "phistart_V",
-            41,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Real {
-                get: |m| m.phistart_V,
-                set: Some(|m, x| m.phistart_V = x),
-            },
-        )
-    },
-    Variable {
-        description: "Initial main rotor speed, used when rotors_start_at_equilibrium is false",
-        unit: "rad/s",
-        ..Variable::new(
-            "omegastart_R",
-            42,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Real {
-                get: |m| m.omegastart_R,
-                set: Some(|m, x| m.omegastart_R = x),
-            },
-        )
-    },
-    Variable {
-        description: "Initial rear rotor speed, used when rotors_start_at_equilibrium is false",
-        unit: "rad/s",
-        ..Variable::new(
-            "omegastart_S",
-            43,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Real {
-                get: |m| m.omegastart_S,
-                set: Some(|m, x| m.omegastart_S = x),
-            },
-        )
-    },
+    param!(self phistart_H, 40, "rad", "Initial horizontal angle (Helipar.m phistart_H)"),
+    param!(self phistart_V, 41, "rad", "Initial vertical angle (Helipar.m phistart_V)"),
+    param!(self omegastart_R, 42, "rad/s", "Initial main rotor speed, used when rotors_start_at_equilibrium is false"),
+    param!(self omegastart_S, 43, "rad/s", "Initial rear rotor speed, used when rotors_start_at_equilibrium is false"),
     Variable {
         description: "Start both rotors at the equilibrium speeds of the current parameters \
                       (omega_R_eq, omega_S_eq) instead of omegastart_R, omegastart_S",
