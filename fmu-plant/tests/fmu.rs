@@ -332,3 +332,32 @@ fn thirty_two_instances_on_threads_equal_serial_runs() {
     assert_eq!(serial, parallel);
     assert_ne!(serial[0], serial[31]);
 }
+
+#[test]
+fn the_tolerance_of_setup_experiment_is_honoured() {
+    // One 1 s communication step, so that the integrator's own steps decide the accuracy.
+    let phi_after = |tolerance: Option<f64>| {
+        let i = Instance::<HeliPlant>::new("tolerance");
+        assert_eq!(i.setup(tolerance, 0.0, None), OK);
+        assert_eq!(i.enter_init(), OK);
+        assert_eq!(i.exit_init(), OK);
+        assert_eq!(i.set_real(&[U_R], &[7.2]), OK);
+        assert_eq!(i.do_step(0.0, 1.0), OK);
+        i.real(PHI_H)
+    };
+    let reference = phi_after(Some(1e-12));
+    let default = phi_after(None); // 1e-10
+    let loose = phi_after(Some(1e-3));
+    assert!(
+        (default - reference).abs() < 1e-9,
+        "{default} vs {reference}"
+    );
+    assert!(
+        (loose - reference).abs() > 1e-7,
+        "a loose tolerance must change the result: {loose} vs {reference}"
+    );
+    assert!(
+        (loose - reference).abs() < 1e-3,
+        "but stay within it: {loose} vs {reference}"
+    );
+}
