@@ -4,7 +4,7 @@
 use crate::archive::{self, Extracted};
 use crate::fmu_log;
 use fmi_sys::fmi2::*;
-use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+use model_description::{ModelDescription, ScalarVariable, VariableType};
 use std::ffi::{CStr, CString};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -411,9 +411,4 @@ impl Drop for Instance {
     fn drop(&mut self) {
         self.release();
     }
-}
-
-/// Whether a variable is an input a master may connect to.
-pub fn is_input(v: &ScalarVariable) -> bool {
-    v.causality == Causality::Input
 }

@@ -213,7 +213,7 @@ impl System {
         );
         // Parameters are checked here so that a typo is named before anything runs.
         for (spec, m) in s.fmus.iter().zip(&members) {
-            for (name, value) in &spec.parameters {
+            for name in spec.parameters.keys() {
                 let v = m.fmu.variable(name).ok_or_else(|| {
                     format!(
                         "[[fmu]] \"{}\": {} has no variable \"{name}\"",
@@ -226,7 +226,6 @@ impl System {
                         spec.name, v.causality
                     ));
                 }
-                let _ = value;
             }
         }
         Ok(System {
