@@ -164,3 +164,11 @@ def test_bad_scenarios_exit_with_a_message(tmp_path):
         f.write_text(edit.replace('../dist/', f'{ROOT}/dist/'))
         r = heli('run', '--quiet', '--out', tmp_path, f)
         assert r.returncode != 0 and needle in r.stderr, (needle, r.stderr)
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_each_run_writes_its_plot_and_summary(results, name):
+    _, _, out = results[name]
+    svg = (out / f'{name}.svg').read_text()
+    assert svg.startswith('<svg') and svg.rstrip().endswith('</svg>') and 'time [s]' in svg
+    assert (out / f'{name}.summary.txt').read_text() == results[name][1].split('wrote ')[0]
