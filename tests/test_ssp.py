@@ -32,7 +32,9 @@ def test_the_harness_runs_its_ssp_as_its_scenario(ssp):
 
 def jacobi(plant_dir, controller_dir, n, h, zero_start):
     """A Jacobi master: every FMU steps with the inputs of the last exchange, then outputs are
-    read and passed on; connectors start at 0 (fmpy.ssp) or at the initial outputs."""
+    read and passed on. Connectors start at 0 (fmpy.ssp), or (ecospy) at the initial outputs,
+    passed on once in dependency order: the plant's to the controller, then the controller's
+    (computed from them) to the plant."""
     p, c = Driven(plant_dir, name='plant'), Driven(controller_dir, name='controller')
     for d in (p, c):
         d.fmu.setupExperiment(startTime=0.0)
@@ -41,7 +43,11 @@ def jacobi(plant_dir, controller_dir, n, h, zero_start):
         d.fmu.enterInitializationMode()
         d.fmu.exitInitializationMode()
     conn = [(p, 'y_H', c, 'y_H'), (p, 'y_V', c, 'y_V'), (c, 'U_R', p, 'U_R'), (c, 'U_S', p, 'U_S')]
-    val = [0.0] * 4 if zero_start else [a.fmu.getReal([a.vr[an]])[0] for a, an, _, _ in conn]
+    val = [0.0] * 4
+    if not zero_start:
+        for i, (a, an, b, bn) in enumerate(conn):
+            val[i] = a.fmu.getReal([a.vr[an]])[0]
+            b.fmu.setReal([b.vr[bn]], [val[i]])
     out = []
     for k in range(n):
         for i, (_, _, b, bn) in enumerate(conn):
@@ -86,11 +92,11 @@ def test_ecospy_runs_it_and_agrees_within_its_convention(ssp, plant_unzipped, co
         rows.append((sim.get_time(), sim.get_real('plant::phi_H'), sim.get_real('plant::phi_V')))
     sim.terminate()
     eco = np.array(rows)
+    # ecospy is exactly a Jacobi master whose connections start from the initial outputs ...
+    emulated = jacobi(plant_unzipped, controller_unzipped, 10000, 1e-3, zero_start=False)
+    assert np.max(np.abs(eco[:, 1] - emulated[:, 0])) <= 1e-12
+    assert np.max(np.abs(eco[:, 2] - emulated[:, 1])) <= 1e-12
+    # ... so it differs from the harness by the one-step delay on the controller's feedthrough.
     on_harness = np.interp(eco[:, 0], harness['time'], harness['plant.phi_H'])
-    to_harness = np.max(np.abs(eco[:, 1] - on_harness))
-    to_jacobi = np.max(np.abs(eco[:, 1] - jacobi(plant_unzipped, controller_unzipped, 10000, 1e-3, zero_start=False)[:, 0]))
-    # Its exchange is of the Jacobi kind: far closer to a Jacobi master than to the harness's
-    # feedthrough-ordered one, and the difference to the harness is that delay's.
-    assert to_jacobi < 0.2 * to_harness, (to_jacobi, to_harness)
-    assert to_harness < 0.05
+    assert np.max(np.abs(eco[:, 1] - on_harness)) < 0.05
     assert abs(eco[-1, 1] - harness['plant.phi_H'][-1]) < 1e-6 and abs(eco[-1, 2] - harness['plant.phi_V'][-1]) < 1e-5
