@@ -352,7 +352,8 @@ unsafe fn set_values<M: Model, T: Copy>(
             let Some(values) = slice(input, n) else {
                 return null(inst, function, "value[]");
             };
-            let mut targets = Vec::with_capacity(n);
+            // First every value is checked, then all are written: a refused call changes nothing,
+            // and no allocation is needed on this hot path.
             let mut parameter_changed = false;
             for (&r, &x) in vrs.iter().zip(values) {
                 let v = match inst.lookup(kind, r) {
@@ -366,20 +367,14 @@ unsafe fn set_values<M: Model, T: Copy>(
                     return inst.error(function, &why);
                 }
                 parameter_changed |= v.causality == Causality::Parameter;
-                targets.push((v, x));
             }
-            let apply = |m: &mut M| {
-                for &(v, x) in &targets {
-                    write(&v.access, m, x);
-                }
-            };
             match inst.state {
                 // Parameters are checked together when initialization mode is entered.
-                State::Instantiated => apply(&mut inst.model),
+                State::Instantiated => write_all(inst, kind, vrs, values, &write),
                 // Initial values must be right at once: check and recompute on a copy.
                 State::InitializationMode => {
                     let saved = inst.model.clone();
-                    apply(&mut inst.model);
+                    write_all(inst, kind, vrs, values, &write);
                     if prepare(inst, function, true) != OK {
                         inst.model = saved;
                         return ERROR;
@@ -387,16 +382,30 @@ unsafe fn set_values<M: Model, T: Copy>(
                 }
                 _ if parameter_changed => {
                     let saved = inst.model.clone();
-                    apply(&mut inst.model);
+                    write_all(inst, kind, vrs, values, &write);
                     if prepare(inst, function, false) != OK {
                         inst.model = saved;
                         return ERROR;
                     }
                 }
-                _ => apply(&mut inst.model),
+                _ => write_all(inst, kind, vrs, values, &write),
             }
             OK
         })
+    }
+}
+
+/// Writes values that the first pass of `set_values` has checked.
+fn write_all<M: Model, T: Copy>(
+    inst: &mut Instance<M>,
+    kind: Kind,
+    vrs: &[fmi2ValueReference],
+    values: &[T],
+    write: &impl Fn(&Access<M>, &mut M, T),
+) {
+    for (&r, &x) in vrs.iter().zip(values) {
+        let v = inst.variable(kind, r).expect("checked in the first pass");
+        write(&v.access, &mut inst.model, x);
     }
 }
 
