@@ -45,13 +45,16 @@ enum Command {
     /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
     /// under resources/), which fmpy.ssp, ecospy and `heli run` can run.
     Ssp {
+        /// The scenario file (.toml).
         scenario: PathBuf,
         /// The .ssp file to write.
         out: PathBuf,
     },
     /// Compare a result CSV with a reference CSV; exit 1 and name the first violation.
     Check {
+        /// The result CSV ("time" first, then instance.variable columns), e.g. from `heli run`.
         result: PathBuf,
+        /// The reference CSV; every one of its columns must be in the result and agree.
         reference: PathBuf,
         /// Absolute tolerance.
         #[arg(long, default_value_t = 1e-9)]
