@@ -1,7 +1,8 @@
 # Sourced by the other scripts: makes sure what the build and the tests need is installed.
 # - Debian's clang and libclang-dev: fmi-sys runs bindgen on the official FMI headers.
 # - Debian's libtbb12: the C++ engine in the ecospy wheel (a second SSP master in the tests).
-# - .venv: the pinned Python environment of tests/requirements.txt (fmpy, scipy, control, ...).
+# - ensure_venv: the pinned Python environment of tests/requirements.txt in .venv (fmpy, scipy,
+#   python-control, ecospy, pytest), for the tests only.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -17,12 +18,15 @@ if ! command -v clang >/dev/null 2>&1 || ! ls /usr/lib/llvm-*/lib/libclang*.so* 
 fi
 
 VENV="$ROOT/.venv"
-STAMP="$VENV/.requirements"
-if ! cmp -s "$ROOT/tests/requirements.txt" "$STAMP" 2>/dev/null; then
-    echo "setup: creating the Python environment in .venv" >&2
-    python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q --disable-pip-version-check -r "$ROOT/tests/requirements.txt"
-    cp "$ROOT/tests/requirements.txt" "$STAMP"
-fi
 PYTHON="$VENV/bin/python"
 export ROOT PYTHON
+
+ensure_venv() {
+    local stamp="$VENV/.requirements"
+    if ! cmp -s "$ROOT/tests/requirements.txt" "$stamp" 2>/dev/null; then
+        echo "setup: creating the Python environment in .venv" >&2
+        python3 -m venv "$VENV"
+        "$VENV/bin/pip" install -q --disable-pip-version-check -r "$ROOT/tests/requirements.txt"
+        cp "$ROOT/tests/requirements.txt" "$stamp"
+    fi
+}
