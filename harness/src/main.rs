@@ -120,7 +120,13 @@ fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
     let mut bar: Option<indicatif::ProgressBar> = None;
     let result = system.run(&s, |fraction| {
         if show && bar.is_none() && started.elapsed().as_secs_f64() > 1.0 {
-            bar = Some(indicatif::ProgressBar::new(1000));
+            let b = indicatif::ProgressBar::new(1000).with_elapsed(started.elapsed());
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} {wide_bar} {percent:>3}% of the simulated time, {eta} left",
+            ) {
+                b.set_style(style);
+            }
+            bar = Some(b);
         }
         if let Some(b) = &bar {
             b.set_position((fraction * 1000.0) as u64);
