@@ -122,7 +122,7 @@ fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
         if show && bar.is_none() && started.elapsed().as_secs_f64() > 1.0 {
             let b = indicatif::ProgressBar::new(1000).with_elapsed(started.elapsed());
             if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} {wide_bar} {percent:>3}% of the simulated time, {eta} left",
+                "{elapsed_precise} {wide_bar} {percent:>3}% of the simulated time",
             ) {
                 b.set_style(style);
             }
