@@ -192,3 +192,82 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
     }
     Ok((times, values))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_of_signal() {
+        let step = Source::Step {
+            time: 1.0,
+            before: 2.0,
+            after: 3.0,
+        };
+        assert_eq!(
+            (step.at(0.999), step.at(1.0), step.at(5.0)),
+            (2.0, 3.0, 3.0)
+        );
+        let ramp = Source::Ramp {
+            start: 1.0,
+            end: 3.0,
+            from: 0.0,
+            to: 4.0,
+        };
+        assert_eq!(
+            (ramp.at(0.0), ramp.at(2.0), ramp.at(3.0), ramp.at(9.0)),
+            (0.0, 2.0, 4.0, 4.0)
+        );
+        let sine = Source::Sine {
+            amplitude: 2.0,
+            frequency: 0.25,
+            phase: 0.0,
+            offset: 1.0,
+        };
+        assert!((sine.at(1.0) - 3.0).abs() < 1e-15 && (sine.at(2.0) - 1.0).abs() < 1e-15);
+        let table = |interpolation| Source::Table {
+            times: vec![0.0, 1.0, 1.0, 3.0],
+            values: vec![0.0, 10.0, 20.0, 40.0],
+            interpolation,
+        };
+        let lin = table(Interpolation::Linear);
+        assert_eq!(
+            (
+                lin.at(-1.0),
+                lin.at(0.5),
+                lin.at(1.0),
+                lin.at(2.0),
+                lin.at(7.0)
+            ),
+            (0.0, 5.0, 20.0, 30.0, 40.0)
+        );
+        let hold = table(Interpolation::Hold);
+        assert_eq!(
+            (hold.at(0.5), hold.at(1.0), hold.at(2.9), hold.at(3.0)),
+            (0.0, 20.0, 20.0, 40.0)
+        );
+        assert_eq!(Source::Constant(7.0).at(123.0), 7.0);
+    }
+
+    #[test]
+    fn tables_are_read_and_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("t.csv");
+        std::fs::write(&f, "time, u\n0, 1\n2, 3\n").unwrap();
+        assert_eq!(
+            read_table(&f, "time", "u").unwrap(),
+            (vec![0.0, 2.0], vec![1.0, 3.0])
+        );
+        assert!(read_table(&f, "time", "v")
+            .unwrap_err()
+            .contains("no column \"v\" (the columns are time, u)"));
+        std::fs::write(&f, "time,u\n2,1\n1,3\n").unwrap();
+        assert!(read_table(&f, "time", "u")
+            .unwrap_err()
+            .contains("line 3: time 1 goes back from 2"));
+        std::fs::write(&f, "time,u\n0,x\n").unwrap();
+        assert!(read_table(&f, "time", "u")
+            .unwrap_err()
+            .contains("line 2: column \"u\" is not a finite number"));
+    }
+}
