@@ -11,6 +11,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -51,7 +52,11 @@ def main():
     def fmpy_loop():
         fmpy_master(plant, ctrl, 10.0, 1e-3, 10, np.radians(10))
 
-    params = read_ssd(str(ssp)).system.parameterBindings[0].parameterValues[0]
+    system = read_ssd(str(ssp)).system
+    params = SimpleNamespace(parameters=[
+        SimpleNamespace(name=f'{e.name}.{p.name}', value=p.value)
+        for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
+    ])
 
     def fmpy_ssp():
         simulate_ssp(str(ssp), stop_time=10.0, step_size=1e-3, parameter_set=params)
@@ -59,8 +64,7 @@ def main():
     def ecospy():
         import ecospy as e
         sim = e.EcosSimulation(step_size=1e-3, ssp_path=str(ssp))
-        sim.set_real('plant::phistart_H', float(np.radians(10)))
-        sim.init()
+        sim.init(parameter_set='initialValues')
         for k in range(1000):
             sim.step(10)
             sim.get_real('plant::phi_H')

@@ -2,6 +2,7 @@
 compared with the harness and with an emulation of its own master convention."""
 
 import subprocess
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -64,8 +65,14 @@ def jacobi(plant_dir, controller_dir, n, h, zero_start):
 
 def test_fmpy_ssp_runs_it_and_differs_only_by_its_convention(ssp, plant_unzipped, controller_unzipped):
     path, harness, _ = ssp
+    # fmpy.ssp applies only the parameter set it is given, with instance.variable names: build
+    # it from the components' own parameter sets in the SSD.
     system = read_ssd(str(path)).system
-    params = system.parameterBindings[0].parameterValues[0]
+    params = SimpleNamespace(parameters=[
+        SimpleNamespace(name=f'{e.name}.{p.name}', value=p.value)
+        for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
+    ])
+    assert [p.name for p in params.parameters] == ['plant.phistart_H']
     r = simulate_ssp(str(path), stop_time=10.0, step_size=1e-3, parameter_set=params)
     # fmpy.ssp is exactly a Jacobi master whose connectors start at 0 ...
     emulated = jacobi(plant_unzipped, controller_unzipped, len(r), 1e-3, zero_start=True)
@@ -83,9 +90,8 @@ def test_ecospy_runs_it_and_agrees_within_its_convention(ssp, plant_unzipped, co
     ecospy = pytest.importorskip('ecospy')
     path, harness, _ = ssp
     sim = ecospy.EcosSimulation(step_size=1e-3, ssp_path=str(path))
-    # ecospy does not apply the SSD's inline parameter set by name here: set it before init.
-    sim.set_real('plant::phistart_H', float(np.radians(10)))
-    sim.init()
+    sim.init(parameter_set='initialValues')  # the components' parameter sets in the SSD
+    assert sim.get_real('plant::phi_H') == np.radians(10)
     rows = []
     for _ in range(10000):
         sim.step()

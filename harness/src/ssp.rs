@@ -1,5 +1,5 @@
 //! The system of a scenario as an SSP 1.0 package: `SystemStructure.ssd` with the components,
-//! their connectors and connections and a parameter set, and the FMUs under `resources/`.
+//! their connectors, their parameter sets and the connections, and the FMUs under `resources/`.
 //!
 //! SSP 1.0 has no place for the harness's timing, external signals, records and summary; they
 //! travel in an annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs and
@@ -19,7 +19,7 @@ const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 const ANNOTATION: &str = "org.heli-fmu.scenario";
-/// The name of the parameter set of the system (ecospy selects it by name).
+/// The name of each component's parameter set (ecospy selects parameter sets by name).
 pub const PARAMETER_SET: &str = "initialValues";
 
 type W = Writer<Vec<u8>>;
@@ -99,50 +99,9 @@ pub fn export(
         false,
     );
     start(&mut w, "ssd:System", &[("name", &name)], false);
-    // The parameters, with hierarchical names instance.variable.
-    start(&mut w, "ssd:ParameterBindings", &[], false);
-    start(&mut w, "ssd:ParameterBinding", &[], false);
-    start(&mut w, "ssd:ParameterValues", &[], false);
-    start(
-        &mut w,
-        "ssv:ParameterSet",
-        &[("version", "1.0"), ("name", PARAMETER_SET)],
-        false,
-    );
-    start(&mut w, "ssv:Parameters", &[], false);
-    for (spec, m) in s.fmus.iter().zip(&system.members) {
-        for (pname, value) in &spec.parameters {
-            let v = m
-                .fmu
-                .variable(pname)
-                .expect("checked when the system was built");
-            start(
-                &mut w,
-                "ssv:Parameter",
-                &[("name", &format!("{}.{pname}", spec.name))],
-                false,
-            );
-            let text = match (v.kind, value) {
-                (VariableType::Boolean, Value::Bool(b)) => b.to_string(),
-                (VariableType::Boolean, Value::Number(x)) => (*x != 0.0).to_string(),
-                (VariableType::Integer | VariableType::Enumeration, x) => {
-                    (x.as_f64().round() as i64).to_string()
-                }
-                (_, x) => format_f64(x.as_f64()),
-            };
-            let el = type_element(v.kind).replace("ssc:", "ssv:");
-            start(&mut w, &el, &[("value", &text)], true);
-            end(&mut w, "ssv:Parameter");
-        }
-    }
-    end(&mut w, "ssv:Parameters");
-    end(&mut w, "ssv:ParameterSet");
-    end(&mut w, "ssd:ParameterValues");
-    end(&mut w, "ssd:ParameterBinding");
-    end(&mut w, "ssd:ParameterBindings");
     start(&mut w, "ssd:Elements", &[], false);
     let mut sources: BTreeMap<String, PathBuf> = BTreeMap::new();
-    for m in &system.members {
+    for (spec, m) in s.fmus.iter().zip(&system.members) {
         let file = m
             .fmu
             .path
@@ -189,6 +148,42 @@ pub fn export(
             end(&mut w, "ssd:Connector");
         }
         end(&mut w, "ssd:Connectors");
+        if !spec.parameters.is_empty() {
+            // The component's own parameter set, with the FMU's variable names.
+            start(&mut w, "ssd:ParameterBindings", &[], false);
+            start(&mut w, "ssd:ParameterBinding", &[], false);
+            start(&mut w, "ssd:ParameterValues", &[], false);
+            start(
+                &mut w,
+                "ssv:ParameterSet",
+                &[("version", "1.0"), ("name", PARAMETER_SET)],
+                false,
+            );
+            start(&mut w, "ssv:Parameters", &[], false);
+            for (pname, value) in &spec.parameters {
+                let v = m
+                    .fmu
+                    .variable(pname)
+                    .expect("checked when the system was built");
+                start(&mut w, "ssv:Parameter", &[("name", pname)], false);
+                let text = match (v.kind, value) {
+                    (VariableType::Boolean, Value::Bool(b)) => b.to_string(),
+                    (VariableType::Boolean, Value::Number(x)) => (*x != 0.0).to_string(),
+                    (VariableType::Integer | VariableType::Enumeration, x) => {
+                        (x.as_f64().round() as i64).to_string()
+                    }
+                    (_, x) => format_f64(x.as_f64()),
+                };
+                let el = type_element(v.kind).replace("ssc:", "ssv:");
+                start(&mut w, &el, &[("value", &text)], true);
+                end(&mut w, "ssv:Parameter");
+            }
+            end(&mut w, "ssv:Parameters");
+            end(&mut w, "ssv:ParameterSet");
+            end(&mut w, "ssd:ParameterValues");
+            end(&mut w, "ssd:ParameterBinding");
+            end(&mut w, "ssd:ParameterBindings");
+        }
         end(&mut w, "ssd:Component");
     }
     end(&mut w, "ssd:Elements");
@@ -292,7 +287,9 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     let (mut components, mut connections, mut parameters) = (Vec::new(), Vec::new(), Vec::new());
     let (mut start_time, mut stop_time, mut toml_text) = (0.0, None, None);
     let mut parameter: Option<String> = None;
-    let mut depth_component = 0usize;
+    // Parameters inside a component are named as its variables; at the system level, as
+    // instance.variable.
+    let mut in_component = false;
     loop {
         let ev = r
             .read_event()
@@ -305,7 +302,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                     parameter = None;
                 }
                 if local(e.name().as_ref()) == "Component" {
-                    depth_component = 0;
+                    in_component = false;
                 }
                 continue;
             }
@@ -324,7 +321,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                     attr("name").unwrap_or_default(),
                     attr("source").unwrap_or_default(),
                 ));
-                depth_component = is_start as usize;
+                in_component = is_start;
             }
             "Connection" => connections.push((
                 attr("startElement"),
@@ -332,8 +329,13 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                 attr("endElement"),
                 attr("endConnector"),
             )),
-            "Parameter" => parameter = attr("name"),
-            "Real" | "Integer" | "Boolean" if parameter.is_some() && depth_component == 0 => {
+            "Parameter" => {
+                parameter = attr("name").map(|n| match (in_component, components.last()) {
+                    (true, Some((c, _))) => format!("{c}.{n}"),
+                    _ => n,
+                })
+            }
+            "Real" | "Integer" | "Boolean" if parameter.is_some() => {
                 let v = attr("value").ok_or_else(|| {
                     format!("{}: parameter {:?} has no value", path.display(), parameter)
                 })?;
