@@ -46,7 +46,7 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 /// One attempted step from `t` to `t + h`: the new state, the derivative there (the next
-/// step's first stage), the error estimate and the dense-output polynomial.
+/// step's first stage), the error estimate, and what the dense output needs.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<const N: usize> {
     pub t: f64,
@@ -56,15 +56,46 @@ pub struct Step<const N: usize> {
     pub k7: [f64; N],
     /// The weighted RMS norm of the local error estimate; the step is acceptable if <= 1.
     pub error: f64,
-    dense: [[f64; N]; 5],
+    x0: [f64; N],
+    /// Stages 1, 3, 4, 5, 6 (stage 2 has weight 0 in the solution and the dense output).
+    k: [[f64; N]; 5],
+}
+
+/// The continuous extension of one step: a polynomial in time over the step.
+#[derive(Debug, Clone, Copy)]
+pub struct Dense<const N: usize> {
+    t: f64,
+    h: f64,
+    r: [[f64; N]; 5],
 }
 
 impl<const N: usize> Step<N> {
+    /// The dense output; only events need it, so it is built on demand.
+    pub fn dense(&self) -> Dense<N> {
+        let h = self.h;
+        let [k1, k3, k4, k5, k6] = &self.k;
+        let k7 = &self.k7;
+        let mut r = [[0.0; N]; 5];
+        for i in 0..N {
+            let diff = self.x1[i] - self.x0[i];
+            let bspl = h * k1[i] - diff;
+            r[0][i] = self.x0[i];
+            r[1][i] = diff;
+            r[2][i] = bspl;
+            r[3][i] = diff - h * k7[i] - bspl;
+            r[4][i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        Dense { t: self.t, h, r }
+    }
+}
+
+impl<const N: usize> Dense<N> {
     /// The solution at `t + theta*h`, 0 <= theta <= 1, to fourth order.
     pub fn at(&self, time: f64) -> [f64; N] {
         let th = ((time - self.t) / self.h).clamp(0.0, 1.0);
         let th1 = 1.0 - th;
-        let r = &self.dense;
+        let r = &self.r;
         std::array::from_fn(|i| {
             r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])))
         })
@@ -134,31 +165,23 @@ pub fn step<const N: usize>(
         sum += (e / scale) * (e / scale);
     }
     let error = (sum / N as f64).sqrt();
-    let mut dense = [[0.0; N]; 5];
-    for i in 0..N {
-        let diff = x1[i] - x[i];
-        let bspl = h * k1[i] - diff;
-        dense[0][i] = x[i];
-        dense[1][i] = diff;
-        dense[2][i] = bspl;
-        dense[3][i] = diff - h * k7[i] - bspl;
-        dense[4][i] =
-            h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-    }
     Step {
         t,
         h,
         x1,
         k7,
         error,
-        dense,
+        x0: *x,
+        k: [*k1, k3, k4, k5, k6],
     }
 }
 
 /// The step size after a step with weighted error `error`: the usual controller with safety
 /// factor 0.9, growth at most 5 and shrinkage at most 0.2 per step.
 pub fn next_step_size(h: f64, error: f64) -> f64 {
-    let factor = if error == 0.0 {
+    // 0.9 * error^-0.2 >= 5 for error <= (0.9/5)^5: the common case of a small step needs no
+    // powf.
+    let factor = if error <= 0.000_188_956_8 {
         5.0
     } else {
         0.9 * error.powf(-0.2)
@@ -231,7 +254,7 @@ mod tests {
             for _ in 0..n {
                 let s = step(&mut f, t, &x, &k1, h, 1e-10, &[1e-10]);
                 let mid = t + 0.37 * h;
-                worst_dense = worst_dense.max((s.at(mid)[0] - exact(mid)).abs());
+                worst_dense = worst_dense.max((s.dense().at(mid)[0] - exact(mid)).abs());
                 t += h;
                 x = s.x1;
                 k1 = s.k7;

@@ -3,6 +3,8 @@
 //! section 2.1. Nothing here knows of FMI.
 #![allow(non_snake_case)] // the names are Helipar.m's
 
+pub use crate::trig::SinCos;
+
 /// Every parameter of Helipar.m, under its Helipar.m name, in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -153,8 +155,21 @@ pub struct AxisTorques {
 
 /// The brackets of (1.3) and (1.6) for saturated voltages `U_R`, `U_S`.
 pub fn axis_torques(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64) -> AxisTorques {
-    let [w_R, phi, w_H, w_S, _, w_V] = *x;
-    let (s, co) = phi.sin_cos();
+    axis_torques_with(p, c, x, U_R, U_S, SinCos::of(x[ix::PHI_H]))
+}
+
+/// [`axis_torques`] with sin and cos of phi_H given.
+#[inline]
+pub fn axis_torques_with(
+    p: &Params,
+    c: &Coefficients,
+    x: &State,
+    U_R: f64,
+    U_S: f64,
+    trig: SinCos,
+) -> AxisTorques {
+    let [w_R, _, w_H, w_S, _, w_V] = *x;
+    let SinCos { sin: s, cos: co } = trig;
     let lever = p.r_H * co + p.r_V * s; // r_H cos(phi) + r_V sin(phi)
     let arm = p.r_V * co - p.r_H * s; // r_V cos(phi) - r_H sin(phi)
     let M_H = -p.k_FR * sq(w_R) * p.r_R + c.kS * U_S - c.kSG * w_S + p.m_G * p.g * lever
@@ -185,8 +200,21 @@ pub fn rotor_accelerations(
 
 /// The right-hand side of (1.1)-(1.7) for saturated voltages `U_R`, `U_S` (apply [`sat`] first).
 pub fn rhs(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64) -> State {
+    rhs_with(p, c, x, U_R, U_S, SinCos::of(x[ix::PHI_H]))
+}
+
+/// [`rhs`] with sin and cos of phi_H given (see [`crate::trig`]).
+#[inline]
+pub fn rhs_with(
+    p: &Params,
+    c: &Coefficients,
+    x: &State,
+    U_R: f64,
+    U_S: f64,
+    trig: SinCos,
+) -> State {
     let (a_R, a_S) = rotor_accelerations(p, c, x, U_R, U_S);
-    let t = axis_torques(p, c, x, U_R, U_S);
+    let t = axis_torques_with(p, c, x, U_R, U_S, trig);
     [
         a_R,
         x[ix::OMEGA_H],

@@ -4,6 +4,7 @@
 
 use crate::ode;
 use crate::physics::{self, ix, Coefficients, Equilibrium, LinearModel, Params, State};
+use crate::trig::Anchor;
 use fmi2_export::{ModelError, StepContext, StepError};
 
 /// The relative tolerance when the importer gives none to fmi2SetupExperiment.
@@ -142,12 +143,21 @@ impl HeliPlant {
         }
     }
 
-    /// The derivative of the state in the current contact mode.
-    fn derivative(&self, contact: &[Contact; 2], x: &State, u_r: f64, u_s: f64) -> State {
+    /// The derivative of the state in the current contact mode; sin and cos of phi_H come
+    /// from `near`, an anchor close to x's phi_H.
+    fn derivative(
+        &self,
+        contact: &[Contact; 2],
+        x: &State,
+        u_r: f64,
+        u_s: f64,
+        near: &Anchor,
+    ) -> State {
         if self.linear {
             return self.lin.rhs(x, [u_r - self.eq.U_R, u_s - self.eq.U_S]);
         }
-        let mut dx = physics::rhs(&self.p, &self.coefficients, x, u_r, u_s);
+        let trig = near.sin_cos(x[ix::PHI_H]);
+        let mut dx = physics::rhs_with(&self.p, &self.coefficients, x, u_r, u_s, trig);
         for (axis, c) in AXES.iter().zip(contact) {
             if *c != Contact::Free {
                 dx[axis.phi] = 0.0;
@@ -174,13 +184,21 @@ impl HeliPlant {
         if self.linear {
             return g; // the linear model of Task 9.1 has neither stops nor kinks
         }
-        // The torques matter only for an axis at rest on a stop; in free flight they are not
-        // computed (this runs twice per integrator step).
-        let torque = if contact.iter().any(|c| *c != Contact::Free) {
-            self.torques(x, u_r, u_s)
-        } else {
-            [0.0; 2]
-        };
+        let p = &self.p;
+        if *contact == [Contact::Free; 2] {
+            // The common case, written out: it runs twice per integrator step.
+            let (phi_H, phi_V) = (x[ix::PHI_H], x[ix::PHI_V]);
+            return [
+                phi_H - p.phi_maxH,
+                p.phi_minH - phi_H,
+                phi_V - p.phi_maxV,
+                p.phi_minV - phi_V,
+                x[ix::OMEGA_R],
+                x[ix::OMEGA_S],
+            ];
+        }
+        // The torques matter only for an axis at rest on a stop.
+        let torque = self.torques(x, u_r, u_s);
         for (a, axis) in AXES.iter().enumerate() {
             let (lo, hi) = self.limits(a);
             match contact[a] {
@@ -273,7 +291,8 @@ impl HeliPlant {
         let nominal_S = self.eq.omega_S.abs().max(1.0);
         let atol = [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol];
         let mut t = t0;
-        let mut k1 = self.derivative(&contact, &x, u_r, u_s);
+        let mut near = Anchor::new(x[ix::PHI_H]);
+        let mut k1 = self.derivative(&contact, &x, u_r, u_s, &near);
         let mut h_proposed = self.h_next;
         let (mut n_steps, mut n_events) = (0u32, 0u32);
         let end_slack = 1e-14 * t_end.abs().max(1.0);
@@ -281,7 +300,7 @@ impl HeliPlant {
             let remaining = t_end - t;
             let last = h_proposed >= remaining;
             let h = if last { remaining } else { h_proposed };
-            let mut f = |_t: f64, y: &State| self.derivative(&contact, y, u_r, u_s);
+            let mut f = |_t: f64, y: &State| self.derivative(&contact, y, u_r, u_s, &near);
             let s = ode::step(&mut f, t, &x, &k1, h, rtol, &atol);
             n_steps += 1;
             if n_steps > 1_000_000 {
@@ -310,31 +329,31 @@ impl HeliPlant {
             // The earliest sign change of an event function inside the step, if any.
             let g0 = self.event_values(&contact, &x, u_r, u_s);
             let g1 = self.event_values(&contact, &s.x1, u_r, u_s);
-            let mut first: Option<f64> = None;
-            for i in 0..N_EVENTS {
-                let crosses = (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
-                if crosses {
-                    let g = |time: f64| self.event_values(&contact, &s.at(time), u_r, u_s)[i];
-                    let te = ode::locate_root(g, t, t1, g0[i], g1[i], 1e-14 * t1.abs().max(1.0));
-                    first = Some(first.map_or(te, |f: f64| f.min(te)));
-                }
+            let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
+            if !(0..N_EVENTS).any(crosses) {
+                x = s.x1;
+                t = t1;
+                k1 = s.k7;
+                near = Anchor::new(x[ix::PHI_H]);
+                continue;
             }
-            match first {
-                Some(te) if te < t1 => {
-                    x = s.at(te);
-                    t = te;
-                }
-                _ => {
-                    x = s.x1;
-                    t = t1;
-                    k1 = s.k7;
-                    if first.is_none() {
-                        continue;
-                    }
-                }
+            let dense = s.dense();
+            let mut first = t1;
+            for i in (0..N_EVENTS).filter(|i| crosses(*i)) {
+                let g = |time: f64| self.event_values(&contact, &dense.at(time), u_r, u_s)[i];
+                let te = ode::locate_root(g, t, t1, g0[i], g1[i], 1e-14 * t1.abs().max(1.0));
+                first = first.min(te);
+            }
+            if first < t1 {
+                x = dense.at(first);
+                t = first;
+            } else {
+                x = s.x1;
+                t = t1;
             }
             self.settle(t, &mut contact, &mut x, u_r, u_s, events);
-            k1 = self.derivative(&contact, &x, u_r, u_s);
+            near = Anchor::new(x[ix::PHI_H]);
+            k1 = self.derivative(&contact, &x, u_r, u_s, &near);
             n_events += 1;
             if n_events > 10_000 {
                 return Err(StepError::Discard(format!(

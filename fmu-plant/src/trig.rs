@@ -1,0 +1,88 @@
+//! sin and cos of angles close to one whose sin and cos are known.
+//!
+//! The seven stages of one integrator step evaluate the right-hand side at angles phi_H that
+//! differ by omega_H*h, a few milliradians at the lab's steps. libm's sincos costs as much as
+//! the rest of the right-hand side; the angle-addition theorem with short Taylor series for the
+//! small difference gives the same values to rounding (the series' truncation error is below
+//! 1e-18 for differences up to [`NEAR`]) at a fraction of the cost.
+
+/// sin and cos of one angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SinCos {
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl SinCos {
+    /// By libm.
+    pub fn of(phi: f64) -> Self {
+        let (sin, cos) = phi.sin_cos();
+        SinCos { sin, cos }
+    }
+}
+
+/// Differences up to this size use the series: the first omitted terms, d^11/11! and d^10/10!,
+/// are below 2e-21 and 3e-19 there.
+pub const NEAR: f64 = 1.0 / 16.0;
+
+/// An anchor angle with its sin and cos.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Anchor {
+    phi: f64,
+    at: SinCos,
+}
+
+impl Anchor {
+    pub fn new(phi: f64) -> Self {
+        Anchor {
+            phi,
+            at: SinCos::of(phi),
+        }
+    }
+
+    /// sin and cos of `phi`: by angle addition from the anchor when it is near, else by libm.
+    #[inline]
+    pub fn sin_cos(&self, phi: f64) -> SinCos {
+        let d = phi - self.phi;
+        if d.abs() > NEAR || d.is_nan() {
+            return SinCos::of(phi);
+        }
+        let d2 = d * d;
+        // Horner forms of d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!.
+        let sin_d = d
+            * (1.0
+                + d2 * (-1.0 / 6.0
+                    + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)))));
+        let cos_d =
+            1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
+        SinCos {
+            sin: self.at.sin * cos_d + self.at.cos * sin_d,
+            cos: self.at.cos * cos_d - self.at.sin * sin_d,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equals_libm_to_rounding_near_the_anchor_and_is_libm_beyond() {
+        for anchor in [-1.2, -0.3, 0.0, 0.17, 1.0, 2.9] {
+            let a = Anchor::new(anchor);
+            for k in -400..=400 {
+                let phi = anchor + k as f64 * (1.5 * NEAR / 400.0);
+                let got = a.sin_cos(phi);
+                let (s, c) = phi.sin_cos();
+                assert!(
+                    (got.sin - s).abs() <= 4e-16 && (got.cos - c).abs() <= 4e-16,
+                    "anchor {anchor}, phi {phi}: {got:?} vs ({s}, {c})"
+                );
+            }
+        }
+        let a = Anchor::new(0.3);
+        assert_eq!(a.sin_cos(0.3), SinCos::of(0.3));
+        assert_eq!(a.sin_cos(2.0), SinCos::of(2.0));
+        assert!(a.sin_cos(f64::NAN).sin.is_nan());
+    }
+}
