@@ -2,7 +2,14 @@
 by the harness, by a master written with fmpy's FMU2Slave, by fmpy.ssp and by ecospy, all in
 this one run on this machine; prints the times and the ratios.
 
-    .venv/bin/python scripts/bench.py      (after `cargo run --release -p harness -- dist`)
+    .venv/bin/python scripts/bench.py [ROUNDS]     (after `cargo run --release -p harness -- dist`)
+
+The harness and the FMU2Slave master are timed over the same span, from fmi2SetupExperiment to
+fmi2Terminate (the harness prints it as "the run took"); loading the FMUs is left out of both.
+The whole `heli run` process (extracting the FMUs, loading, writing CSV, plot and summary) and
+the two SSP tools (which load the FMUs themselves) are timed whole. The tools run interleaved,
+round after round, so that a slow moment of a shared machine hits all of them alike; each
+tool's figure is its best round.
 """
 
 import re
@@ -21,67 +28,74 @@ from test_harness import fmpy_master  # noqa: E402  the same loop as the tests'
 
 HELI = ROOT / 'target' / 'release' / 'heli'
 SCENARIO = ROOT / 'scenarios' / 'task9_2_nonlinear.toml'
-REPEATS = 5
-# The harness takes milliseconds and its timing is noisy on a shared VM: take its best of more.
-HARNESS_REPEATS = 20
-
-
-def best(f, repeats=REPEATS):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        extra = f()
-        times.append((time.perf_counter() - t0, extra))
-    return min(times, key=lambda x: x[0])
 
 
 def main():
     from fmpy import extract
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import read_ssd
+    rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     out = Path(tempfile.mkdtemp())
     ssp = out / 'task9_2.ssp'
     subprocess.run([HELI, 'ssp', SCENARIO, ssp], check=True, capture_output=True)
     plant = extract(str(ROOT / 'dist' / 'HeliPlant.fmu'), tempfile.mkdtemp())
     ctrl = extract(str(ROOT / 'dist' / 'HeliController.fmu'), tempfile.mkdtemp())
-
-    def harness():
-        r = subprocess.run([HELI, 'run', '--quiet', '--out', out, SCENARIO], check=True, capture_output=True, text=True)
-        return float(re.search(r'the run took ([0-9.]+) s', r.stdout).group(1))
-
-    def fmpy_loop():
-        fmpy_master(plant, ctrl, 10.0, 1e-3, 10, np.radians(10))
-
     system = read_ssd(str(ssp)).system
     params = SimpleNamespace(parameters=[
         SimpleNamespace(name=f'{e.name}.{p.name}', value=p.value)
         for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
     ])
 
+    def harness():
+        t0 = time.perf_counter()
+        r = subprocess.run([HELI, 'run', '--quiet', '--out', out, SCENARIO], check=True, capture_output=True, text=True)
+        whole = time.perf_counter() - t0
+        return {'harness run (setup to terminate)': float(re.search(r'the run took ([0-9.]+) s', r.stdout).group(1)),
+                'harness process (heli run)': whole}
+
+    def fmpy_loop():
+        span = []
+        fmpy_master(plant, ctrl, 10.0, 1e-3, 10, np.radians(10), timings=span)
+        return {'fmpy FMU2Slave master (setup to terminate)': span[0]}
+
     def fmpy_ssp():
+        t0 = time.perf_counter()
         simulate_ssp(str(ssp), stop_time=10.0, step_size=1e-3, parameter_set=params)
+        return {'fmpy.ssp (whole)': time.perf_counter() - t0}
 
     def ecospy():
         import ecospy as e
+        t0 = time.perf_counter()
         sim = e.EcosSimulation(step_size=1e-3, ssp_path=str(ssp))
         sim.init(parameter_set='initialValues')
-        for k in range(1000):
+        for _ in range(1000):
             sim.step(10)
             sim.get_real('plant::phi_H')
         sim.terminate()
         sim.free()
+        return {'ecospy (whole)': time.perf_counter() - t0}
 
-    total, loop = best(harness, HARNESS_REPEATS)
-    rows = [('harness (heli run, whole process)', total), ('harness (its run loop only)', loop)]
-    for name, f in [('fmpy FMU2Slave master', fmpy_loop), ('fmpy.ssp', fmpy_ssp), ('ecospy', ecospy)]:
-        rows.append((name, best(f)[0]))
-    print(f'Task 9.2, 10 s at h = 1 ms, two FMUs; best of {HARNESS_REPEATS} runs (harness), {REPEATS} (others)')
-    for name, t in rows:
-        print(f'  {name:36s} {t * 1e3:10.2f} ms   {10.0 / t:10.0f} x real time   harness process is {t / total:8.1f} x faster')
-    fm, ssp_t, eco = rows[2][1], rows[3][1], rows[4][1]
-    print(f'targets: faster than ecospy: {total < eco} ({eco / total:.1f} x); '
-          f'>= 50 x the fmpy master: {fm / total >= 50} ({fm / total:.0f} x); '
-          f'>= 2000 x real time: {10.0 / loop >= 2000} (loop {10.0 / loop:.0f} x, process {10.0 / total:.0f} x)')
+    best, ratios = {}, []
+    for k in range(rounds):
+        got = {}
+        # The slow SSP tools run in every fourth round only; the others in every round.
+        for f in [harness, fmpy_loop] + ([fmpy_ssp, ecospy] if k % 4 == 0 else []):
+            got.update(f())
+        for name, t in got.items():
+            best[name] = min(best.get(name, t), t)
+        ratios.append(got['fmpy FMU2Slave master (setup to terminate)'] / got['harness run (setup to terminate)'])
+
+    run, proc = best['harness run (setup to terminate)'], best['harness process (heli run)']
+    print(f'Task 9.2, 10 s at h = 1 ms, two FMUs; best of {rounds} interleaved rounds '
+          f'({(rounds + 3) // 4} for the SSP tools)')
+    for name, t in best.items():
+        print(f'  {name:44s} {t * 1e3:9.2f} ms {10.0 / t:9.0f} x real time')
+    fm, eco = best['fmpy FMU2Slave master (setup to terminate)'], best['ecospy (whole)']
+    print(f'harness vs the FMU2Slave master, same span: {fm / run:.1f} x (best against best); '
+          f'per round: median {np.median(ratios):.1f} x, range {min(ratios):.1f}-{max(ratios):.1f} x')
+    print(f'targets: faster than ecospy: {proc < eco} (process {eco / proc:.1f} x); '
+          f'>= 50 x the FMU2Slave master: {fm / run >= 50} ({fm / run:.1f} x); '
+          f'>= 2000 x real time: {10.0 / run >= 2000} ({10.0 / run:.0f} x)')
 
 
 if __name__ == '__main__':

@@ -3,6 +3,7 @@ written here with fmpy's FMU2Slave, and against the references in references/.""
 
 import pathlib
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -40,11 +41,13 @@ def test_every_scenario_has_a_reference():
     assert SCENARIOS and all((ROOT / 'references' / f'{n}.csv').exists() for n in SCENARIOS)
 
 
-def fmpy_master(plant_dir, controller_dir, stop, h, every, phistart_H):
+def fmpy_master(plant_dir, controller_dir, stop, h, every, phistart_H, timings=None):
     """The same closed loop as the harness, driven step by step with FMU2Slave: at each point
     the plant's sensor voltages go to the controller, its voltages back to the plant, then
-    both step with their inputs held."""
+    both step with their inputs held. If `timings` is a list, the wall time from
+    fmi2SetupExperiment to fmi2Terminate (the span the harness reports as its run) is appended."""
     p, c = Driven(plant_dir, name='plant'), Driven(controller_dir, name='controller')
+    started = time.perf_counter()
     for d in (p, c):
         d.fmu.setupExperiment(startTime=0.0, stopTime=stop)
     p.set(phistart_H=phistart_H)
@@ -74,6 +77,9 @@ def fmpy_master(plant_dir, controller_dir, stop, h, every, phistart_H):
         c.fmu.doStep(t, h)
     for d in (p, c):
         d.fmu.terminate()
+    if timings is not None:
+        timings.append(time.perf_counter() - started)
+    for d in (p, c):
         d.fmu.freeInstance()
     return np.array(rows)
 

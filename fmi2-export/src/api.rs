@@ -96,6 +96,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
+#[cold]
 fn null(inst: &mut Instance<impl Model>, function: &str, argument: &str) -> fmi2Status {
     inst.error(function, &format!("{argument} must not be NULL"))
 }
@@ -409,16 +410,22 @@ fn write_all<M: Model, T: Copy>(
     }
 }
 
+#[inline]
 fn check_real<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
     if v.admits(x) {
         Ok(())
     } else {
-        Err(format!(
-            "{} = {x} is not allowed; allowed values are finite numbers in {}",
-            v.name,
-            v.range_text()
-        ))
+        Err(real_not_allowed(v, x))
     }
+}
+
+#[cold]
+fn real_not_allowed<M>(v: &Variable<M>, x: f64) -> String {
+    format!(
+        "{} = {x} is not allowed; allowed values are finite numbers in {}",
+        v.name,
+        v.range_text()
+    )
 }
 
 pub unsafe fn get_real<M: Model>(

@@ -152,23 +152,30 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks that `function` may be called in the current state.
+    #[inline]
     pub fn check_state(&mut self, function: &str, allowed: Allowed) -> Result<(), fmi2Status> {
         if allowed.contains(self.state) {
-            return Ok(());
+            Ok(())
+        } else {
+            Err(self.illegal_call(function, allowed))
         }
+    }
+
+    #[cold]
+    fn illegal_call(&mut self, function: &str, allowed: Allowed) -> fmi2Status {
         let states: Vec<String> = allowed.states().iter().map(|s| format!("{s:?}")).collect();
         let expected = if states.is_empty() {
             "never, since this FMU does not run steps asynchronously".to_string()
         } else {
             format!("only in {}", states.join(", "))
         };
-        Err(self.error(
+        self.error(
             function,
             &format!(
                 "illegal call sequence: called in state {:?}; allowed {expected}",
                 self.state
             ),
-        ))
+        )
     }
 
     /// Turns categories on or off (fmi2SetDebugLogging); all of them if `names` is empty.
@@ -196,6 +203,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The variable of `kind` with value reference `vr`.
+    #[inline]
     pub fn variable(&self, kind: Kind, vr: u32) -> Option<&'static Variable<M>> {
         let slot = match kind {
             Kind::Real => 0,
@@ -208,18 +216,32 @@ impl<M: Model> Instance<M> {
     }
 
     /// The variable for `vr`, or an error message that names the reference and the type.
+    #[inline]
     pub fn lookup(&self, kind: Kind, vr: u32) -> Result<&'static Variable<M>, String> {
-        self.variable(kind, vr).ok_or_else(|| {
-            format!(
-                "unknown value reference {vr}: no {} variable of {} has it",
-                kind.name(),
-                M::INFO.identifier
-            )
-        })
+        self.variable(kind, vr)
+            .ok_or_else(|| Self::unknown_reference(kind, vr))
+    }
+
+    #[cold]
+    fn unknown_reference(kind: Kind, vr: u32) -> String {
+        format!(
+            "unknown value reference {vr}: no {} variable of {} has it",
+            kind.name(),
+            M::INFO.identifier
+        )
     }
 
     /// Why `v` cannot be set in the current state, if it cannot.
+    #[inline]
     pub fn not_settable(&self, v: &Variable<M>) -> Option<String> {
+        // The hot path of every fmi2Set call: an input between steps.
+        if v.causality == Causality::Input && self.state == State::StepComplete {
+            return None;
+        }
+        self.not_settable_slow(v)
+    }
+
+    fn not_settable_slow(&self, v: &Variable<M>) -> Option<String> {
         let allowed = match (v.causality, v.variability) {
             (Causality::Input, _) => matches!(
                 self.state,

@@ -102,6 +102,7 @@ impl<M> Variable<M> {
     }
 
     /// Whether `x` is allowed (finite and within the bounds).
+    #[inline]
     pub fn admits(&self, x: f64) -> bool {
         if !x.is_finite() {
             return false;

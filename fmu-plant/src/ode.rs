@@ -102,8 +102,10 @@ impl<const N: usize> Dense<N> {
     }
 }
 
-fn axpy<const N: usize>(x: &[f64; N], terms: &[(f64, &[f64; N])]) -> [f64; N] {
-    std::array::from_fn(|i| x[i] + terms.iter().map(|(a, k)| a * k[i]).sum::<f64>())
+/// x + h*g(i) per component.
+#[inline(always)]
+fn stage<const N: usize>(x: &[f64; N], h: f64, g: impl Fn(usize) -> f64) -> [f64; N] {
+    std::array::from_fn(|i| x[i] + h * g(i))
 }
 
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
@@ -116,47 +118,28 @@ pub fn step<const N: usize>(
     rtol: f64,
     atol: &[f64; N],
 ) -> Step<N> {
-    let k2 = f(t + C[1] * h, &axpy(x, &[(h * A21, k1)]));
-    let k3 = f(t + C[2] * h, &axpy(x, &[(h * A31, k1), (h * A32, &k2)]));
+    // Each stage's state written out per component: the compiler keeps it in registers.
+    let k2 = f(t + C[1] * h, &stage(x, h, |i| A21 * k1[i]));
+    let k3 = f(t + C[2] * h, &stage(x, h, |i| A31 * k1[i] + A32 * k2[i]));
     let k4 = f(
         t + C[3] * h,
-        &axpy(x, &[(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
+        &stage(x, h, |i| A41 * k1[i] + A42 * k2[i] + A43 * k3[i]),
     );
     let k5 = f(
         t + C[4] * h,
-        &axpy(
-            x,
-            &[
-                (h * A51, k1),
-                (h * A52, &k2),
-                (h * A53, &k3),
-                (h * A54, &k4),
-            ],
-        ),
+        &stage(x, h, |i| {
+            A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
+        }),
     );
     let k6 = f(
         t + h,
-        &axpy(
-            x,
-            &[
-                (h * A61, k1),
-                (h * A62, &k2),
-                (h * A63, &k3),
-                (h * A64, &k4),
-                (h * A65, &k5),
-            ],
-        ),
+        &stage(x, h, |i| {
+            A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]
+        }),
     );
-    let x1 = axpy(
-        x,
-        &[
-            (h * B1, k1),
-            (h * B3, &k3),
-            (h * B4, &k4),
-            (h * B5, &k5),
-            (h * B6, &k6),
-        ],
-    );
+    let x1 = stage(x, h, |i| {
+        B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]
+    });
     let k7 = f(t + h, &x1);
     let mut sum = 0.0;
     for i in 0..N {

@@ -116,13 +116,20 @@ fn sq(w: f64) -> f64 {
 }
 
 /// Constant groups of the equations, computed once per parameter set so that the right-hand
-/// side needs no division but one.
+/// side needs no division but one and few multiplications.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Coefficients {
     kR: f64,  // c_MR/R_R
     kRG: f64, // c_MR*c_GR/R_R
     kS: f64,  // c_MS/R_S
     kSG: f64, // c_MS*c_GS/R_S
+    /// Linear drag of each rotor: back-EMF damping plus friction, kRG + c_muR and kSG + c_muS.
+    dR: f64,
+    dS: f64,
+    /// Lift moment of the main rotor, k_FR*r_R.
+    kFR_rR: f64,
+    /// Weight of the arm, m_G*g.
+    mg: f64,
     inv_theta_R: f64,
     inv_theta_S: f64,
     inv_theta_H: f64,
@@ -130,11 +137,17 @@ pub struct Coefficients {
 
 impl Coefficients {
     pub fn new(p: &Params) -> Self {
+        let kRG = p.c_MR * p.c_GR / p.R_R;
+        let kSG = p.c_MS * p.c_GS / p.R_S;
         Coefficients {
             kR: p.c_MR / p.R_R,
-            kRG: p.c_MR * p.c_GR / p.R_R,
+            kRG,
             kS: p.c_MS / p.R_S,
-            kSG: p.c_MS * p.c_GS / p.R_S,
+            kSG,
+            dR: kRG + p.c_muR,
+            dS: kSG + p.c_muS,
+            kFR_rR: p.k_FR * p.r_R,
+            mg: p.m_G * p.g,
             inv_theta_R: 1.0 / p.theta_R,
             inv_theta_S: 1.0 / p.theta_S,
             inv_theta_H: 1.0 / p.theta_H,
@@ -172,14 +185,14 @@ pub fn axis_torques_with(
     let SinCos { sin: s, cos: co } = trig;
     let lever = p.r_H * co + p.r_V * s; // r_H cos(phi) + r_V sin(phi)
     let arm = p.r_V * co - p.r_H * s; // r_V cos(phi) - r_H sin(phi)
-    let M_H = -p.k_FR * sq(w_R) * p.r_R + c.kS * U_S - c.kSG * w_S + p.m_G * p.g * lever
-        - p.c_muH * w_H
-        - p.m_G * w_V * w_V * lever * arm
-        + w_R * w_V * p.theta_R * s;
-    let M_V = p.k_FS * sq(w_S) * (p.r_S * co - p.r_V * s) - c.kR * U_R * co + c.kRG * w_R * co
+                                      // The centrifugal and Coriolis terms share m_G*lever*arm, the gyroscopic ones theta_R*w_R*s.
+    let m_lever_arm = p.m_G * lever * arm;
+    let gyro = p.theta_R * w_R * s;
+    let M_H = -c.kFR_rR * sq(w_R) + c.kS * U_S - c.kSG * w_S + c.mg * lever - p.c_muH * w_H
+        + w_V * (gyro - m_lever_arm * w_V);
+    let M_V = p.k_FS * sq(w_S) * (p.r_S * co - p.r_V * s) + co * (c.kRG * w_R - c.kR * U_R)
         - p.c_muV * w_V
-        + w_H * w_R * p.theta_R * s
-        + 2.0 * p.m_G * w_V * w_H * lever * arm;
+        + w_H * (gyro + 2.0 * m_lever_arm * w_V);
     let theta_V = p.theta_zyl + p.theta_V1 * co * co + p.theta_V2 * s * s + p.m_G * lever * lever;
     AxisTorques { M_H, M_V, theta_V }
 }
@@ -193,8 +206,8 @@ pub fn rotor_accelerations(
     U_S: f64,
 ) -> (f64, f64) {
     let (w_R, w_S) = (x[ix::OMEGA_R], x[ix::OMEGA_S]);
-    let a_R = (c.kR * U_R - c.kRG * w_R - p.k_MR * sq(w_R) - p.c_muR * w_R) * c.inv_theta_R;
-    let a_S = (c.kS * U_S - c.kSG * w_S - p.k_MS * sq(w_S) - p.c_muS * w_S) * c.inv_theta_S;
+    let a_R = (c.kR * U_R - c.dR * w_R - p.k_MR * sq(w_R)) * c.inv_theta_R;
+    let a_S = (c.kS * U_S - c.dS * w_S - p.k_MS * sq(w_S)) * c.inv_theta_S;
     (a_R, a_S)
 }
 

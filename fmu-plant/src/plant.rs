@@ -144,7 +144,8 @@ impl HeliPlant {
     }
 
     /// The derivative of the state in the current contact mode; sin and cos of phi_H come
-    /// from `near`, an anchor close to x's phi_H.
+    /// from `near`, an anchor close to x's phi_H. Inlined into the integrator's stages.
+    #[inline(always)]
     fn derivative(
         &self,
         contact: &[Contact; 2],

@@ -239,7 +239,17 @@ const STATUS: [&str; 6] = [
 ];
 
 impl Instance {
+    #[inline]
     fn check(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
+        if status == fmi2Status_fmi2OK {
+            Ok(())
+        } else {
+            self.not_ok(function, status)
+        }
+    }
+
+    #[cold]
+    fn not_ok(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
         let label = STATUS
             .get(status as usize)
             .copied()

@@ -166,7 +166,7 @@ fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<(), String> {
     } else {
         print!("{text}");
         println!(
-            "wrote {} and {} ({} points; the run took {:.4} s of wall time, {:.0} times faster than real time)",
+            "wrote {} and {} ({} points; the run took {:.6} s of wall time, {:.0} times faster than real time)",
             csv.display(),
             svg.display(),
             r.times().len(),

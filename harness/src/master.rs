@@ -68,6 +68,8 @@ pub struct System {
     plan: Vec<Op>,
     /// Value buffer: one slot per connected output.
     buffer: Vec<f64>,
+    /// The values of one batched get or set call.
+    scratch: Vec<f64>,
     /// Whether the exchange must be iterated (an algebraic loop the scenario asks to solve).
     iterate: bool,
     pub recorded: Vec<VarRef>,
@@ -234,6 +236,7 @@ impl System {
             inputs,
             plan,
             buffer: vec![0.0; slots],
+            scratch: vec![0.0; BATCH],
             iterate,
             recorded,
             record_ops,
@@ -245,11 +248,21 @@ impl System {
             self.members[to.member].instance.set(&to.var, src.at(t))?;
         }
         if !self.iterate {
-            return run_ops(&self.members, &self.plan, &mut self.buffer);
+            return run_ops(
+                &self.members,
+                &self.plan,
+                &mut self.buffer,
+                &mut self.scratch,
+            );
         }
         for _ in 0..s.max_iterations {
             let before = self.buffer.clone();
-            run_ops(&self.members, &self.plan, &mut self.buffer)?;
+            run_ops(
+                &self.members,
+                &self.plan,
+                &mut self.buffer,
+                &mut self.scratch,
+            )?;
             let converged = self
                 .buffer
                 .iter()
@@ -265,10 +278,15 @@ impl System {
         )))
     }
 
-    fn record(&self, out: &mut Vec<f64>) -> Result<(), CallError> {
+    fn record(&mut self, out: &mut Vec<f64>) -> Result<(), CallError> {
         let start = out.len();
         out.resize(start + self.recorded.len(), 0.0);
-        run_ops(&self.members, &self.record_ops, &mut out[start..])
+        run_ops(
+            &self.members,
+            &self.record_ops,
+            &mut out[start..],
+            &mut self.scratch,
+        )
     }
 
     /// Runs the scenario; `progress` is called with the fraction done.
@@ -368,8 +386,15 @@ impl Run {
     }
 }
 
-fn run_ops(members: &[Member], ops: &[Op], buffer: &mut [f64]) -> Result<(), CallError> {
-    let mut scratch = [0.0f64; 64];
+/// The most values one batched call carries.
+const BATCH: usize = 64;
+
+fn run_ops(
+    members: &[Member],
+    ops: &[Op],
+    buffer: &mut [f64],
+    scratch: &mut [f64],
+) -> Result<(), CallError> {
     for op in ops {
         match op {
             Op::Get { member, vrs, slots } => {
@@ -413,7 +438,7 @@ fn batched(items: Vec<(VarRef, usize)>, get: bool) -> Vec<Op> {
         }
         match by_member
             .iter_mut()
-            .find(|(m, vrs, _)| *m == v.member && vrs.len() < 64)
+            .find(|(m, vrs, _)| *m == v.member && vrs.len() < BATCH)
         {
             Some((_, vrs, slots)) => {
                 vrs.push(v.var.value_reference);
