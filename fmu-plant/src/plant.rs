@@ -42,6 +42,15 @@ struct Axis {
 /// omega_R and omega_S, where sign(w)*w^2 has a kink.
 const N_EVENTS: usize = 6;
 
+/// States this close to zero are zero: far below any physical meaning (a rotor that has
+/// spun down for minutes), and it keeps the arithmetic out of subnormal numbers, which make
+/// every operation about a hundred times slower.
+const TINY: f64 = 1e-150;
+
+fn flush_tiny(x: State) -> State {
+    x.map(|v| if v.abs() < TINY { 0.0 } else { v })
+}
+
 /// The nonlinear 2-DoF helicopter of the IfA lab (or, with `linear`, its linearization).
 #[derive(Debug, Clone)]
 pub struct HeliPlant {
@@ -332,7 +341,7 @@ impl HeliPlant {
             let g1 = self.event_values(&contact, &s.x1, u_r, u_s);
             let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
             if !(0..N_EVENTS).any(crosses) {
-                x = s.x1;
+                x = flush_tiny(s.x1);
                 t = t1;
                 k1 = s.k7;
                 near = Anchor::new(x[ix::PHI_H]);

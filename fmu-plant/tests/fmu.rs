@@ -214,6 +214,24 @@ fn the_axis_leaves_the_stop_when_the_torque_reverses() {
 }
 
 #[test]
+fn spun_down_rotors_come_to_zero_not_to_subnormal_numbers() {
+    // Rotors off, resting on the lower stop: the speeds decay exponentially. Left alone they
+    // would pass through subnormal numbers (every operation on them ~100 times slower).
+    let i = Instance::<HeliPlant>::new("spun down");
+    let lowest = -60f64.to_radians(); // phi_minH of Helipar.m
+    assert_eq!(i.set_real(&[PHISTART_H, U_R, U_S], &[lowest, 0.0, 0.0]), OK);
+    i.initialize();
+    run(&i, 0.0, 60.0, 1.0);
+    assert!(i.real(OMEGA_R) > 0.0 && i.real(OMEGA_R) < 1e-20);
+    run(&i, 60.0, 1500.0, 10.0);
+    assert_eq!(i.real(OMEGA_R), 0.0);
+    assert_eq!(i.real(PHI_H), lowest);
+    let (status, all) = i.get_real(&(60..=67).collect::<Vec<u32>>());
+    assert_eq!(status, OK);
+    assert!(all.iter().all(|v| *v == 0.0 || v.is_normal()), "{all:?}");
+}
+
+#[test]
 fn currents_and_overcurrent() {
     let i = plant("current");
     assert_eq!(i.get_boolean(&[OVERCURRENT]), (OK, vec![false]));
