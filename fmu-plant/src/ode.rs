@@ -102,10 +102,11 @@ impl<const N: usize> Dense<N> {
     }
 }
 
-/// x + h*g(i) per component.
+/// x + sum of a_j*k_j per component, summed from x in the order given: the stage just
+/// computed comes last, so that only one multiply-add waits for it.
 #[inline(always)]
-fn stage<const N: usize>(x: &[f64; N], h: f64, g: impl Fn(usize) -> f64) -> [f64; N] {
-    std::array::from_fn(|i| x[i] + h * g(i))
+fn stage<const N: usize, const M: usize>(x: &[f64; N], terms: [(f64, &[f64; N]); M]) -> [f64; N] {
+    std::array::from_fn(|i| terms.iter().fold(x[i], |sum, (a, k)| sum + a * k[i]))
 }
 
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
@@ -118,27 +119,40 @@ pub fn step<const N: usize>(
     rtol: f64,
     atol: &[f64; N],
 ) -> Step<N> {
-    // Each stage's state written out per component: the compiler keeps it in registers.
-    let k2 = f(t + C[1] * h, &stage(x, h, |i| A21 * k1[i]));
-    let k3 = f(t + C[2] * h, &stage(x, h, |i| A31 * k1[i] + A32 * k2[i]));
+    let k2 = f(t + C[1] * h, &stage(x, [(h * A21, k1)]));
+    let k3 = f(t + C[2] * h, &stage(x, [(h * A31, k1), (h * A32, &k2)]));
     let k4 = f(
         t + C[3] * h,
-        &stage(x, h, |i| A41 * k1[i] + A42 * k2[i] + A43 * k3[i]),
+        &stage(x, [(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
     );
     let k5 = f(
         t + C[4] * h,
-        &stage(x, h, |i| {
-            A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]
-        }),
+        &stage(
+            x,
+            [
+                (h * A51, k1),
+                (h * A52, &k2),
+                (h * A53, &k3),
+                (h * A54, &k4),
+            ],
+        ),
     );
     let k6 = f(
         t + h,
-        &stage(x, h, |i| {
-            A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]
-        }),
+        &stage(
+            x,
+            [
+                (h * A61, k1),
+                (h * A62, &k2),
+                (h * A63, &k3),
+                (h * A64, &k4),
+                (h * A65, &k5),
+            ],
+        ),
     );
-    let x1 = stage(x, h, |i| {
-        B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]
+    // The solution sums its increments before adding them to x: one rounding of x per step.
+    let x1: [f64; N] = std::array::from_fn(|i| {
+        x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
     });
     let k7 = f(t + h, &x1);
     let mut sum = 0.0;

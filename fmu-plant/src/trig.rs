@@ -47,14 +47,18 @@ impl Anchor {
         if d.abs() > NEAR || d.is_nan() {
             return SinCos::of(phi);
         }
+        // d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!, grouped in powers of d^4
+        // (Estrin's scheme) rather than nested (Horner's): the groups evaluate in parallel, and
+        // this sits on the integrator's critical path once per stage.
         let d2 = d * d;
-        // Horner forms of d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!.
+        let d4 = d2 * d2;
         let sin_d = d
-            * (1.0
-                + d2 * (-1.0 / 6.0
-                    + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)))));
-        let cos_d =
-            1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
+            + (d * d2)
+                * ((-1.0 / 6.0 + d2 * (1.0 / 120.0))
+                    + d4 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)));
+        let cos_d = 1.0
+            + d2 * (-0.5 + d2 * (1.0 / 24.0))
+            + (d4 * d2) * (-1.0 / 720.0 + d2 * (1.0 / 40320.0));
         SinCos {
             sin: self.at.sin * cos_d + self.at.cos * sin_d,
             cos: self.at.cos * cos_d - self.at.sin * sin_d,
