@@ -10,8 +10,10 @@ use std::collections::{HashMap, HashSet};
 /// ModelStructure lists each output once and exactly the initial unknowns.
 pub fn problems(md: &ModelDescription) -> Vec<String> {
     let mut out = Vec::new();
+    // Maps rather than searches: descriptions from other tools have tens of thousands of
+    // variables, many of them aliases.
     let mut names = HashSet::new();
-    let mut refs: HashMap<(VariableType, u32), &str> = HashMap::new();
+    let mut refs: HashMap<(VariableType, u32), &ScalarVariable> = HashMap::new();
     let units: HashSet<&str> = md
         .unit_definitions
         .iter()
@@ -24,7 +26,6 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
         let key = (v.kind, v.value_reference);
         if let Some(other) = refs.get(&key) {
             // Aliases share a value reference; they must then agree in everything but the name.
-            let other = md.variable(other).expect("inserted from the same list");
             if other.causality != v.causality || other.variability != v.variability {
                 out.push(format!(
                     "\"{}\" and \"{}\" share value reference {} but are not aliases",
@@ -32,7 +33,7 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
                 ));
             }
         } else {
-            refs.insert(key, &v.name);
+            refs.insert(key, v);
         }
         match allowed_initials(v.causality, v.variability) {
             None => out.push(format!(
@@ -80,12 +81,16 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
         .iter()
         .filter_map(|u| index(u).map(|v| v.name.as_str()))
         .collect();
+    let mut times_listed: HashMap<&str, usize> = HashMap::new();
+    for name in &listed {
+        *times_listed.entry(name).or_default() += 1;
+    }
     for v in md
         .model_variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
     {
-        let n = listed.iter().filter(|&&n| n == v.name).count();
+        let n = times_listed.get(v.name.as_str()).copied().unwrap_or(0);
         if n != 1 {
             out.push(format!(
                 "output \"{}\" is listed {} times in ModelStructure/Outputs",
@@ -93,8 +98,13 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
             ));
         }
     }
+    let by_name: HashMap<&str, &ScalarVariable> = md
+        .model_variables
+        .iter()
+        .map(|v| (v.name.as_str(), v))
+        .collect();
     for name in &listed {
-        if md.variable(name).map(|v| v.causality) != Some(Causality::Output) {
+        if by_name.get(name).map(|v| v.causality) != Some(Causality::Output) {
             out.push(format!(
                 "ModelStructure/Outputs lists \"{name}\", which is not an output"
             ));

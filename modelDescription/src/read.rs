@@ -144,16 +144,44 @@ fn parse_double(text: &str) -> Option<f64> {
 }
 
 fn line_of(text: &str, byte: usize) -> usize {
-    text.as_bytes()[..byte.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
+    newlines(&text.as_bytes()[..byte.min(text.len())]) + 1
 }
 
-fn element_from(text: &str, e: &BytesStart, start: usize) -> Result<Element, ReadError> {
+fn newlines(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| b == b'\n').count()
+}
+
+/// Line numbers of positions met in increasing order, counted on from the last one: the
+/// parser asks for every element's line, and counting from the start each time would be
+/// quadratic in the size of the file.
+struct Lines<'a> {
+    text: &'a [u8],
+    pos: usize,
+    line: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn new(text: &'a str) -> Self {
+        Lines {
+            text: text.as_bytes(),
+            pos: 0,
+            line: 1,
+        }
+    }
+
+    fn at(&mut self, byte: usize) -> usize {
+        let byte = byte.min(self.text.len());
+        if byte < self.pos {
+            return newlines(&self.text[..byte]) + 1;
+        }
+        self.line += newlines(&self.text[self.pos..byte]);
+        self.pos = byte;
+        self.line
+    }
+}
+
+fn element_from(e: &BytesStart, line: usize) -> Result<Element, ReadError> {
     let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-    let line = line_of(text, start);
     let mut attrs = Vec::new();
     for attr in e.attributes() {
         let attr = attr.map_err(|err| ReadError {
@@ -187,6 +215,7 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
     reader.config_mut().trim_text(true);
     let mut stack: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
+    let mut lines = Lines::new(text);
     loop {
         let before = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|err| {
@@ -204,9 +233,9 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
             .map(|i| before + i)
             .unwrap_or(before);
         match event {
-            Event::Start(e) => stack.push(element_from(text, &e, start)?),
+            Event::Start(e) => stack.push(element_from(&e, lines.at(start))?),
             Event::Empty(e) => {
-                let el = element_from(text, &e, start)?;
+                let el = element_from(&e, lines.at(start))?;
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(el),
                     None => root = Some(el),

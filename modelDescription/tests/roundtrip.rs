@@ -164,6 +164,36 @@ fn malformed_xml_names_the_line() {
 }
 
 #[test]
+fn a_large_description_reads_and_its_lines_are_counted_right() {
+    // Tools export descriptions with tens of thousands of variables; the line of each element
+    // is counted on from the previous one (not from the start, which is quadratic).
+    let n = 20_000;
+    let mut xml = String::from(
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<CoSimulation modelIdentifier=\"m\"/>\n<ModelVariables>\n",
+    );
+    for i in 0..n {
+        // Every other one an alias of the one before (the same value reference).
+        let vr = i - i % 2;
+        xml += &format!(
+            "<ScalarVariable name=\"p{i}\" valueReference=\"{vr}\" causality=\"parameter\" variability=\"fixed\">\n  <Real start=\"{vr}\"/>\n</ScalarVariable>\n"
+        );
+    }
+    let good = xml.clone() + "</ModelVariables>\n<ModelStructure/>\n</fmiModelDescription>\n";
+    let md = from_xml(&good).unwrap();
+    assert_eq!(md.model_variables.len(), n);
+    assert_eq!(problems(&md), Vec::<String>::new());
+    // A variable without its type element, after all the others: line 4 + 3 n.
+    let bad = xml
+        + "<ScalarVariable name=\"last\" valueReference=\"99999\"/>\n</ModelVariables>\n<ModelStructure/>\n</fmiModelDescription>\n";
+    let e = err(&bad);
+    assert_eq!(
+        (e.line, e.element.as_str()),
+        (4 + 3 * n, "ScalarVariable"),
+        "{e}"
+    );
+}
+
+#[test]
 fn missing_attribute_names_element_and_attribute() {
     let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<ModelVariables>\n  <ScalarVariable name=\"x\">\n<Real/></ScalarVariable>\n</ModelVariables><ModelStructure/></fmiModelDescription>";
     let e = err(xml);
