@@ -67,8 +67,13 @@ impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu, String> {
         let extracted = archive::extract(path, archive::Limits::default())?;
         let xml_path = extracted.path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .map_err(|e| format!("{}: no readable modelDescription.xml: {e}", path.display()))?;
+        let xml = std::fs::read_to_string(&xml_path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidData => format!(
+                "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
+                path.display()
+            ),
+            _ => format!("{}: no readable modelDescription.xml: {e}", path.display()),
+        })?;
         let md =
             model_description::from_xml(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
         let Some(cs) = &md.co_simulation else {

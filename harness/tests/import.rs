@@ -225,6 +225,32 @@ fn broken_archives_are_refused_with_a_reason() {
     );
     let e = Fmu::open(bad_xml.path()).err().unwrap();
     assert!(e.contains("modelDescription.xml line"), "{e}");
+    // Latin-1 (an umlaut as the single byte 0xFC): the standard requires UTF-8.
+    let latin1 = rewritten(
+        |n, b| {
+            if n == "modelDescription.xml" {
+                let text = String::from_utf8(b).unwrap();
+                let mut bytes = text
+                    .replacen("description=\"", "description=\"f", 1)
+                    .into_bytes();
+                let at = bytes
+                    .windows(14)
+                    .position(|w| w == b"description=\"f")
+                    .unwrap()
+                    + 14;
+                bytes[at - 1] = 0xFC;
+                keep(n, bytes)
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(latin1.path()).err().unwrap();
+    assert!(
+        e.contains("is not UTF-8 text (FMI 2.0 requires UTF-8)"),
+        "{e}"
+    );
     let guid = rewritten(
         |n, b| {
             if n == "modelDescription.xml" {
