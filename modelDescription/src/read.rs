@@ -263,7 +263,9 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
     })
 }
 
-/// Reads modelDescription.xml text. FMI 2.0 only: another fmiVersion is an error.
+/// Reads modelDescription.xml text. FMI 2.0 only: another fmiVersion is an error. Attributes
+/// a variable leaves out (quantity, unit, displayUnit, min, max, nominal) are those of its
+/// declaredType, as the standard has it, so that every variable carries its own unit.
 pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     let root = parse_tree(text)?;
     if root.name != "fmiModelDescription" {
@@ -330,7 +332,9 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         .child("ModelVariables")
         .ok_or_else(|| root.error(None, "the required element <ModelVariables> is missing"))?;
     for v in vars.children_named("ScalarVariable") {
-        md.model_variables.push(read_variable(v)?);
+        let mut var = read_variable(v)?;
+        inherit(&mut var, &md.type_definitions, v)?;
+        md.model_variables.push(var);
     }
     let ms = root
         .child("ModelStructure")
@@ -411,12 +415,74 @@ fn type_element(parent: &Element) -> Result<(&Element, VariableType), ReadError>
 
 fn read_simple_type(t: &Element) -> Result<SimpleType, ReadError> {
     let (e, kind) = type_element(t)?;
+    let (min, max, nominal) = bounds(e, kind)?;
     Ok(SimpleType {
         name: t.required("name")?.to_string(),
         description: t.attr("description").map(str::to_string),
         kind,
+        quantity: e.attr("quantity").map(str::to_string),
         unit: e.attr("unit").map(str::to_string),
+        display_unit: e.attr("displayUnit").map(str::to_string),
+        min,
+        max,
+        nominal,
     })
+}
+
+/// min, max and nominal.
+type Bounds = (Option<f64>, Option<f64>, Option<f64>);
+
+/// min, max and nominal of a type element, as the type allows them.
+fn bounds(e: &Element, kind: VariableType) -> Result<Bounds, ReadError> {
+    Ok(match kind {
+        VariableType::Real => (e.double("min")?, e.double("max")?, e.double("nominal")?),
+        VariableType::Integer | VariableType::Enumeration => (
+            e.parsed::<i64>("min")?.map(|x| x as f64),
+            e.parsed::<i64>("max")?.map(|x| x as f64),
+            None,
+        ),
+        _ => (None, None, None),
+    })
+}
+
+/// Fills what a variable leaves out from its declaredType: the type's attributes are the
+/// defaults (FMI 2.0, section 2.2.7). Tools export most units this way.
+fn inherit(v: &mut ScalarVariable, types: &[SimpleType], at: &Element) -> Result<(), ReadError> {
+    let Some(name) = &v.declared_type else {
+        return Ok(());
+    };
+    let Some(t) = types.iter().find(|t| &t.name == name) else {
+        return Err(at.error(
+            Some("declaredType"),
+            format!(
+                "\"{name}\" (variable \"{}\") is not a SimpleType of TypeDefinitions",
+                v.name
+            ),
+        ));
+    };
+    if t.kind != v.kind {
+        return Err(at.error(
+            Some("declaredType"),
+            format!(
+                "\"{name}\" is a type of {} variables, but \"{}\" is a {}",
+                t.kind.element(),
+                v.name,
+                v.kind.element()
+            ),
+        ));
+    }
+    let or = |own: &mut Option<String>, default: &Option<String>| {
+        if own.is_none() {
+            own.clone_from(default);
+        }
+    };
+    or(&mut v.quantity, &t.quantity);
+    or(&mut v.unit, &t.unit);
+    or(&mut v.display_unit, &t.display_unit);
+    v.min = v.min.or(t.min);
+    v.max = v.max.or(t.max);
+    v.nominal = v.nominal.or(t.nominal);
+    Ok(())
 }
 
 fn read_variable(v: &Element) -> Result<ScalarVariable, ReadError> {
@@ -428,15 +494,7 @@ fn read_variable(v: &Element) -> Result<ScalarVariable, ReadError> {
     let variability = v.parsed("variability")?.unwrap_or(Variability::Continuous);
     let initial = v.parsed("initial")?;
     let (e, kind) = type_element(v)?;
-    let (min, max, nominal) = match kind {
-        VariableType::Real => (e.double("min")?, e.double("max")?, e.double("nominal")?),
-        VariableType::Integer | VariableType::Enumeration => (
-            e.parsed::<i64>("min")?.map(|x| x as f64),
-            e.parsed::<i64>("max")?.map(|x| x as f64),
-            None,
-        ),
-        _ => (None, None, None),
-    };
+    let (min, max, nominal) = bounds(e, kind)?;
     if let Some(start) = e.attr("start") {
         let ok = match kind {
             VariableType::Real => parse_double(start).is_some(),

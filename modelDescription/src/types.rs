@@ -115,13 +115,37 @@ pub struct DisplayUnit {
     pub offset: f64,
 }
 
-/// A `SimpleType` of `TypeDefinitions`.
+/// A `SimpleType` of `TypeDefinitions`: defaults for the variables that declare it (FMI 2.0,
+/// section 2.2.3; quantity, units, min, max and nominal apply to Real, min and max to Integer
+/// and Enumeration).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimpleType {
     pub name: String,
     pub description: Option<String>,
     pub kind: VariableType,
+    pub quantity: Option<String>,
     pub unit: Option<String>,
+    pub display_unit: Option<String>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub nominal: Option<f64>,
+}
+
+impl SimpleType {
+    /// A type of `kind` with no defaults.
+    pub fn new(name: &str, kind: VariableType) -> Self {
+        SimpleType {
+            name: name.into(),
+            description: None,
+            kind,
+            quantity: None,
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+        }
+    }
 }
 
 /// A `Category` of `LogCategories`.

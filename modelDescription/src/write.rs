@@ -138,7 +138,11 @@ fn write_document(w: &mut W, md: &ModelDescription) -> R {
                 .opt("description", &t.description);
             open(w, "SimpleType", &a)?;
             let mut a = Attrs::default();
-            a.opt("unit", &t.unit);
+            a.opt("quantity", &t.quantity)
+                .opt("unit", &t.unit)
+                .opt("displayUnit", &t.display_unit);
+            a.opt_f64("nominal", t.nominal);
+            min_max(&mut a, t.kind, t.min, t.max);
             empty(w, t.kind.element(), &a)?;
             close(w, "SimpleType")?;
         }
@@ -271,15 +275,19 @@ fn write_variable(w: &mut W, v: &ScalarVariable) -> R {
         .opt("derivative", &v.derivative)
         .opt("reinit", &v.reinit.map(bool_str))
         .opt_f64("nominal", v.nominal);
-    if matches!(v.kind, VariableType::Integer | VariableType::Enumeration) {
-        // Integer bounds are xs:int: no fraction, no exponent.
-        t.opt("min", &v.min.map(|x| x as i64))
-            .opt("max", &v.max.map(|x| x as i64));
-    } else {
-        t.opt_f64("min", v.min).opt_f64("max", v.max);
-    }
+    min_max(&mut t, v.kind, v.min, v.max);
     empty(w, v.kind.element(), &t)?;
     close(w, "ScalarVariable")
+}
+
+fn min_max(a: &mut Attrs, kind: VariableType, min: Option<f64>, max: Option<f64>) {
+    if matches!(kind, VariableType::Integer | VariableType::Enumeration) {
+        // Integer bounds are xs:int: no fraction, no exponent.
+        a.opt("min", &min.map(|x| x as i64))
+            .opt("max", &max.map(|x| x as i64));
+    } else {
+        a.opt_f64("min", min).opt_f64("max", max);
+    }
 }
 
 fn write_unknowns(w: &mut W, name: &str, unknowns: &[Unknown]) -> R {

@@ -91,10 +91,12 @@ fn sample() -> ModelDescription {
             },
         ],
         type_definitions: vec![SimpleType {
-            name: "Angle".into(),
-            description: None,
-            kind: VariableType::Real,
+            quantity: Some("Angle".into()),
             unit: Some("rad".into()),
+            display_unit: Some("deg".into()),
+            min: Some(-3.5),
+            nominal: Some(1.0),
+            ..SimpleType::new("Angle", VariableType::Real)
         }],
         log_categories: vec![LogCategory {
             name: "logEvents".into(),
@@ -189,6 +191,63 @@ fn a_large_description_reads_and_its_lines_are_counted_right() {
     assert_eq!(
         (e.line, e.element.as_str()),
         (4 + 3 * n, "ScalarVariable"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_declared_type_gives_the_defaults_and_the_variable_overrides_them() {
+    // The way tools export units: on a SimpleType, which the variables declare.
+    let head = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<UnitDefinitions><Unit name=\"rad\"/><Unit name=\"m\"/></UnitDefinitions>\n<TypeDefinitions>\n<SimpleType name=\"Modelica.SIunits.Angle\"><Real quantity=\"Angle\" unit=\"rad\" displayUnit=\"deg\" min=\"-4\" max=\"4\" nominal=\"0.5\"/></SimpleType>\n<SimpleType name=\"Count\"><Integer min=\"0\"/></SimpleType>\n</TypeDefinitions>\n<ModelVariables>\n";
+    let tail = "</ModelVariables><ModelStructure/></fmiModelDescription>";
+    let xml = format!(
+        "{head}<ScalarVariable name=\"phi\" valueReference=\"1\"><Real declaredType=\"Modelica.SIunits.Angle\"/></ScalarVariable>\n\
+         <ScalarVariable name=\"psi\" valueReference=\"2\"><Real declaredType=\"Modelica.SIunits.Angle\" unit=\"m\" max=\"1\"/></ScalarVariable>\n\
+         <ScalarVariable name=\"n\" valueReference=\"1\" variability=\"discrete\"><Integer declaredType=\"Count\"/></ScalarVariable>\n{tail}"
+    );
+    let md = from_xml(&xml).unwrap();
+    let phi = md.variable("phi").unwrap();
+    assert_eq!(
+        (
+            phi.quantity.as_deref(),
+            phi.unit.as_deref(),
+            phi.display_unit.as_deref()
+        ),
+        (Some("Angle"), Some("rad"), Some("deg"))
+    );
+    assert_eq!(
+        (phi.min, phi.max, phi.nominal),
+        (Some(-4.0), Some(4.0), Some(0.5))
+    );
+    let psi = md.variable("psi").unwrap();
+    assert_eq!(
+        (psi.unit.as_deref(), psi.min, psi.max),
+        (Some("m"), Some(-4.0), Some(1.0))
+    );
+    assert_eq!(md.variable("n").unwrap().min, Some(0.0));
+    assert_eq!(problems(&md), Vec::<String>::new());
+    // Written out again, the inherited attributes are explicit and read back the same.
+    assert_eq!(from_xml(&to_xml(&md)).unwrap(), md);
+    // A type that is not defined, or one of another kind, is an error at the variable.
+    let e = err(&format!(
+        "{head}<ScalarVariable name=\"x\" valueReference=\"1\"><Real declaredType=\"Length\"/></ScalarVariable>\n{tail}"
+    ));
+    assert_eq!(
+        (e.line, e.attribute.as_deref()),
+        (8, Some("declaredType")),
+        "{e}"
+    );
+    assert!(
+        e.message
+            .contains("\"Length\" (variable \"x\") is not a SimpleType"),
+        "{e}"
+    );
+    let e = err(&format!(
+        "{head}<ScalarVariable name=\"x\" valueReference=\"1\"><Real declaredType=\"Count\"/></ScalarVariable>\n{tail}"
+    ));
+    assert!(
+        e.message
+            .contains("\"Count\" is a type of Integer variables, but \"x\" is a Real"),
         "{e}"
     );
 }
