@@ -118,7 +118,7 @@ pub struct DisplayUnit {
 /// A `SimpleType` of `TypeDefinitions`: defaults for the variables that declare it (FMI 2.0,
 /// section 2.2.3; quantity, units, min, max and nominal apply to Real, min and max to Integer
 /// and Enumeration).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SimpleType {
     pub name: String,
     pub description: Option<String>,
@@ -136,14 +136,8 @@ impl SimpleType {
     pub fn new(name: &str, kind: VariableType) -> Self {
         SimpleType {
             name: name.into(),
-            description: None,
             kind,
-            quantity: None,
-            unit: None,
-            display_unit: None,
-            min: None,
-            max: None,
-            nominal: None,
+            ..Default::default()
         }
     }
 }
@@ -165,8 +159,9 @@ pub struct DefaultExperiment {
 }
 
 /// The five FMI 2.0 variable types.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum VariableType {
+    #[default]
     Real,
     Integer,
     Boolean,
