@@ -154,7 +154,7 @@ impl Fmu {
             componentEnvironment: std::ptr::null_mut(),
         });
         let resources = self.inner.extracted.path().join("resources");
-        let uri = format!("file://{}", resources.display());
+        let uri = file_uri(&resources);
         let (n, g, r) = (cstr(name), cstr(&self.md.guid), cstr(&uri));
         let b = &self.inner.binding;
         let c = unsafe {
@@ -425,5 +425,39 @@ impl Instance {
 impl Drop for Instance {
     fn drop(&mut self) {
         self.release();
+    }
+}
+
+/// The file URI of an absolute path, as FMUs expect their resource location: every byte but
+/// the unreserved characters of RFC 3986 and '/' percent-encoded (as Python's
+/// `Path.as_uri()` does), so that spaces, '%', '#' or non-ASCII names in the temporary folder
+/// reach the FMU intact.
+pub fn file_uri(path: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let mut uri = String::from("file://");
+    for &b in path.as_os_str().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris_are_percent_encoded() {
+        assert_eq!(
+            file_uri(Path::new("/tmp/heli-fmu-x1/resources")),
+            "file:///tmp/heli-fmu-x1/resources"
+        );
+        assert_eq!(
+            file_uri(Path::new("/home/a b/100%#/Grüße")),
+            "file:///home/a%20b/100%25%23/Gr%C3%BC%C3%9Fe"
+        );
     }
 }
