@@ -87,6 +87,7 @@ impl System {
         for spec in &s.fmus {
             let fmu = Fmu::open(&s.resolve(&spec.path))
                 .map_err(|e| format!("[[fmu]] \"{}\": {e}", spec.name))?;
+            check_step_size(s, &spec.name, &fmu)?;
             let instance = fmu.instantiate(&spec.name, logging_on)?;
             members.push(Member {
                 name: spec.name.clone(),
@@ -356,6 +357,27 @@ impl System {
         }
         Ok(run)
     }
+}
+
+/// An FMU that cannot handle a variable communication step size must get the scenario's
+/// step every time, the last one included.
+fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
+    let variable_ok = fmu
+        .md
+        .co_simulation
+        .as_ref()
+        .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
+    let last = s.stop - (s.start + (s.steps() - 1) as f64 * s.step);
+    if variable_ok || (last - s.step).abs() <= 1e-9 * s.step {
+        return Ok(());
+    }
+    Err(format!(
+        "[[fmu]] \"{name}\": the FMU cannot handle a variable communication step size \
+         (canHandleVariableCommunicationStepSize is false), but stop - start = {} is not a \
+         multiple of step = {}: the last step would be {last}; make it a multiple",
+        s.stop - s.start,
+        s.step
+    ))
 }
 
 /// The recorded result of a run: `rows` holds, per recorded point, the time and then one value

@@ -190,6 +190,41 @@ fn keep(n: &str, b: Vec<u8>) -> Option<(String, Vec<u8>)> {
 }
 
 #[test]
+fn an_fmu_with_a_fixed_step_gets_it_to_the_end() {
+    let fixed = rewritten(
+        |n, b| {
+            let b = if n == "modelDescription.xml" {
+                String::from_utf8(b)
+                    .unwrap()
+                    .replace(
+                        "canHandleVariableCommunicationStepSize=\"true\"",
+                        "canHandleVariableCommunicationStepSize=\"false\"",
+                    )
+                    .into_bytes()
+            } else {
+                b
+            };
+            keep(n, b)
+        },
+        &[],
+    );
+    let body = |stop: f64| {
+        format!(
+            "stop = {stop}\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\n",
+            fixed.path().display()
+        )
+    };
+    assert_eq!(run(&body(1.0)).unwrap().times().len(), 11);
+    let e = run(&body(1.05)).expect_err("refused");
+    assert!(
+        e.contains("[[fmu]] \"g\"")
+            && e.contains("cannot handle a variable communication step size")
+            && e.contains("the last step would be 0.05"),
+        "{e}"
+    );
+}
+
+#[test]
 fn broken_archives_are_refused_with_a_reason() {
     let slip = rewritten(keep, &[("../evil.txt", b"x")]);
     assert!(Fmu::open(slip.path())
