@@ -83,6 +83,13 @@ impl Fmu {
                 md.model_name
             ));
         };
+        if cs.needs_execution_tool {
+            log::warn!(
+                target: "heli",
+                "{}: needsExecutionTool is true: the FMU runs inside its tool, which must be installed here",
+                path.display()
+            );
+        }
         let binary = extracted
             .path()
             .join("binaries")
