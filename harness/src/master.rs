@@ -223,10 +223,15 @@ impl System {
                         spec.name, m.fmu.md.model_name
                     )
                 })?;
-                if v.causality != Causality::Parameter && v.causality != Causality::Input {
+                if !v.settable_before_initialization() {
+                    let initial = v
+                        .effective_initial()
+                        .map_or("none".to_string(), |i| i.to_string());
                     return Err(format!(
-                        "[[fmu]] \"{}\": \"{name}\" has causality {} and cannot be set",
-                        spec.name, v.causality
+                        "[[fmu]] \"{}\": \"{name}\" (causality {}, variability {}, initial {initial}) \
+                         cannot be set before initialization; only inputs and variables with \
+                         initial exact or approx (parameters, start values of states) can",
+                        spec.name, v.causality, v.variability
                     ));
                 }
             }

@@ -150,6 +150,16 @@ fn connections_are_checked() {
     .err()
     .unwrap();
     assert!(e.contains("has no variable \"kk\""), "{e}");
+    // x is an output with initial calculated: the FMU computes it, nobody sets it.
+    let e = run(&format!(
+        "{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ x = 1.0 }}\n"
+    ))
+    .err()
+    .unwrap();
+    assert!(
+        e.contains("\"x\" (causality output, variability continuous, initial calculated) cannot be set before initialization"),
+        "{e}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let e = scenario(dir.path(), "stop = 1.0\nstep = 0.1\nbogus = 3\n")
         .err()

@@ -237,6 +237,25 @@ impl ScalarVariable {
             reinit: None,
         }
     }
+
+    /// initial as given, or its default for the causality and variability.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        self.initial.or_else(|| {
+            allowed_initials(self.causality, self.variability).and_then(|(default, _)| default)
+        })
+    }
+
+    /// Whether fmi2Set may give the variable a value before initialization (FMI 2.0, 3.2.3:
+    /// inputs, and the variables that are not constant and have initial exact or approx, such
+    /// as parameters and the start values of states).
+    pub fn settable_before_initialization(&self) -> bool {
+        self.variability != Variability::Constant
+            && (self.causality == Causality::Input
+                || matches!(
+                    self.effective_initial(),
+                    Some(Initial::Exact | Initial::Approx)
+                ))
+    }
 }
 
 macro_rules! xml_enum {

@@ -253,6 +253,24 @@ fn a_declared_type_gives_the_defaults_and_the_variable_overrides_them() {
 }
 
 #[test]
+fn what_may_be_set_before_initialization() {
+    use Causality as C;
+    use Variability as V;
+    let var = |c, v, i| ScalarVariable {
+        initial: i,
+        ..ScalarVariable::new("x", 1, VariableType::Real, c, v)
+    };
+    assert!(var(C::Parameter, V::Fixed, None).settable_before_initialization());
+    assert!(var(C::Input, V::Continuous, None).settable_before_initialization());
+    // A state's start value, as tools export it.
+    assert!(var(C::Local, V::Continuous, Some(Initial::Exact)).settable_before_initialization());
+    assert!(var(C::Output, V::Continuous, Some(Initial::Approx)).settable_before_initialization());
+    assert!(!var(C::Output, V::Continuous, None).settable_before_initialization());
+    assert!(!var(C::CalculatedParameter, V::Fixed, None).settable_before_initialization());
+    assert!(!var(C::Local, V::Constant, None).settable_before_initialization());
+}
+
+#[test]
 fn missing_attribute_names_element_and_attribute() {
     let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<ModelVariables>\n  <ScalarVariable name=\"x\">\n<Real/></ScalarVariable>\n</ModelVariables><ModelStructure/></fmiModelDescription>";
     let e = err(xml);
