@@ -329,11 +329,7 @@ impl System {
             ended_early: None,
         };
         for k in 0..=n {
-            let t = if k == n {
-                s.stop
-            } else {
-                s.start + k as f64 * s.step
-            };
+            let t = s.time(k);
             self.exchange(t, s)?;
             if k % every == 0 || k == n {
                 run.rows.push(t);
@@ -342,7 +338,7 @@ impl System {
             if k == n {
                 break;
             }
-            let h = if k + 1 == n { s.stop - t } else { s.step };
+            let h = s.step_size(k);
             for m in &self.members {
                 match m.instance.do_step(t, h) {
                     Ok(()) => {}
@@ -372,7 +368,7 @@ fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
         .co_simulation
         .as_ref()
         .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
-    let last = s.stop - (s.start + (s.steps() - 1) as f64 * s.step);
+    let last = s.step_size(s.steps() - 1);
     if variable_ok || (last - s.step).abs() <= 1e-9 * s.step {
         return Ok(());
     }

@@ -264,6 +264,24 @@ impl Scenario {
         ((self.stop - self.start) / self.step - 1e-9).ceil() as usize
     }
 
+    /// Communication point `k` of `0..=steps()`: the last one is the stop time.
+    pub fn time(&self, k: usize) -> f64 {
+        if k == self.steps() {
+            self.stop
+        } else {
+            self.start + k as f64 * self.step
+        }
+    }
+
+    /// The size of step `k` of `0..steps()`: the step, but the last one ends at the stop time.
+    pub fn step_size(&self, k: usize) -> f64 {
+        if k + 1 == self.steps() {
+            self.stop - self.time(k)
+        } else {
+            self.step
+        }
+    }
+
     /// A path of the scenario, relative to its folder.
     pub fn resolve(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {
