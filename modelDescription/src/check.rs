@@ -114,9 +114,7 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
         .model_variables
         .iter()
         .filter(|v| {
-            let initial = v
-                .initial
-                .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
+            let initial = v.effective_initial();
             v.causality == Causality::CalculatedParameter
                 || (v.causality == Causality::Output
                     && matches!(initial, Some(Initial::Approx | Initial::Calculated)))
