@@ -7,6 +7,7 @@
 use crate::types::*;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
+use std::collections::HashMap;
 use std::fmt;
 use std::str::FromStr;
 
@@ -331,9 +332,15 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     let vars = root
         .child("ModelVariables")
         .ok_or_else(|| root.error(None, "the required element <ModelVariables> is missing"))?;
+    // By name, once: tools declare hundreds of types for tens of thousands of variables.
+    let types: HashMap<&str, &SimpleType> = md
+        .type_definitions
+        .iter()
+        .map(|t| (t.name.as_str(), t))
+        .collect();
     for v in vars.children_named("ScalarVariable") {
         let mut var = read_variable(v)?;
-        inherit(&mut var, &md.type_definitions, v)?;
+        inherit(&mut var, &types, v)?;
         md.model_variables.push(var);
     }
     let ms = root
@@ -447,11 +454,15 @@ fn bounds(e: &Element, kind: VariableType) -> Result<Bounds, ReadError> {
 
 /// Fills what a variable leaves out from its declaredType: the type's attributes are the
 /// defaults (FMI 2.0, section 2.2.7). Tools export most units this way.
-fn inherit(v: &mut ScalarVariable, types: &[SimpleType], at: &Element) -> Result<(), ReadError> {
+fn inherit(
+    v: &mut ScalarVariable,
+    types: &HashMap<&str, &SimpleType>,
+    at: &Element,
+) -> Result<(), ReadError> {
     let Some(name) = &v.declared_type else {
         return Ok(());
     };
-    let Some(t) = types.iter().find(|t| &t.name == name) else {
+    let Some(t) = types.get(name.as_str()) else {
         return Err(at.error(
             Some("declaredType"),
             format!(
