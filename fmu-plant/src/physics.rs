@@ -183,9 +183,10 @@ pub fn axis_torques_with(
 ) -> AxisTorques {
     let [w_R, _, w_H, w_S, _, w_V] = *x;
     let SinCos { sin: s, cos: co } = trig;
-    let lever = p.r_H * co + p.r_V * s; // r_H cos(phi) + r_V sin(phi)
-    let arm = p.r_V * co - p.r_H * s; // r_V cos(phi) - r_H sin(phi)
-                                      // The centrifugal and Coriolis terms share m_G*lever*arm, the gyroscopic ones theta_R*w_R*s.
+    // lever = r_H cos(phi) + r_V sin(phi), arm = r_V cos(phi) - r_H sin(phi). The centrifugal
+    // and Coriolis terms share m_G*lever*arm, the gyroscopic ones theta_R*w_R*sin(phi).
+    let lever = p.r_H * co + p.r_V * s;
+    let arm = p.r_V * co - p.r_H * s;
     let m_lever_arm = p.m_G * lever * arm;
     let gyro = p.theta_R * w_R * s;
     let M_H = -c.kFR_rR * sq(w_R) + c.kS * U_S - c.kSG * w_S + c.mg * lever - p.c_muH * w_H
