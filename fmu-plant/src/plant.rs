@@ -79,6 +79,9 @@ pub struct HeliPlant {
     contact: [Contact; 2],
     /// The step size the integrator proposes for its next step.
     h_next: f64,
+    /// sin and cos of phi_H where the last step ended, where the next one starts: one libm
+    /// sincos per step instead of two. Derived from `x`, so never saved.
+    anchor: Anchor,
 }
 
 impl Default for HeliPlant {
@@ -102,6 +105,7 @@ impl Default for HeliPlant {
             x: [0.0; 6],
             contact: [Contact::Free; 2],
             h_next: 1e-3,
+            anchor: Anchor::new(0.0),
         };
         fmi2_export::Model::start(&mut plant);
         plant
@@ -301,7 +305,7 @@ impl HeliPlant {
         let nominal_S = self.eq.omega_S.abs().max(1.0);
         let atol = [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol];
         let mut t = t0;
-        let mut near = Anchor::new(x[ix::PHI_H]);
+        let mut near = self.anchor.moved_to(x[ix::PHI_H]);
         let mut k1 = self.derivative(&contact, &x, u_r, u_s, &near);
         let mut h_proposed = self.h_next;
         let (mut n_steps, mut n_events) = (0u32, 0u32);
@@ -379,6 +383,7 @@ impl HeliPlant {
         self.x = x;
         self.contact = contact;
         self.h_next = h_proposed;
+        self.anchor = near;
         Ok(())
     }
 

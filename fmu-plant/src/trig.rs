@@ -40,6 +40,17 @@ impl Anchor {
         }
     }
 
+    /// This anchor if it is at `phi` already (bit for bit, so that the values are the same as
+    /// a new one's), else a new one at `phi`.
+    #[inline]
+    pub fn moved_to(&self, phi: f64) -> Self {
+        if phi.to_bits() == self.phi.to_bits() {
+            *self
+        } else {
+            Anchor::new(phi)
+        }
+    }
+
     /// sin and cos of `phi`: by angle addition from the anchor when it is near, else by libm.
     #[inline]
     pub fn sin_cos(&self, phi: f64) -> SinCos {
@@ -88,5 +99,15 @@ mod tests {
         assert_eq!(a.sin_cos(0.3), SinCos::of(0.3));
         assert_eq!(a.sin_cos(2.0), SinCos::of(2.0));
         assert!(a.sin_cos(f64::NAN).sin.is_nan());
+    }
+
+    #[test]
+    fn a_moved_anchor_is_a_new_one() {
+        let a = Anchor::new(0.3);
+        assert_eq!(a.moved_to(0.3), a);
+        assert_eq!(a.moved_to(0.31), Anchor::new(0.31));
+        // -0 == +0, but their sines differ in sign: only the same bits keep the anchor.
+        let zero = Anchor::new(0.0);
+        assert_eq!(zero.moved_to(-0.0).at.sin.to_bits(), (-0.0f64).to_bits());
     }
 }
