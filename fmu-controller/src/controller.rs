@@ -52,15 +52,14 @@ impl HeliController {
         SVector::from([self.phi_ref, self.psi_ref, self.y_H, self.y_V])
     }
 
-    /// [U_R, U_S, e_phi, e_psi] now.
-    pub fn outputs(&self) -> [f64; 4] {
-        let y = lead::outputs(&self.sys, &self.z, &self.inputs());
-        [
-            self.U_FF_phi + self.sign_phi * y[0],
-            self.U_FF_psi + self.sign_psi * y[1],
-            y[2],
-            y[3],
-        ]
+    /// Output `i` of [U_R, U_S, e_phi, e_psi] now.
+    pub fn output(&self, i: usize) -> f64 {
+        let y = lead::output(&self.sys, &self.z, &self.inputs(), i);
+        match i {
+            0 => self.U_FF_phi + self.sign_phi * y,
+            1 => self.U_FF_psi + self.sign_psi * y,
+            _ => y,
+        }
     }
 }
 

@@ -149,7 +149,11 @@ pub fn discretize(sys: &Lti, h: f64) -> Discrete {
     }
 }
 
-/// The outputs [u_phi, u_psi, e_phi, e_psi] for state `z` and inputs `w`.
-pub fn outputs(sys: &Lti, z: &SVector<f64, NZ>, w: &SVector<f64, NW>) -> SVector<f64, NY> {
-    sys.C * z + sys.D * w
+/// Output `i` of [u_phi, u_psi, e_phi, e_psi] for state `z` and inputs `w`: row i of
+/// C z + D w, summed in the order of the matrix product (an importer asks for one or two of
+/// the outputs per step, not for all four).
+pub fn output(sys: &Lti, z: &SVector<f64, NZ>, w: &SVector<f64, NW>, i: usize) -> f64 {
+    let cz = (1..NZ).fold(sys.C[(i, 0)] * z[0], |y, j| y + sys.C[(i, j)] * z[j]);
+    let dw = (1..NW).fold(sys.D[(i, 0)] * w[0], |y, j| y + sys.D[(i, j)] * w[j]);
+    cz + dw
 }

@@ -46,7 +46,7 @@ macro_rules! output {
                 Causality::Output,
                 Variability::Continuous,
                 Access::Real {
-                    get: |m: &HeliController| m.outputs()[$i],
+                    get: |m: &HeliController| m.output($i),
                     set: None,
                 },
             )
