@@ -10,6 +10,12 @@ The whole `heli run` process (extracting the FMUs, loading, writing CSV, plot an
 the two SSP tools (which load the FMUs themselves) are timed whole. The tools run interleaved,
 round after round, so that a slow moment of a shared machine hits all of them alike; each
 tool's figure is its best round.
+
+It also runs the plant alone in the harness, its voltages played back from a table of the
+closed loop's (recorded at every step, held): the same integrator steps as in the closed loop,
+without the controller. No master of this plant, however lean, can beat that time by much (it
+still pays one FMU's calls and the table look-ups), so the FMU2Slave master's time over it bounds
+the ratio any master can reach with this plant on this machine.
 """
 
 import re
@@ -46,12 +52,19 @@ def main():
         for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
     ])
 
+    def run_took(scenario):
+        r = subprocess.run([HELI, 'run', '--quiet', '--out', out, scenario], check=True, capture_output=True, text=True)
+        return float(re.search(r'the run took ([0-9.]+) s', r.stdout).group(1))
+
     def harness():
         t0 = time.perf_counter()
-        r = subprocess.run([HELI, 'run', '--quiet', '--out', out, SCENARIO], check=True, capture_output=True, text=True)
-        whole = time.perf_counter() - t0
-        return {'harness run (setup to terminate)': float(re.search(r'the run took ([0-9.]+) s', r.stdout).group(1)),
-                'harness process (heli run)': whole}
+        took = run_took(SCENARIO)
+        return {'harness run (setup to terminate)': took, 'harness process (heli run)': time.perf_counter() - t0}
+
+    alone = plant_alone_scenario(out)
+
+    def plant_alone():
+        return {'harness, plant alone (setup to terminate)': run_took(alone)}
 
     def fmpy_loop():
         span = []
@@ -79,7 +92,7 @@ def main():
     for k in range(rounds):
         got = {}
         # The slow SSP tools run in every fourth round only; the others in every round.
-        for f in [harness, fmpy_loop] + ([fmpy_ssp, ecospy] if k % 4 == 0 else []):
+        for f in [harness, plant_alone, fmpy_loop] + ([fmpy_ssp, ecospy] if k % 4 == 0 else []):
             got.update(f())
         for name, t in got.items():
             best[name] = min(best.get(name, t), t)
@@ -93,9 +106,50 @@ def main():
     fm, eco = best['fmpy FMU2Slave master (setup to terminate)'], best['ecospy (whole)']
     print(f'harness vs the FMU2Slave master, same span: {fm / run:.1f} x (best against best); '
           f'per round: median {np.median(ratios):.1f} x, range {min(ratios):.1f}-{max(ratios):.1f} x')
+    floor = best['harness, plant alone (setup to terminate)']
+    print(f'the plant alone (one FMU, its voltages from a table) takes {floor / run * 100:.0f} % of the closed '
+          f'loop\'s time; the FMU2Slave master over it: {fm / floor:.1f} x, the most a master of this plant '
+          f'could reach here short of a faster plant step')
     print(f'targets: faster than ecospy: {proc < eco} (process {eco / proc:.1f} x); '
           f'>= 50 x the FMU2Slave master: {fm / run >= 50} ({fm / run:.1f} x); '
           f'>= 2000 x real time: {10.0 / run >= 2000} ({10.0 / run:.0f} x)')
+
+
+def plant_alone_scenario(out):
+    """Writes the plant-alone scenario (see the module's doc) and checks that the plant takes
+    the closed loop's path in it; returns its path."""
+    loop = out / 'loop_every_step.toml'
+    text = SCENARIO.read_text().replace('"../dist/', f'"{ROOT}/dist/')
+    text = re.sub(r'(?m)^output_interval = .*$', 'output_interval = 1e-3', text)
+    loop.write_text(text)
+    subprocess.run([HELI, 'run', '--quiet', '--out', out, loop], check=True, capture_output=True)
+    voltages = out / 'loop_every_step.csv'
+    alone = out / 'plant_alone.toml'
+    alone.write_text(f"""description = "the plant of Task 9.2 alone, its voltages from the closed loop"
+stop = 10.0
+step = 1e-3
+output_interval = 1e-2
+record = ["plant.phi_H", "plant.phi_V", "plant.i_R", "plant.i_S", "plant.overcurrent"]
+
+[[fmu]]
+name = "plant"
+path = "{ROOT}/dist/HeliPlant.fmu"
+parameters = {{ phistart_H = 0.17453292519943295 }}
+
+[[input]]
+to = "plant.U_R"
+signal = {{ kind = "table", path = "{voltages}", column = "controller.U_R", interpolation = "hold" }}
+
+[[input]]
+to = "plant.U_S"
+signal = {{ kind = "table", path = "{voltages}", column = "controller.U_S", interpolation = "hold" }}
+""")
+    subprocess.run([HELI, 'run', '--quiet', '--out', out, alone], check=True, capture_output=True)
+    # Every column of the plant-alone result, every 10 ms, against the closed loop's.
+    r = subprocess.run([HELI, 'check', '--abs', '1e-12', '--rel', '0', voltages, out / 'plant_alone.csv'],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, f'the plant alone does not take the closed loop\'s path: {r.stdout}{r.stderr}'
+    return alone
 
 
 if __name__ == '__main__':
