@@ -109,9 +109,24 @@ fn stage<const N: usize, const M: usize>(x: &[f64; N], terms: [(f64, &[f64; N]);
     std::array::from_fn(|i| terms.iter().fold(x[i], |sum, (a, k)| sum + a * k[i]))
 }
 
+/// A right-hand side f(t, x). Closures are one. Where the right-hand side is most of the work,
+/// implement this on a struct with an `#[inline(always)]` `eval`: that puts the right-hand side
+/// into the code of the stages, whereas LLVM keeps a closure's body a call through which every
+/// stage's values pass in memory (a tenth of the plant's step).
+pub trait Rhs<const N: usize> {
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> [f64; N];
+}
+
+impl<const N: usize, F: FnMut(f64, &[f64; N]) -> [f64; N]> Rhs<N> for F {
+    #[inline(always)]
+    fn eval(&mut self, t: f64, x: &[f64; N]) -> [f64; N] {
+        self(t, x)
+    }
+}
+
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
 pub fn step<const N: usize>(
-    f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N],
+    f: &mut impl Rhs<N>,
     t: f64,
     x: &[f64; N],
     k1: &[f64; N],
@@ -119,13 +134,13 @@ pub fn step<const N: usize>(
     rtol: f64,
     atol: &[f64; N],
 ) -> Step<N> {
-    let k2 = f(t + C[1] * h, &stage(x, [(h * A21, k1)]));
-    let k3 = f(t + C[2] * h, &stage(x, [(h * A31, k1), (h * A32, &k2)]));
-    let k4 = f(
+    let k2 = f.eval(t + C[1] * h, &stage(x, [(h * A21, k1)]));
+    let k3 = f.eval(t + C[2] * h, &stage(x, [(h * A31, k1), (h * A32, &k2)]));
+    let k4 = f.eval(
         t + C[3] * h,
         &stage(x, [(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
     );
-    let k5 = f(
+    let k5 = f.eval(
         t + C[4] * h,
         &stage(
             x,
@@ -137,7 +152,7 @@ pub fn step<const N: usize>(
             ],
         ),
     );
-    let k6 = f(
+    let k6 = f.eval(
         t + h,
         &stage(
             x,
@@ -154,7 +169,7 @@ pub fn step<const N: usize>(
     let x1: [f64; N] = std::array::from_fn(|i| {
         x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
     });
-    let k7 = f(t + h, &x1);
+    let k7 = f.eval(t + h, &x1);
     let mut sum = 0.0;
     for i in 0..N {
         let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);

@@ -51,6 +51,24 @@ fn flush_tiny(x: State) -> State {
     x.map(|v| if v.abs() < TINY { 0.0 } else { v })
 }
 
+/// The right-hand side within one integrator step: the contact modes and the voltages held, sin
+/// and cos of phi_H from the anchor `near` (see [`ode::Rhs`] for why not a closure).
+struct Stages<'a> {
+    plant: &'a HeliPlant,
+    contact: &'a [Contact; 2],
+    u_r: f64,
+    u_s: f64,
+    near: &'a Anchor,
+}
+
+impl ode::Rhs<6> for Stages<'_> {
+    #[inline(always)]
+    fn eval(&mut self, _t: f64, y: &State) -> State {
+        self.plant
+            .derivative(self.contact, y, self.u_r, self.u_s, self.near)
+    }
+}
+
 /// The nonlinear 2-DoF helicopter of the IfA lab (or, with `linear`, its linearization).
 #[derive(Debug, Clone)]
 pub struct HeliPlant {
@@ -314,7 +332,13 @@ impl HeliPlant {
             let remaining = t_end - t;
             let last = h_proposed >= remaining;
             let h = if last { remaining } else { h_proposed };
-            let mut f = |_t: f64, y: &State| self.derivative(&contact, y, u_r, u_s, &near);
+            let mut f = Stages {
+                plant: self,
+                contact: &contact,
+                u_r,
+                u_s,
+                near: &near,
+            };
             let s = ode::step(&mut f, t, &x, &k1, h, rtol, &atol);
             n_steps += 1;
             if n_steps > 1_000_000 {
