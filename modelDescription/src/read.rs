@@ -156,7 +156,7 @@ fn newlines(bytes: &[u8]) -> usize {
 /// parser asks for every element's line, and counting from the start each time would be
 /// quadratic in the size of the file.
 struct Lines<'a> {
-    text: &'a [u8],
+    text: &'a str,
     pos: usize,
     line: usize,
 }
@@ -164,7 +164,7 @@ struct Lines<'a> {
 impl<'a> Lines<'a> {
     fn new(text: &'a str) -> Self {
         Lines {
-            text: text.as_bytes(),
+            text,
             pos: 0,
             line: 1,
         }
@@ -173,9 +173,9 @@ impl<'a> Lines<'a> {
     fn at(&mut self, byte: usize) -> usize {
         let byte = byte.min(self.text.len());
         if byte < self.pos {
-            return newlines(&self.text[..byte]) + 1;
+            return line_of(self.text, byte);
         }
-        self.line += newlines(&self.text[self.pos..byte]);
+        self.line += newlines(&self.text.as_bytes()[self.pos..byte]);
         self.pos = byte;
         self.line
     }
