@@ -112,7 +112,7 @@ fn stage<const N: usize, const M: usize>(x: &[f64; N], terms: [(f64, &[f64; N]);
 /// A right-hand side f(t, x). Closures are one. Where the right-hand side is most of the work,
 /// implement this on a struct with an `#[inline(always)]` `eval`: that puts the right-hand side
 /// into the code of the stages, whereas LLVM keeps a closure's body a call through which every
-/// stage's values pass in memory (a tenth of the plant's step).
+/// stage's values pass in memory (for the plant, a fifth of a closed-loop step's time).
 pub trait Rhs<const N: usize> {
     fn eval(&mut self, t: f64, x: &[f64; N]) -> [f64; N];
 }

@@ -59,8 +59,7 @@ impl Anchor {
             return SinCos::of(phi);
         }
         // d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!, grouped in powers of d^4
-        // (Estrin's scheme) rather than nested (Horner's): the groups evaluate in parallel, and
-        // this sits on the integrator's critical path once per stage.
+        // (Estrin's scheme) rather than nested (Horner's): the groups evaluate in parallel.
         let d2 = d * d;
         let d4 = d2 * d2;
         let sin_d = d
