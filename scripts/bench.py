@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -124,17 +125,22 @@ def plant_alone_scenario(out):
     loop.write_text(text)
     subprocess.run([HELI, 'run', '--quiet', '--out', out, loop], check=True, capture_output=True)
     voltages = out / 'loop_every_step.csv'
+    # The closed loop's times, and its plant as it stands there.
+    closed = tomllib.loads(SCENARIO.read_text())
+    plant = next(f for f in closed['fmu'] if f['name'] == 'plant')
+    parameters = ', '.join(f'{name} = {value!r}' for name, value in plant.get('parameters', {}).items())
     alone = out / 'plant_alone.toml'
-    alone.write_text(f"""description = "the plant of Task 9.2 alone, its voltages from the closed loop"
-stop = 10.0
-step = 1e-3
-output_interval = 1e-2
+    alone.write_text(f"""description = "the plant of {SCENARIO.name} alone, its voltages from the closed loop"
+start = {closed.get('start', 0.0)!r}
+stop = {closed['stop']!r}
+step = {closed['step']!r}
+output_interval = {closed['output_interval']!r}
 record = ["plant.phi_H", "plant.phi_V", "plant.i_R", "plant.i_S", "plant.overcurrent"]
 
 [[fmu]]
 name = "plant"
-path = "{ROOT}/dist/HeliPlant.fmu"
-parameters = {{ phistart_H = 0.17453292519943295 }}
+path = "{(SCENARIO.parent / plant['path']).resolve()}"
+parameters = {{ {parameters} }}
 
 [[input]]
 to = "plant.U_R"
