@@ -2,7 +2,7 @@
 by the harness, by a master written with fmpy's FMU2Slave, by fmpy.ssp and by ecospy, all in
 this one run on this machine; prints the times and the ratios.
 
-    .venv/bin/python scripts/bench.py [ROUNDS]     (after `cargo run --release -p harness -- dist`)
+    .venv/bin/python scripts/bench.py [ROUNDS]     (after `cargo run --release -p heli -- dist`)
 
 The harness and the FMU2Slave master are timed over the same span, from fmi2SetupExperiment to
 fmi2Terminate (the harness prints it as "the run took"); loading the FMUs is left out of both.

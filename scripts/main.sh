@@ -4,5 +4,5 @@
 # writing out/task9_2_nonlinear.csv, .svg and .summary.txt.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
-cargo run --release -q -p harness -- dist
+cargo run --release -q -p heli -- dist
 ./target/release/heli run scenarios/task9_2_nonlinear.toml --out out

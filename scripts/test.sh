@@ -7,5 +7,5 @@ cd "$ROOT"
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 cargo test --workspace --release
-cargo run --release -q -p harness -- dist
+cargo run --release -q -p heli -- dist
 "$PYTHON" -m pytest tests -q

@@ -4,7 +4,7 @@
 # with its reference (heli check).
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
-cargo run --release -q -p harness -- dist >/dev/null
+cargo run --release -q -p heli -- dist >/dev/null
 tmp=$(mktemp -d)
 mkdir -p references
 for s in scenarios/*.toml; do

@@ -19,7 +19,7 @@ HELI = ROOT / 'target' / 'release' / 'heli'
 
 def _built(path):
     if not path.exists():
-        pytest.fail(f'{path} is missing: run `cargo run --release -p harness -- dist` first')
+        pytest.fail(f'{path} is missing: run `cargo run --release -p heli -- dist` first')
     return str(path)
 
 

@@ -184,7 +184,8 @@ fn pair_report(
     phi: Lead,
     psi: Lead,
 ) -> Result<PairReport, String> {
-    let poles = closed_loop::coupled_poles(&a.A, &a.B, &a.C, &phi, &psi);
+    let design = closed_loop::controller_design(p, &phi, &psi)?;
+    let poles = closed_loop::coupled_poles(&a.A, &a.B, &a.C, &design);
     let abscissa = closed_loop::spectral_abscissa(&poles);
     let (phi_r, psi_r) = (
         loop_report(g11, SIGN_PHI, phi),
@@ -199,14 +200,7 @@ fn pair_report(
         coupled_poles: pairs(&poles),
         coupled_abscissa: abscissa,
         coupled_stable: abscissa < 0.0,
-        nonlinear: closed_loop::nonlinear_closed_loop(
-            p,
-            &phi,
-            &psi,
-            10f64.to_radians(),
-            15.0,
-            1e-3,
-        )?,
+        nonlinear: closed_loop::nonlinear_closed_loop(p, &design, 10f64.to_radians(), 15.0, 1e-3)?,
     })
 }
 
@@ -247,7 +241,8 @@ pub fn design(p: &Params) -> Result<Report, String> {
     let mut ranked: Vec<(f64, Lead, Lead)> = Vec::new();
     for f in &phis {
         for s in &psis {
-            let poles = closed_loop::coupled_poles(&a.A, &a.B, &a.C, &f.lead, &s.lead);
+            let design = closed_loop::controller_design(p, &f.lead, &s.lead)?;
+            let poles = closed_loop::coupled_poles(&a.A, &a.B, &a.C, &design);
             ranked.push((closed_loop::spectral_abscissa(&poles), f.lead, s.lead));
         }
     }
@@ -259,7 +254,8 @@ pub fn design(p: &Params) -> Result<Report, String> {
         if *abscissa >= 0.0 {
             break;
         }
-        let run = closed_loop::nonlinear_closed_loop(p, f, s, 10f64.to_radians(), 15.0, 1e-3)?;
+        let design = closed_loop::controller_design(p, f, s)?;
+        let run = closed_loop::nonlinear_closed_loop(p, &design, 10f64.to_radians(), 15.0, 1e-3)?;
         if run.converged {
             chosen = Some((*f, *s));
             break;

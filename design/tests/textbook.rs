@@ -1,5 +1,6 @@
 //! The transfer-function, reduction, margin, Nyquist and step code on systems with known answers.
 
+use heli_design::closed_loop;
 use heli_design::freq::{self, all_stable, closed_loop_poles, margins, nyquist, stable_gain_range};
 use heli_design::lead::Lead;
 use heli_design::tf::{char_poly, Poly, Zpk};
@@ -149,41 +150,48 @@ fn step_figures_of_first_and_second_order_systems() {
 }
 
 #[test]
-fn lead_state_space_has_the_transfer_function() {
-    for lead in [
-        Lead {
-            K: 3.0,
-            omega_E: 2.0,
-            alpha: 0.2,
-            order: 1,
-        },
-        Lead {
-            K: 7.0,
-            omega_E: 1.5,
-            alpha: 0.3,
-            order: 2,
-        },
-    ] {
-        let (a, b, cm, d) = lead.state_space();
-        for w in [0.0, 0.3, 2.0, 11.0] {
-            let s = Complex::new(0.0, w);
-            let n = a.nrows();
-            let mut m = DMatrix::<Complex<f64>>::zeros(n, n);
-            for i in 0..n {
-                for j in 0..n {
-                    m[(i, j)] = if i == j { s } else { c(0.0) } - a[(i, j)];
-                }
+fn the_controllers_compensators_have_the_leads_transfer_functions() {
+    let phi = Lead {
+        K: 7.0,
+        omega_E: 1.5,
+        alpha: 0.3,
+        order: 2,
+    };
+    let psi = Lead {
+        K: 3.0,
+        omega_E: 2.0,
+        alpha: 0.2,
+        order: 1,
+    };
+    let p = heli_plant::physics::Params::default();
+    let design = closed_loop::controller_design(&p, &phi, &psi).unwrap();
+    let (a, b, cm, d) = closed_loop::compensators(&design);
+    for w in [0.0, 0.3, 2.0, 11.0] {
+        let s = Complex::new(0.0, w);
+        let n = a.nrows();
+        let mut m = DMatrix::<Complex<f64>>::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                m[(i, j)] = if i == j { s } else { c(0.0) } - a[(i, j)];
             }
-            let x = m.try_inverse().unwrap() * b.map(c);
-            let g = (cm.map(c) * x)[(0, 0)] + d;
-            let expected = lead.zpk().eval(s);
-            assert!(
-                (g - expected).norm() < 1e-12 * expected.norm(),
-                "{lead:?} at {w}: {g} vs {expected}"
-            );
         }
+        let g = cm.map(c) * m.try_inverse().unwrap() * b.map(c) + d.map(c);
+        // The error is e = -y at reference 0: u_phi = -Gr_phi{y_H}, u_psi = -Gr_psi{y_V}, and
+        // neither compensator sees the other axis.
+        for (i, lead) in [phi, psi].iter().enumerate() {
+            let expected = -lead.zpk().eval(s);
+            assert!(
+                (g[(i, i)] - expected).norm() < 1e-12 * expected.norm(),
+                "{lead:?} at {w}: {} vs {expected}",
+                g[(i, i)]
+            );
+            assert_eq!(g[(i, 1 - i)], c(0.0));
+        }
+    }
+    for lead in [phi, psi] {
         // Pole -omega_E/alpha, DC gain K, high-frequency gain K/alpha^n.
         assert!(close(lead.zpk().dc_gain(), lead.K, 1e-12));
         assert_eq!(lead.zpk().poles[0].re, -lead.omega_E / lead.alpha);
     }
+    assert!(closed_loop::controller_design(&p, &psi, &phi).is_err());
 }

@@ -1,4 +1,5 @@
-//! The co-simulation harness of the helicopter lab, usable on any FMI 2.0 co-simulation FMU.
+//! A co-simulation master for FMI 2.0 co-simulation FMUs (the `heli` command's library). It
+//! knows nothing of the helicopter: any FMU of any tool runs in it.
 //!
 //! - [`archive`]: safe extraction of `.fmu` files; [`fmu`]: loading, instantiation and
 //!   status-checked calls; [`fmu_log`]: where the FMUs' log lines go.
@@ -6,14 +7,14 @@
 //! - [`master`]: the system, ordered by direct feedthrough, and its run.
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
-//! - [`dist`]: building and packing this repository's FMUs.
+//! - [`pack`]: building and packing FMUs made with `fmi2-export`.
 
 pub mod archive;
 pub mod check;
-pub mod dist;
 pub mod fmu;
 pub mod fmu_log;
 pub mod master;
+pub mod pack;
 pub mod plot;
 pub mod results;
 pub mod scenario;

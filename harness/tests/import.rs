@@ -12,10 +12,16 @@ use std::sync::OnceLock;
 fn gain_fmu() -> PathBuf {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
-        let out = harness::dist::workspace_root()
-            .join("target")
-            .join("test-fmus");
-        harness::dist::build_and_pack(&[harness::dist::TEST_GAIN], &out)
+        let gain = harness::pack::FmuCrate {
+            package: "test-fmu-gain",
+            library: "libtest_fmu_gain.so",
+            describe_package: "test-fmu-gain",
+            describe: "test-fmu-gain-describe",
+            model_identifier: "Gain",
+        };
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let out = root.join("target").join("test-fmus");
+        harness::pack::build_and_pack(root, &[gain], &out)
             .expect("builds Gain.fmu")
             .remove(0)
     })

@@ -411,6 +411,20 @@ impl HeliPlant {
         Ok(())
     }
 
+    /// Advances from `t` to `t + h` with the inputs held, at the relative tolerance `rtol`
+    /// (default [`DEFAULT_TOLERANCE`]), telling `events` of each stop contact; on failure
+    /// nothing changes.
+    pub fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        rtol: Option<f64>,
+        events: &mut dyn FnMut(&str),
+    ) -> Result<(), StepError> {
+        let rtol = rtol.unwrap_or(DEFAULT_TOLERANCE).max(1e-13);
+        self.integrate(t, t + h, rtol, events)
+    }
+
     /// Checks what no single variable's range can express.
     fn check(&self) -> Result<(), ModelError> {
         let p = &self.p;
@@ -484,8 +498,7 @@ impl fmi2_export::Model for HeliPlant {
     }
 
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError> {
-        let rtol = ctx.tolerance.unwrap_or(DEFAULT_TOLERANCE).max(1e-13);
-        self.integrate(t, t + h, rtol, ctx.events)
+        self.advance(t, h, ctx.tolerance, ctx.events)
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {

@@ -16,6 +16,10 @@ pub const DESIGN: Design = Design {
     T_ref: 0.0,
 };
 
+/// The signs of the two loops: the manual's factor -1 on phi (G11 has a negative gain), +1 on psi.
+pub const SIGN_PHI: f64 = -1.0;
+pub const SIGN_PSI: f64 = 1.0;
+
 /// The simulation equilibrium (2.1), as HeliPlant computes it: the feed-forward voltages of the
 /// simulation (the Python tests check them against HeliPlant's U_R_eq, U_S_eq).
 pub const U_FF_PHI: f64 = 7.033092849141929;

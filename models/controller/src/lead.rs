@@ -60,6 +60,12 @@ const RF_PSI: usize = 1;
 const X_PHI1: usize = 2;
 const X_PHI2: usize = 3;
 const X_PSI: usize = 4;
+/// The states of the compensators (2.9) and (2.8), after the two reference filters' states.
+pub const COMPENSATOR_STATES: std::ops::Range<usize> = X_PHI1..X_PSI + 1;
+/// The sensor inputs y_H, y_V in w.
+pub const SENSOR_INPUTS: std::ops::Range<usize> = 2..4;
+/// The compensator outputs u_phi, u_psi in y.
+pub const COMPENSATOR_OUTPUTS: std::ops::Range<usize> = 0..2;
 
 /// The controller without sign and feed-forward: e_phi = k_messH r_phi - y_H,
 /// u_phi = Gr_phi{e_phi} (2.9), e_psi = k_messV r_psi - y_V, u_psi = Gr_psi{e_psi} (2.8), the

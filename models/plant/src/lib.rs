@@ -1,5 +1,5 @@
-//! HeliPlant: the nonlinear 2-DoF helicopter of the IfA lab (experiment 2.6) as an FMI 2.0
-//! co-simulation FMU.
+//! HeliPlant: the nonlinear 2-DoF helicopter of the IfA lab (experiment 2.6), as a model for
+//! the FMI layer `fmi2-export`.
 //!
 //! - [`physics`]: Helipar.m's parameters, equations (1.1)-(1.10), the equilibrium (2.1) and
 //!   the linear model of section 2.1; pure functions, usable from Rust.
@@ -7,7 +7,8 @@
 //! - [`trig`]: sin and cos near a known angle, for the integrator's stages.
 //! - [`plant`]: the model (state, stops, step) and [`variables`]: its variable table.
 //!
-//! Built as a cdylib, the crate exports the FMI 2.0 C API through `fmi2-export`.
+//! The crate has no C API: `fmus/HeliPlant` exports it, so that Rust users of the model (the
+//! design workflow, tests) do not get the `fmi2*` symbols.
 
 pub mod ode;
 pub mod physics;
@@ -16,5 +17,3 @@ pub mod trig;
 pub mod variables;
 
 pub use plant::HeliPlant;
-
-fmi2_export::export_fmi2!(crate::plant::HeliPlant);

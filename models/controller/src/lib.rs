@@ -1,5 +1,5 @@
-//! HeliController: the decoupled lead controllers of the IfA helicopter lab (Tasks 6, 8, 9) as
-//! an FMI 2.0 co-simulation FMU.
+//! HeliController: the decoupled lead controllers of the IfA helicopter lab (Tasks 6, 8, 9), as
+//! a model for the FMI layer `fmi2-export` (`fmus/HeliController` exports its C API).
 //!
 //! - [`lead`]: the compensators (2.8), (2.9) and the reference filters as one LTI system, and
 //!   its exact zero-order-hold discretization.
@@ -11,5 +11,3 @@ pub mod lead;
 pub mod variables;
 
 pub use controller::HeliController;
-
-fmi2_export::export_fmi2!(crate::controller::HeliController);

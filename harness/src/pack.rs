@@ -1,40 +1,20 @@
-//! `heli dist`: builds the FMU crates and packs each into `dist/<modelIdentifier>.fmu`.
+//! Packing FMUs made with `fmi2-export`: build their crates with cargo, then zip each crate's
+//! modelDescription.xml, documentation and shared library into `<out>/<modelIdentifier>.fmu`.
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// One FMU of this repository: its crate, its shared library, its describe binary.
+/// One FMU made with `fmi2-export`: the crate of its shared library, that library's file name,
+/// and the binary that writes its modelDescription.xml and documentation.
 pub struct FmuCrate {
     pub package: &'static str,
     pub library: &'static str,
+    /// The package of the describe binary (the model's crate).
+    pub describe_package: &'static str,
     pub describe: &'static str,
     pub model_identifier: &'static str,
-}
-
-/// The FMUs this repository ships.
-pub const FMUS: &[FmuCrate] = &[
-    FmuCrate {
-        package: "heli-plant",
-        library: "libheli_plant.so",
-        describe: "heli-plant-describe",
-        model_identifier: "HeliPlant",
-    },
-    FmuCrate {
-        package: "heli-controller",
-        library: "libheli_controller.so",
-        describe: "heli-controller-describe",
-        model_identifier: "HeliController",
-    },
-];
-
-/// The workspace root (this crate's parent folder).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("harness/ has a parent")
-        .to_path_buf()
 }
 
 fn run(cmd: &mut Command) -> Result<(), String> {
@@ -48,29 +28,19 @@ fn run(cmd: &mut Command) -> Result<(), String> {
     }
 }
 
-/// The small FMU the harness's own tests use.
-pub const TEST_GAIN: FmuCrate = FmuCrate {
-    package: "test-fmu-gain",
-    library: "libtest_fmu_gain.so",
-    describe: "test-fmu-gain-describe",
-    model_identifier: "Gain",
-};
-
-/// Builds this repository's FMU crates in release mode and writes `<out>/<id>.fmu`.
-pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
-    build_and_pack(FMUS, out)
-}
-
-/// Builds `fmus` in release mode and writes `<out>/<id>.fmu` for each; returns their paths.
-pub fn build_and_pack(fmus: &[FmuCrate], out: &Path) -> Result<Vec<PathBuf>, String> {
-    let root = workspace_root();
+/// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
+/// each; returns their paths.
+pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut build = Command::new(&cargo);
     build
-        .current_dir(&root)
+        .current_dir(root)
         .args(["build", "--release", "--quiet"]);
     for f in fmus {
         build.args(["-p", f.package]);
+        if f.describe_package != f.package {
+            build.args(["-p", f.describe_package]);
+        }
     }
     run(&mut build)?;
     let target = std::env::var_os("CARGO_TARGET_DIR")
@@ -97,7 +67,6 @@ pub fn build_and_pack(fmus: &[FmuCrate], out: &Path) -> Result<Vec<PathBuf>, Str
     }
     Ok(written)
 }
-
 /// Packs the files below `dir` into the zip archive `to`, with '/' separators, sorted.
 pub fn zip_folder(dir: &Path, to: &Path) -> Result<(), String> {
     let mut files = Vec::new();

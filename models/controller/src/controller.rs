@@ -34,8 +34,8 @@ impl Default for HeliController {
             design,
             U_FF_phi: crate::defaults::U_FF_PHI,
             U_FF_psi: crate::defaults::U_FF_PSI,
-            sign_phi: -1.0,
-            sign_psi: 1.0,
+            sign_phi: crate::defaults::SIGN_PHI,
+            sign_psi: crate::defaults::SIGN_PSI,
             y_H: 0.0,
             y_V: 0.0,
             phi_ref: 0.0,
@@ -50,6 +50,41 @@ impl Default for HeliController {
 impl HeliController {
     fn inputs(&self) -> SVector<f64, NW> {
         SVector::from([self.phi_ref, self.psi_ref, self.y_H, self.y_V])
+    }
+
+    /// The controller with these compensators and feed-forward voltages, no reference filter,
+    /// started: what the design workflow closes its loops with.
+    pub fn with_design(design: Design, U_FF_phi: f64, U_FF_psi: f64) -> Result<Self, ModelError> {
+        let mut c = HeliController {
+            design,
+            U_FF_phi,
+            U_FF_psi,
+            ..HeliController::default()
+        };
+        fmi2_export::Model::update(&mut c)?;
+        fmi2_export::Model::start(&mut c);
+        Ok(c)
+    }
+
+    /// The LTI system of the current parameters (without sign and feed-forward).
+    pub fn lti(&self) -> &Lti {
+        &self.sys
+    }
+
+    /// Advances the controller from t to t + h with its inputs held: the exact zero-order hold.
+    pub fn advance(&mut self, h: f64) -> Result<(), StepError> {
+        if self.discrete.as_ref().is_none_or(|d| d.h != h) {
+            self.discrete = Some(lead::discretize(&self.sys, h));
+        }
+        let d = self.discrete.as_ref().expect("just made");
+        let z = d.Phi * self.z + d.Gamma * self.inputs();
+        if z.iter().any(|v| !v.is_finite()) {
+            return Err(StepError::Discard(format!(
+                "the controller state became non-finite with h = {h}"
+            )));
+        }
+        self.z = z;
+        Ok(())
     }
 
     /// Output `i` of [U_R, U_S, e_phi, e_psi] now.
@@ -92,18 +127,7 @@ impl fmi2_export::Model for HeliController {
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _ctx: &mut StepContext) -> Result<(), StepError> {
-        if self.discrete.as_ref().is_none_or(|d| d.h != h) {
-            self.discrete = Some(lead::discretize(&self.sys, h));
-        }
-        let d = self.discrete.as_ref().expect("just made");
-        let z = d.Phi * self.z + d.Gamma * self.inputs();
-        if z.iter().any(|v| !v.is_finite()) {
-            return Err(StepError::Discard(format!(
-                "the controller state became non-finite with h = {h}"
-            )));
-        }
-        self.z = z;
-        Ok(())
+        self.advance(h)
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {

@@ -1,0 +1,80 @@
+//! The command line of `heli`.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "heli",
+    version,
+    about = "FMI 2.0 co-simulation harness of the IfA helicopter lab"
+)]
+pub struct Cli {
+    /// Print every log line of the FMUs, not only warnings and errors.
+    #[arg(long, global = true)]
+    pub verbose: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Build the FMU crates in release mode and pack them into <out>/<modelIdentifier>.fmu.
+    Dist {
+        /// Where the .fmu files go.
+        #[arg(long, default_value = "dist")]
+        out: PathBuf,
+    },
+    /// Run a scenario (TOML): write the CSV, the SVG plot and the summary.
+    Run {
+        /// The scenario file (.toml), or an SSP package (.ssp) written by `heli ssp`.
+        scenario: PathBuf,
+        /// Where the results go: <out>/<scenario name>.csv, .svg, .summary.txt.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
+    /// under resources/), which fmpy.ssp, ecospy and `heli run` can run.
+    Ssp {
+        /// The scenario file (.toml).
+        scenario: PathBuf,
+        /// The .ssp file to write.
+        out: PathBuf,
+    },
+    /// Compare a result CSV with a reference CSV; exit 1 and name the first violation.
+    Check {
+        /// The result CSV ("time" first, then instance.variable columns), e.g. from `heli run`.
+        result: PathBuf,
+        /// The reference CSV; every one of its columns must be in the result and agree.
+        reference: PathBuf,
+        /// Absolute tolerance.
+        #[arg(long, default_value_t = 1e-9)]
+        abs: f64,
+        /// Relative tolerance (of the value; with --band, of the reference's range).
+        #[arg(long, default_value_t = 1e-6)]
+        rel: f64,
+        /// Use the cross-check band (tube) instead of pointwise tolerances; the value is the
+        /// time half-width relative to the duration, e.g. 0.002.
+        #[arg(long)]
+        band: Option<f64>,
+        /// A tolerance for one variable: NAME=ABS,REL (repeatable).
+        #[arg(long = "var", value_name = "NAME=ABS,REL")]
+        vars: Vec<String>,
+    },
+    /// The lab's design workflow (Tasks 4-8) from HeliPlant's parameters: linear model, G(s),
+    /// reduction, lead designs, margins, Nyquist, coupled and nonlinear checks.
+    Design {
+        /// Print the report as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Where the SVG plots go (Bode of G22, compensator and loop; Nyquist; step responses).
+        #[arg(long, default_value = "out/design")]
+        plots: PathBuf,
+    },
+}

@@ -1,0 +1,79 @@
+//! The short commands: `dist`, `design`, `check` and `ssp`.
+
+use anyhow::{anyhow, Result};
+use harness::{check, master, results, scenario, ssp};
+use std::path::Path;
+
+/// A check that found a violation exits with this code after naming it.
+const EXIT_VIOLATION: i32 = 1;
+
+pub fn dist(out: &Path) -> Result<()> {
+    for f in crate::dist::dist(out).map_err(anyhow::Error::msg)? {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+pub fn design(json: bool, plots: &Path) -> Result<()> {
+    let report =
+        heli_design::design(&heli_plant::physics::Params::default()).map_err(anyhow::Error::msg)?;
+    let written = heli_design::plot::write_plots(&report, plots).map_err(anyhow::Error::msg)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.text());
+        for p in written {
+            println!("plot: {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+pub fn check(
+    result: &Path,
+    reference: &Path,
+    abs: f64,
+    rel: f64,
+    band: Option<f64>,
+    vars: &[String],
+) -> Result<()> {
+    let method = |abs, rel| match band {
+        Some(time_rel) => check::Method::Band { abs, rel, time_rel },
+        None => check::Method::Tolerance { abs, rel },
+    };
+    let mut per = Vec::new();
+    for v in vars {
+        let bad = || anyhow!("--var {v}: expected NAME=ABS,REL");
+        let (name, tol) = v.split_once('=').ok_or_else(bad)?;
+        let (a, r) = tol.split_once(',').ok_or_else(bad)?;
+        per.push((
+            name.to_string(),
+            method(a.parse().map_err(|_| bad())?, r.parse().map_err(|_| bad())?),
+        ));
+    }
+    let res = results::read_csv(result).map_err(anyhow::Error::msg)?;
+    let refr = results::read_csv(reference).map_err(anyhow::Error::msg)?;
+    match check::compare(&res, &refr, method(abs, rel), &per).map_err(anyhow::Error::msg)? {
+        None => {
+            println!(
+                "{}: all {} variables of {} agree",
+                result.display(),
+                refr.columns.len(),
+                reference.display()
+            );
+            Ok(())
+        }
+        Some(v) => {
+            eprintln!("heli check: {}: {v}", result.display());
+            std::process::exit(EXIT_VIOLATION);
+        }
+    }
+}
+
+pub fn export_ssp(path: &Path, out: &Path) -> Result<()> {
+    let s = scenario::Scenario::load(path).map_err(anyhow::Error::msg)?;
+    let system = master::System::build(&s, false).map_err(anyhow::Error::msg)?;
+    ssp::export(&s, path, &system, out).map_err(anyhow::Error::msg)?;
+    println!("{}", out.display());
+    Ok(())
+}

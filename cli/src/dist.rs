@@ -1,0 +1,31 @@
+//! `heli dist`: builds this repository's FMUs and packs each into `<out>/<modelIdentifier>.fmu`.
+
+use harness::pack::{self, FmuCrate};
+use std::path::{Path, PathBuf};
+
+/// The FMUs this repository ships: each a thin cdylib crate under `fmus/` over its model crate
+/// under `models/`, whose describe binary writes modelDescription.xml and the documentation.
+pub const FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        package: "heli-plant-fmu",
+        library: "libheli_plant_fmu.so",
+        describe_package: "heli-plant",
+        describe: "heli-plant-describe",
+        model_identifier: "HeliPlant",
+    },
+    FmuCrate {
+        package: "heli-controller-fmu",
+        library: "libheli_controller_fmu.so",
+        describe_package: "heli-controller",
+        describe: "heli-controller-describe",
+        model_identifier: "HeliController",
+    },
+];
+
+/// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`.
+pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("cli/ has a parent: the workspace");
+    pack::build_and_pack(root, FMUS, out)
+}

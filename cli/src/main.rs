@@ -1,0 +1,42 @@
+//! `heli`: the co-simulation harness of the helicopter lab. The arguments are in [`args`], each
+//! command in its own module; the master itself is the `harness` library.
+
+mod args;
+mod commands;
+mod dist;
+mod run;
+
+use args::{Cli, Command};
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    harness::fmu_log::set_verbose(cli.verbose);
+    let result = match cli.command {
+        Command::Dist { out } => commands::dist(&out),
+        Command::Design { json, plots } => commands::design(json, &plots),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+            json,
+        } => run::run(&scenario, &out, quiet, json),
+        Command::Check {
+            result,
+            reference,
+            abs,
+            rel,
+            band,
+            vars,
+        } => commands::check(&result, &reference, abs, rel, band, &vars),
+        Command::Ssp { scenario, out } => commands::export_ssp(&scenario, &out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("heli: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
