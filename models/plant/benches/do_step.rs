@@ -6,7 +6,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::testing::Instance;
-use heli_plant::physics::{equilibrium, rhs, Coefficients, Params};
+use heli_plant::physics::{equilibrium, rhs, Coefficients, Params, SinCos};
 use heli_plant::HeliPlant;
 
 fn bench(c: &mut Criterion) {
@@ -54,7 +54,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut y = black_box(x);
             for _ in 0..7 {
-                let d = rhs(&p, &co, &y, black_box(eq.U_R), black_box(eq.U_S));
+                let d = rhs(
+                    &p,
+                    &co,
+                    &y,
+                    black_box(eq.U_R),
+                    black_box(eq.U_S),
+                    SinCos::of(y[1]),
+                );
                 y[2] += 1e-9 * d[2];
             }
             y

@@ -1,6 +1,7 @@
 //! An embedded Runge-Kutta method of Dormand and Prince, order 5(4), with the continuous
 //! extension of Hairer, Norsett and Wanner (Solving ODEs I, section II.6), for dense output
-//! and event location.
+//! and event location; and [`integrate`], the loop of step control, rejection and event
+//! location over a [`Hybrid`] system, which knows nothing of the model beyond that trait.
 //!
 //! Written here rather than taken from a crate because the plant needs, all at once: state
 //! events located on the dense output with a change of the right-hand side after each, fixed-
@@ -112,7 +113,7 @@ fn stage<const N: usize, const M: usize>(x: &[f64; N], terms: [(f64, &[f64; N]);
 /// A right-hand side f(t, x). Closures are one. Where the right-hand side is most of the work,
 /// implement this on a struct with an `#[inline(always)]` `eval`: that puts the right-hand side
 /// into the code of the stages, whereas LLVM keeps a closure's body a call through which every
-/// stage's values pass in memory (for the plant, a fifth of a closed-loop step's time).
+/// stage's values pass in memory.
 pub trait Rhs<const N: usize> {
     fn eval(&mut self, t: f64, x: &[f64; N]) -> [f64; N];
 }
@@ -243,6 +244,191 @@ pub fn locate_root(
     }
     // The right end: g has certainly crossed there.
     b
+}
+
+/// A system with modes for [`integrate`]: a right-hand side and event functions in the
+/// current mode, and what happens at an event (a new mode, a jump of the state).
+pub trait Hybrid<const N: usize, const E: usize> {
+    /// What the right-hand side may precompute at the start of each step (the plant: sin and
+    /// cos of its angle there, see [`crate::trig`]).
+    type Local;
+
+    /// The precomputation for a step that starts in `x`.
+    fn local(&self, x: &[f64; N]) -> Self::Local;
+
+    /// The derivative in the current mode at `x`, inside a step that started with `local`.
+    fn derivative(&self, local: &Self::Local, x: &[f64; N]) -> [f64; N];
+
+    /// The event functions in the current mode; an event is a sign change of one of them.
+    fn events(&self, x: &[f64; N]) -> [f64; E];
+
+    /// At an event at time `t`: make the mode consistent with `x`, which may be changed.
+    fn on_event(&mut self, t: f64, x: &mut [f64; N]);
+}
+
+/// The right-hand side of one step of a [`Hybrid`] system, inlined into the stages.
+struct InStep<'a, S: Hybrid<N, E>, const N: usize, const E: usize> {
+    system: &'a S,
+    local: &'a S::Local,
+}
+
+impl<S: Hybrid<N, E>, const N: usize, const E: usize> Rhs<N> for InStep<'_, S, N, E> {
+    #[inline(always)]
+    fn eval(&mut self, _t: f64, x: &[f64; N]) -> [f64; N] {
+        self.system.derivative(self.local, x)
+    }
+}
+
+/// Where [`integrate`] ended, and what the next call may start from.
+pub struct Integrated<const N: usize, L> {
+    pub x: [f64; N],
+    /// The step size the integrator proposes for its next step.
+    pub h_next: f64,
+    /// The precomputation at `x`.
+    pub local: L,
+}
+
+/// Why [`integrate`] gave up; the system's state is then to be left as it was.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure<const N: usize> {
+    TooManySteps { t: f64 },
+    StepSizeTooSmall { h: f64, t: f64, x: [f64; N] },
+    TooManyEvents { t: f64 },
+    NonFinite { t_end: f64 },
+}
+
+impl<const N: usize> std::fmt::Display for Failure<N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::TooManySteps { t } => {
+                write!(f, "more than a million integrator steps before t = {t}")
+            }
+            Failure::StepSizeTooSmall { h, t, x } => write!(
+                f,
+                "the integrator's step size fell below {h:e} s at t = {t} (state {x:?})"
+            ),
+            Failure::TooManyEvents { t } => write!(
+                f,
+                "more than 10000 events in one step before t = {t}: the contact chatters"
+            ),
+            Failure::NonFinite { t_end } => {
+                write!(f, "the state became non-finite before t = {t_end}")
+            }
+        }
+    }
+}
+
+/// How [`integrate`] steps: tolerances, the first step size, and what becomes of the state
+/// after each accepted step.
+pub struct Control<const N: usize> {
+    pub rtol: f64,
+    pub atol: [f64; N],
+    /// The step size to try first.
+    pub h: f64,
+    /// Applied to the state after each accepted step without an event.
+    pub after_step: fn([f64; N]) -> [f64; N],
+}
+
+/// Integrates `system` from `x` at `t0` to `t_end` with Dormand-Prince steps under `control`,
+/// locating each event on the dense output and letting the system handle it there. `local` is
+/// the system's precomputation at `x` (a caller may have it from the previous call).
+pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
+    system: &mut S,
+    t0: f64,
+    t_end: f64,
+    x: [f64; N],
+    local: S::Local,
+    control: &Control<N>,
+) -> Result<Integrated<N, S::Local>, Failure<N>> {
+    let (rtol, atol) = (control.rtol, &control.atol);
+    let mut x = x;
+    let mut t = t0;
+    let mut local = local;
+    let mut k1 = system.derivative(&local, &x);
+    let mut h_proposed = control.h;
+    let (mut n_steps, mut n_events) = (0u32, 0u32);
+    let end_slack = 1e-14 * t_end.abs().max(1.0);
+    while t_end - t > end_slack {
+        let remaining = t_end - t;
+        let last = h_proposed >= remaining;
+        let h = if last { remaining } else { h_proposed };
+        let s = step(
+            &mut InStep {
+                system: &*system,
+                local: &local,
+            },
+            t,
+            &x,
+            &k1,
+            h,
+            rtol,
+            atol,
+        );
+        n_steps += 1;
+        if n_steps > 1_000_000 {
+            return Err(Failure::TooManySteps { t });
+        }
+        // NaN counts as a failed step.
+        let accepted = s.error <= 1.0;
+        if !accepted {
+            h_proposed = if s.error.is_finite() {
+                next_step_size(h, s.error)
+            } else {
+                0.2 * h
+            };
+            if h_proposed < 1e-13 * t.abs().max(1.0) {
+                return Err(Failure::StepSizeTooSmall {
+                    h: h_proposed,
+                    t,
+                    x,
+                });
+            }
+            continue;
+        }
+        let h_next = next_step_size(h, s.error);
+        h_proposed = if last { h_proposed.max(h_next) } else { h_next };
+        let t1 = if last { t_end } else { t + h };
+        // The earliest sign change of an event function inside the step, if any.
+        let g0 = system.events(&x);
+        let g1 = system.events(&s.x1);
+        let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
+        if !(0..E).any(crosses) {
+            x = (control.after_step)(s.x1);
+            t = t1;
+            k1 = s.k7;
+            local = system.local(&x);
+            continue;
+        }
+        let dense = s.dense();
+        let mut first = t1;
+        for i in (0..E).filter(|i| crosses(*i)) {
+            let g = |time: f64| system.events(&dense.at(time))[i];
+            let te = locate_root(g, t, t1, g0[i], g1[i], 1e-14 * t1.abs().max(1.0));
+            first = first.min(te);
+        }
+        if first < t1 {
+            x = dense.at(first);
+            t = first;
+        } else {
+            x = s.x1;
+            t = t1;
+        }
+        system.on_event(t, &mut x);
+        local = system.local(&x);
+        k1 = system.derivative(&local, &x);
+        n_events += 1;
+        if n_events > 10_000 {
+            return Err(Failure::TooManyEvents { t });
+        }
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(Failure::NonFinite { t_end });
+    }
+    Ok(Integrated {
+        x,
+        h_next: h_proposed,
+        local,
+    })
 }
 
 #[cfg(test)]

@@ -166,14 +166,10 @@ pub struct AxisTorques {
     pub theta_V: f64,
 }
 
-/// The brackets of (1.3) and (1.6) for saturated voltages `U_R`, `U_S`.
-pub fn axis_torques(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64) -> AxisTorques {
-    axis_torques_with(p, c, x, U_R, U_S, SinCos::of(x[ix::PHI_H]))
-}
-
-/// [`axis_torques`] with sin and cos of phi_H given.
+/// The brackets of (1.3) and (1.6) for saturated voltages `U_R`, `U_S`, with `trig` the sine
+/// and cosine of x's phi_H (`SinCos::of(phi_H)`, or the integrator's from a nearby angle).
 #[inline]
-pub fn axis_torques_with(
+pub fn axis_torques(
     p: &Params,
     c: &Coefficients,
     x: &State,
@@ -212,23 +208,12 @@ pub fn rotor_accelerations(
     (a_R, a_S)
 }
 
-/// The right-hand side of (1.1)-(1.7) for saturated voltages `U_R`, `U_S` (apply [`sat`] first).
-pub fn rhs(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64) -> State {
-    rhs_with(p, c, x, U_R, U_S, SinCos::of(x[ix::PHI_H]))
-}
-
-/// [`rhs`] with sin and cos of phi_H given (see [`crate::trig`]).
+/// The right-hand side of (1.1)-(1.7) for saturated voltages `U_R`, `U_S` (apply [`sat`]
+/// first), with `trig` the sine and cosine of x's phi_H (see [`axis_torques`]).
 #[inline]
-pub fn rhs_with(
-    p: &Params,
-    c: &Coefficients,
-    x: &State,
-    U_R: f64,
-    U_S: f64,
-    trig: SinCos,
-) -> State {
+pub fn rhs(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64, trig: SinCos) -> State {
     let (a_R, a_S) = rotor_accelerations(p, c, x, U_R, U_S);
-    let t = axis_torques_with(p, c, x, U_R, U_S, trig);
+    let t = axis_torques(p, c, x, U_R, U_S, trig);
     [
         a_R,
         x[ix::OMEGA_H],

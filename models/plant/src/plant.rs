@@ -51,21 +51,38 @@ fn flush_tiny(x: State) -> State {
     x.map(|v| if v.abs() < TINY { 0.0 } else { v })
 }
 
-/// The right-hand side within one integrator step: the contact modes and the voltages held, sin
-/// and cos of phi_H from the anchor `near` (see [`ode::Rhs`] for why not a closure).
-struct Stages<'a> {
+/// The plant during one doStep for the integrator: the voltages held, the contact modes, and
+/// where the stop contacts are reported.
+struct Flight<'a> {
     plant: &'a HeliPlant,
-    contact: &'a [Contact; 2],
+    contact: [Contact; 2],
     u_r: f64,
     u_s: f64,
-    near: &'a Anchor,
+    events: &'a mut dyn FnMut(&str),
 }
 
-impl ode::Rhs<6> for Stages<'_> {
+impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
+    type Local = Anchor;
+
     #[inline(always)]
-    fn eval(&mut self, _t: f64, y: &State) -> State {
+    fn local(&self, x: &State) -> Anchor {
+        Anchor::new(x[ix::PHI_H])
+    }
+
+    #[inline(always)]
+    fn derivative(&self, near: &Anchor, x: &State) -> State {
         self.plant
-            .derivative(self.contact, y, self.u_r, self.u_s, self.near)
+            .derivative(&self.contact, x, self.u_r, self.u_s, near)
+    }
+
+    fn events(&self, x: &State) -> [f64; N_EVENTS] {
+        self.plant
+            .event_values(&self.contact, x, self.u_r, self.u_s)
+    }
+
+    fn on_event(&mut self, t: f64, x: &mut State) {
+        self.plant
+            .settle(t, &mut self.contact, x, self.u_r, self.u_s, self.events);
     }
 }
 
@@ -189,7 +206,7 @@ impl HeliPlant {
             return self.lin.rhs(x, [u_r - self.eq.U_R, u_s - self.eq.U_S]);
         }
         let trig = near.sin_cos(x[ix::PHI_H]);
-        let mut dx = physics::rhs_with(&self.p, &self.coefficients, x, u_r, u_s, trig);
+        let mut dx = physics::rhs(&self.p, &self.coefficients, x, u_r, u_s, trig);
         for (axis, c) in AXES.iter().zip(contact) {
             if *c != Contact::Free {
                 dx[axis.phi] = 0.0;
@@ -200,7 +217,8 @@ impl HeliPlant {
     }
 
     fn torques(&self, x: &State, u_r: f64, u_s: f64) -> [f64; 2] {
-        let t = physics::axis_torques(&self.p, &self.coefficients, x, u_r, u_s);
+        let trig = physics::SinCos::of(x[ix::PHI_H]);
+        let t = physics::axis_torques(&self.p, &self.coefficients, x, u_r, u_s, trig);
         [t.M_H, t.M_V]
     }
 
@@ -216,21 +234,8 @@ impl HeliPlant {
         if self.linear {
             return g; // the linear model of Task 9.1 has neither stops nor kinks
         }
-        let p = &self.p;
-        if *contact == [Contact::Free; 2] {
-            // The common case, written out: it runs twice per integrator step.
-            let (phi_H, phi_V) = (x[ix::PHI_H], x[ix::PHI_V]);
-            return [
-                phi_H - p.phi_maxH,
-                p.phi_minH - phi_H,
-                phi_V - p.phi_maxV,
-                p.phi_minV - phi_V,
-                x[ix::OMEGA_R],
-                x[ix::OMEGA_S],
-            ];
-        }
         // The torques matter only for an axis at rest on a stop.
-        let torque = self.torques(x, u_r, u_s);
+        let mut torque = None;
         for (a, axis) in AXES.iter().enumerate() {
             let (lo, hi) = self.limits(a);
             match contact[a] {
@@ -239,8 +244,12 @@ impl HeliPlant {
                     g[2 * a + 1] = lo - x[axis.phi];
                 }
                 // Resting on a stop: the event is the torque turning away from it.
-                Contact::AtMax => g[2 * a] = -torque[a],
-                Contact::AtMin => g[2 * a + 1] = torque[a],
+                Contact::AtMax => {
+                    g[2 * a] = -torque.get_or_insert_with(|| self.torques(x, u_r, u_s))[a]
+                }
+                Contact::AtMin => {
+                    g[2 * a + 1] = torque.get_or_insert_with(|| self.torques(x, u_r, u_s))[a]
+                }
             }
         }
         g[4] = x[ix::OMEGA_R];
@@ -317,97 +326,28 @@ impl HeliPlant {
         events: &mut dyn FnMut(&str),
     ) -> Result<(), StepError> {
         let (u_r, u_s) = self.saturated_inputs();
-        let mut x = self.x;
-        let mut contact = self.contact;
         let nominal_R = self.eq.omega_R.abs().max(1.0);
         let nominal_S = self.eq.omega_S.abs().max(1.0);
-        let atol = [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol];
-        let mut t = t0;
-        let mut near = self.anchor.moved_to(x[ix::PHI_H]);
-        let mut k1 = self.derivative(&contact, &x, u_r, u_s, &near);
-        let mut h_proposed = self.h_next;
-        let (mut n_steps, mut n_events) = (0u32, 0u32);
-        let end_slack = 1e-14 * t_end.abs().max(1.0);
-        while t_end - t > end_slack {
-            let remaining = t_end - t;
-            let last = h_proposed >= remaining;
-            let h = if last { remaining } else { h_proposed };
-            let mut f = Stages {
-                plant: self,
-                contact: &contact,
-                u_r,
-                u_s,
-                near: &near,
-            };
-            let s = ode::step(&mut f, t, &x, &k1, h, rtol, &atol);
-            n_steps += 1;
-            if n_steps > 1_000_000 {
-                return Err(StepError::Discard(format!(
-                    "more than a million integrator steps before t = {t}"
-                )));
-            }
-            // NaN counts as a failed step.
-            let accepted = s.error <= 1.0;
-            if !accepted {
-                h_proposed = if s.error.is_finite() {
-                    ode::next_step_size(h, s.error)
-                } else {
-                    0.2 * h
-                };
-                if h_proposed < 1e-13 * t.abs().max(1.0) {
-                    return Err(StepError::Discard(format!(
-                        "the integrator's step size fell below {h_proposed:e} s at t = {t} (state {x:?})"
-                    )));
-                }
-                continue;
-            }
-            let h_next = ode::next_step_size(h, s.error);
-            h_proposed = if last { h_proposed.max(h_next) } else { h_next };
-            let t1 = if last { t_end } else { t + h };
-            // The earliest sign change of an event function inside the step, if any.
-            let g0 = self.event_values(&contact, &x, u_r, u_s);
-            let g1 = self.event_values(&contact, &s.x1, u_r, u_s);
-            let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
-            if !(0..N_EVENTS).any(crosses) {
-                x = flush_tiny(s.x1);
-                t = t1;
-                k1 = s.k7;
-                near = Anchor::new(x[ix::PHI_H]);
-                continue;
-            }
-            let dense = s.dense();
-            let mut first = t1;
-            for i in (0..N_EVENTS).filter(|i| crosses(*i)) {
-                let g = |time: f64| self.event_values(&contact, &dense.at(time), u_r, u_s)[i];
-                let te = ode::locate_root(g, t, t1, g0[i], g1[i], 1e-14 * t1.abs().max(1.0));
-                first = first.min(te);
-            }
-            if first < t1 {
-                x = dense.at(first);
-                t = first;
-            } else {
-                x = s.x1;
-                t = t1;
-            }
-            self.settle(t, &mut contact, &mut x, u_r, u_s, events);
-            near = Anchor::new(x[ix::PHI_H]);
-            k1 = self.derivative(&contact, &x, u_r, u_s, &near);
-            n_events += 1;
-            if n_events > 10_000 {
-                return Err(StepError::Discard(format!(
-                    "more than 10000 events in one step before t = {t}: the contact chatters"
-                )));
-            }
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(StepError::Discard(format!(
-                "the state became non-finite before t = {t_end}"
-            )));
-        }
-        self.x = x;
-        self.contact = contact;
-        self.h_next = h_proposed;
-        self.anchor = near;
+        let control = ode::Control {
+            rtol,
+            atol: [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol],
+            h: self.h_next,
+            after_step: flush_tiny,
+        };
+        let near = self.anchor.moved_to(self.x[ix::PHI_H]);
+        let mut flight = Flight {
+            plant: self,
+            contact: self.contact,
+            u_r,
+            u_s,
+            events,
+        };
+        let end = ode::integrate(&mut flight, t0, t_end, self.x, near, &control)
+            .map_err(|f| StepError::Discard(f.to_string()))?;
+        self.contact = flight.contact;
+        self.x = end.x;
+        self.h_next = end.h_next;
+        self.anchor = end.local;
         Ok(())
     }
 

@@ -17,7 +17,7 @@ fn right_hand_side_matches_the_manual_at_an_off_equilibrium_state() {
         0.4,
         -1.8600244912226507,
     ];
-    let got = rhs(&p, &c, &x, 7.5, 4.0);
+    let got = rhs(&p, &c, &x, 7.5, 4.0, SinCos::of(x[1]));
     for i in 0..6 {
         assert!(
             (got[i] - expected[i]).abs() <= 1e-12 * expected[i].abs().max(1.0),
@@ -36,8 +36,22 @@ fn saturation_and_sign_of_the_quadratic_terms() {
     // A rotor spinning backwards feels drag the other way: (1.1) is odd in omega_R at U = 0.
     let p = Params::default();
     let c = Coefficients::new(&p);
-    let fwd = rhs(&p, &c, &[100.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, 0.0)[0];
-    let back = rhs(&p, &c, &[-100.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, 0.0)[0];
+    let fwd = rhs(
+        &p,
+        &c,
+        &[100.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0.0,
+        0.0,
+        SinCos::of(0.0),
+    )[0];
+    let back = rhs(
+        &p,
+        &c,
+        &[-100.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0.0,
+        0.0,
+        SinCos::of(0.0),
+    )[0];
     assert_eq!(fwd, -back);
 }
 
@@ -57,6 +71,7 @@ fn equilibrium_reproduces_the_manual() {
         &[eq.omega_R, 0.0, 0.0, eq.omega_S, 0.0, 0.0],
         eq.U_R,
         eq.U_S,
+        SinCos::of(0.0),
     );
     assert!(d.iter().all(|v| v.abs() < 1e-10), "{d:?}");
 }
@@ -78,7 +93,7 @@ fn linear_model_is_the_jacobian_of_the_nonlinear_one() {
     let lin = linear_model(&p, &eq);
     let x0 = [eq.omega_R, 0.0, 0.0, eq.omega_S, 0.0, 0.0];
     let u0 = [eq.U_R, eq.U_S];
-    let f = |x: &State, u: [f64; 2]| rhs(&p, &c, x, u[0], u[1]);
+    let f = |x: &State, u: [f64; 2]| rhs(&p, &c, x, u[0], u[1], SinCos::of(x[1]));
     // Central differences, steps scaled to each variable.
     let scale = [eq.omega_R, 1.0, 1.0, eq.omega_S, 1.0, 1.0];
     for j in 0..6 {
