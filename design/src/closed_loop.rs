@@ -6,6 +6,7 @@
 use crate::lead::Lead;
 use heli_controller::lead::{Design, COMPENSATOR_OUTPUTS, COMPENSATOR_STATES, SENSOR_INPUTS};
 use heli_controller::HeliController;
+use heli_plant::physics::ix::{OMEGA_R, PHI_H, PHI_V};
 use heli_plant::physics::Params;
 use heli_plant::plant::Contact;
 use heli_plant::HeliPlant;
@@ -131,8 +132,8 @@ pub fn nonlinear_closed_loop(
     for k in 0..steps {
         let t = k as f64 * h;
         let x = plant.state();
-        controller.y_H = p.k_messH * x[1];
-        controller.y_V = p.k_messV * x[4];
+        controller.y_H = p.k_messH * x[PHI_H];
+        controller.y_V = p.k_messV * x[PHI_V];
         let (U_R, U_S) = (controller.output(0), controller.output(1));
         run.peak_U_R = run.peak_U_R.max(U_R.abs());
         run.peak_U_S = run.peak_U_S.max(U_S.abs());
@@ -147,19 +148,19 @@ pub fn nonlinear_closed_loop(
         controller.advance(h).map_err(|e| format!("{e:?}"))?;
         run.reached_a_stop |= plant.contacts() != [Contact::Free; 2];
         let x = plant.state();
-        if x[1].abs() > 0.2f64.to_radians() {
+        if x[PHI_H].abs() > 0.2f64.to_radians() {
             last_outside = Some(t + h);
         }
         if t + h > t_end - 1.0 {
-            worst_last_second = worst_last_second.max(x[1].abs()).max(x[4].abs());
+            worst_last_second = worst_last_second.max(x[PHI_H].abs()).max(x[PHI_V].abs());
         }
-        if !x.iter().all(|v| v.is_finite()) || x[0].abs() > 1e5 {
+        if !x.iter().all(|v| v.is_finite()) || x[OMEGA_R].abs() > 1e5 {
             break;
         }
     }
     let x = plant.state();
-    run.final_phi_H_deg = x[1].to_degrees();
-    run.final_phi_V_deg = x[4].to_degrees();
+    run.final_phi_H_deg = x[PHI_H].to_degrees();
+    run.final_phi_V_deg = x[PHI_V].to_degrees();
     run.converged = !run.reached_a_stop && worst_last_second < 0.5f64.to_radians();
     run.settling_time_phi_H = if run.converged {
         Some(last_outside.unwrap_or(0.0))

@@ -4,7 +4,7 @@
 #![allow(non_snake_case)]
 
 use crate::tf::{Poly, Reduction, Zpk};
-use heli_plant::physics::{self, Coefficients, Params, SinCos};
+use heli_plant::physics::{self, ix, Coefficients, Params, SinCos};
 use nalgebra::{Complex, DMatrix};
 
 /// The linear model and what Tasks 4.1, 4.2 and 5 ask of it.
@@ -53,8 +53,8 @@ pub fn analyse(p: &Params) -> Result<LinearAnalysis, String> {
             up[j - 6] += d;
             um[j - 6] -= d;
         }
-        let fp = physics::rhs(p, &c, &xp, up[0], up[1], SinCos::of(xp[1]));
-        let fm = physics::rhs(p, &c, &xm, um[0], um[1], SinCos::of(xm[1]));
+        let fp = physics::rhs(p, &c, &xp, up[0], up[1], SinCos::of(xp[ix::PHI_H]));
+        let fm = physics::rhs(p, &c, &xm, um[0], um[1], SinCos::of(xm[ix::PHI_H]));
         for i in 0..6 {
             let fd = (fp[i] - fm[i]) / (2.0 * d);
             let analytic = if j < 6 { A[(i, j)] } else { B[(i, j - 6)] };

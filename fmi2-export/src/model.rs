@@ -53,8 +53,139 @@ pub struct Variable<M> {
     pub access: Access<M>,
 }
 
+/// The settable [`Access`] of a field of the model (a path below it, e.g. `p.m_H`), for a
+/// Real variable, or with `bool:` or `int:` before the path for a Boolean or Integer one.
+#[macro_export]
+macro_rules! field {
+    (bool: $($f:ident).+) => {
+        $crate::Access::Boolean { get: |m| m.$($f).+, set: Some(|m, b| m.$($f).+ = b) }
+    };
+    (int: $($f:ident).+) => {
+        $crate::Access::Integer { get: |m| m.$($f).+, set: Some(|m, i| m.$($f).+ = i) }
+    };
+    ($($f:ident).+) => {
+        $crate::Access::Real { get: |m| m.$($f).+, set: Some(|m, x| m.$($f).+ = x) }
+    };
+}
+
+impl<M> Access<M> {
+    /// A Real that is computed and cannot be set.
+    pub const fn real(get: fn(&M) -> f64) -> Self {
+        Access::Real { get, set: None }
+    }
+
+    /// A Boolean that is computed and cannot be set.
+    pub const fn boolean(get: fn(&M) -> bool) -> Self {
+        Access::Boolean { get, set: None }
+    }
+}
+
+/// One row of a variable table reads `Variable::parameter("m_H", 6, field!(p.m_H)).unit("kg")
+/// .above(0.0).text("...")`: a constructor per kind of variable, then what it has.
 impl<M> Variable<M> {
-    /// A variable with no unit, bounds or dependencies; fill the rest with struct update syntax.
+    /// A fixed parameter.
+    pub const fn parameter(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
+        Self::new(
+            name,
+            value_reference,
+            Causality::Parameter,
+            Variability::Fixed,
+            access,
+        )
+    }
+
+    /// A continuous input.
+    pub const fn input(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
+        Self::new(
+            name,
+            value_reference,
+            Causality::Input,
+            Variability::Continuous,
+            access,
+        )
+    }
+
+    /// An output computed from the states only (no direct feedthrough; see
+    /// [`Variable::depends_on`]); continuous, or discrete for a Boolean.
+    pub const fn output(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
+        let variability = match access {
+            Access::Real { .. } => Variability::Continuous,
+            _ => Variability::Discrete,
+        };
+        Variable {
+            initial: Some(Initial::Calculated),
+            dependencies: Dependencies::StatesOnly,
+            ..Self::new(
+                name,
+                value_reference,
+                Causality::Output,
+                variability,
+                access,
+            )
+        }
+    }
+
+    /// A parameter computed from the others when initialization mode is entered or left.
+    pub const fn calculated(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
+        Variable {
+            initial: Some(Initial::Calculated),
+            ..Self::new(
+                name,
+                value_reference,
+                Causality::CalculatedParameter,
+                Variability::Fixed,
+                access,
+            )
+        }
+    }
+
+    /// The description.
+    pub const fn text(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+
+    /// The unit, a name known to [`crate::units`].
+    pub const fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = unit;
+        self
+    }
+
+    /// Values from `min` to `max`, both allowed.
+    pub const fn range(mut self, min: f64, max: f64) -> Self {
+        self.min = Some(min);
+        self.max = Some(max);
+        self
+    }
+
+    /// Values of at least `min`.
+    pub const fn at_least(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+
+    /// Values strictly greater than `min` (an inertia > 0).
+    pub const fn above(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self.min_exclusive = true;
+        self
+    }
+
+    /// Values strictly greater than `min` and at most `max`.
+    pub const fn above_to(mut self, min: f64, max: f64) -> Self {
+        self.min = Some(min);
+        self.min_exclusive = true;
+        self.max = Some(max);
+        self
+    }
+
+    /// An output with direct feedthrough from these inputs (by name).
+    pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.dependencies = Dependencies::Inputs(inputs);
+        self
+    }
+
+    /// A variable with no unit, bounds or dependencies; see the constructors above.
     pub const fn new(
         name: &'static str,
         value_reference: u32,

@@ -26,69 +26,17 @@ impl Default for Gain {
     }
 }
 
-macro_rules! param {
-    ($f:ident, $vr:expr) => {
-        Variable::new(
-            stringify!($f),
-            $vr,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Real {
-                get: |m: &Gain| m.$f,
-                set: Some(|m: &mut Gain, v| m.$f = v),
-            },
-        )
-    };
-}
+type V = Variable<Gain>;
 
-static VARS: &[Variable<Gain>] = &[
-    Variable {
-        unit: "V",
-        ..Variable::new(
-            "u",
-            1,
-            Causality::Input,
-            Variability::Continuous,
-            Access::Real {
-                get: |m| m.u,
-                set: Some(|m, v| m.u = v),
-            },
-        )
-    },
-    Variable {
-        unit: "V",
-        initial: Some(Initial::Calculated),
-        dependencies: Dependencies::Inputs(&["u"]),
-        ..Variable::new(
-            "y",
-            2,
-            Causality::Output,
-            Variability::Continuous,
-            Access::Real {
-                get: |m| m.k * m.u + m.c,
-                set: None,
-            },
-        )
-    },
-    Variable {
-        unit: "V.s",
-        initial: Some(Initial::Calculated),
-        dependencies: Dependencies::StatesOnly,
-        ..Variable::new(
-            "x",
-            3,
-            Causality::Output,
-            Variability::Continuous,
-            Access::Real {
-                get: |m| m.x,
-                set: None,
-            },
-        )
-    },
-    param!(k, 10),
-    param!(c, 11),
-    param!(discard_at, 12),
-    param!(error_at, 13),
+#[rustfmt::skip]
+static VARS: &[V] = &[
+    V::input("u", 1, field!(u)).unit("V"),
+    V::output("y", 2, Access::real(|m| m.k * m.u + m.c)).unit("V").depends_on(&["u"]),
+    V::output("x", 3, Access::real(|m| m.x)).unit("V.s"),
+    V::parameter("k", 10, field!(k)),
+    V::parameter("c", 11, field!(c)),
+    V::parameter("discard_at", 12, field!(discard_at)),
+    V::parameter("error_at", 13, field!(error_at)),
 ];
 
 impl Model for Gain {

@@ -1,10 +1,9 @@
 //! HeliPlant's variable table: every variable with its value reference, causality, unit,
 //! bounds and access. modelDescription.xml, the documentation and the GUID are made from it.
 
+use crate::physics::ix::{OMEGA_H, OMEGA_R, OMEGA_S, OMEGA_V, PHI_H, PHI_V};
 use crate::plant::HeliPlant;
-use fmi2_export::{
-    Access, Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, Variability, Variable,
-};
+use fmi2_export::{field, Access, DefaultExperiment, ModelInfo, Variable};
 
 /// Who the plant is.
 pub const INFO: ModelInfo = ModelInfo {
@@ -21,550 +20,75 @@ pub const INFO: ModelInfo = ModelInfo {
     },
 };
 
-const INF: Option<f64> = None;
+type V = Variable<HeliPlant>;
 
-/// A fixed parameter: `param!(field, vr, unit, min, max, exclusive_min, "text")` for a field of
-/// Helipar.m's `Params`, or `param!(self field, ...)` for a field of the plant itself.
-macro_rules! param {
-    (self $field:ident, $vr:expr, $unit:expr, $desc:expr) => {
-        Variable {
-            description: $desc,
-            unit: $unit,
-            ..Variable::new(
-                stringify!($field),
-                $vr,
-                Causality::Parameter,
-                Variability::Fixed,
-                Access::Real {
-                    get: |m: &HeliPlant| m.$field,
-                    set: Some(|m: &mut HeliPlant, x| m.$field = x),
-                },
-            )
-        }
-    };
-    ($field:ident, $vr:expr, $unit:expr, $min:expr, $max:expr, $excl:expr, $desc:expr) => {
-        Variable {
-            description: $desc,
-            unit: $unit,
-            min: $min,
-            max: $max,
-            min_exclusive: $excl,
-            ..Variable::new(
-                stringify!($field),
-                $vr,
-                Causality::Parameter,
-                Variability::Fixed,
-                Access::Real {
-                    get: |m: &HeliPlant| m.p.$field,
-                    set: Some(|m: &mut HeliPlant, x| m.p.$field = x),
-                },
-            )
-        }
-    };
-}
-
-/// An output computed from the state (and, where named, the inputs).
-macro_rules! output {
-    ($name:expr, $vr:expr, $unit:expr, $deps:expr, $get:expr, $desc:expr) => {
-        Variable {
-            description: $desc,
-            unit: $unit,
-            initial: Some(Initial::Calculated),
-            dependencies: $deps,
-            ..Variable::new(
-                $name,
-                $vr,
-                Causality::Output,
-                Variability::Continuous,
-                Access::Real {
-                    get: $get,
-                    set: None,
-                },
-            )
-        }
-    };
-}
-
-/// A parameter computed from the others at initialization.
-macro_rules! calculated {
-    ($name:expr, $vr:expr, $unit:expr, $get:expr, $desc:expr) => {
-        Variable {
-            description: $desc,
-            unit: $unit,
-            initial: Some(Initial::Calculated),
-            ..Variable::new(
-                $name,
-                $vr,
-                Causality::CalculatedParameter,
-                Variability::Fixed,
-                Access::Real {
-                    get: $get,
-                    set: None,
-                },
-            )
-        }
-    };
-}
-
-const POS: Option<f64> = Some(0.0);
 const PI: f64 = std::f64::consts::PI;
 
-/// Every variable of HeliPlant.
-pub static VARIABLES: &[Variable<HeliPlant>] = &[
+/// Every variable of HeliPlant, one per row.
+#[rustfmt::skip]
+pub static VARIABLES: &[V] = &[
     // Inputs
-    Variable {
-        description: "Main rotor voltage U_R (saturated to +-u_max_phi, (1.9))",
-        unit: "V",
-        ..Variable::new(
-            "U_R",
-            50,
-            Causality::Input,
-            Variability::Continuous,
-            Access::Real {
-                get: |m| m.U_R,
-                set: Some(|m, x| m.U_R = x),
-            },
-        )
-    },
-    Variable {
-        description: "Rear rotor voltage U_S (saturated to +-u_max_psi, (1.8))",
-        unit: "V",
-        ..Variable::new(
-            "U_S",
-            51,
-            Causality::Input,
-            Variability::Continuous,
-            Access::Real {
-                get: |m| m.U_S,
-                set: Some(|m, x| m.U_S = x),
-            },
-        )
-    },
+    V::input("U_R", 50, field!(U_R)).unit("V").text("Main rotor voltage U_R (saturated to +-u_max_phi, (1.9))"),
+    V::input("U_S", 51, field!(U_S)).unit("V").text("Rear rotor voltage U_S (saturated to +-u_max_psi, (1.8))"),
     // Outputs
-    output!(
-        "phi_H",
-        60,
-        "rad",
-        Dependencies::StatesOnly,
-        |m| m.state()[1],
-        "Horizontal angle phi_H (pitch, the lab's phi)"
-    ),
-    output!(
-        "phi_V",
-        61,
-        "rad",
-        Dependencies::StatesOnly,
-        |m| m.state()[4],
-        "Vertical angle phi_V (yaw, the lab's psi)"
-    ),
-    output!(
-        "omega_H",
-        62,
-        "rad/s",
-        Dependencies::StatesOnly,
-        |m| m.state()[2],
-        "Angular velocity about the horizontal axis"
-    ),
-    output!(
-        "omega_V",
-        63,
-        "rad/s",
-        Dependencies::StatesOnly,
-        |m| m.state()[5],
-        "Angular velocity about the vertical axis"
-    ),
-    output!(
-        "omega_R",
-        64,
-        "rad/s",
-        Dependencies::StatesOnly,
-        |m| m.state()[0],
-        "Main rotor speed"
-    ),
-    output!(
-        "omega_S",
-        65,
-        "rad/s",
-        Dependencies::StatesOnly,
-        |m| m.state()[3],
-        "Rear rotor speed"
-    ),
-    output!(
-        "y_H",
-        66,
-        "V",
-        Dependencies::StatesOnly,
-        |m| m.p.k_messH * m.state()[1],
-        "Horizontal angle sensor voltage k_messH*phi_H"
-    ),
-    output!(
-        "y_V",
-        67,
-        "V",
-        Dependencies::StatesOnly,
-        |m| m.p.k_messV * m.state()[4],
-        "Vertical angle sensor voltage k_messV*phi_V"
-    ),
-    output!(
-        "i_R",
-        68,
-        "A",
-        Dependencies::Inputs(&["U_R"]),
-        |m| m.currents().0,
-        "Main motor current (U~_R - c_GR*omega_R)/R_R, (B.15)"
-    ),
-    output!(
-        "i_S",
-        69,
-        "A",
-        Dependencies::Inputs(&["U_S"]),
-        |m| m.currents().1,
-        "Rear motor current (U~_S - c_GS*omega_S)/R_S, (B.16)"
-    ),
-    Variable {
-        description: "True while |i_R| or |i_S| exceeds i_max",
-        initial: Some(Initial::Calculated),
-        dependencies: Dependencies::Inputs(&["U_R", "U_S"]),
-        ..Variable::new(
-            "overcurrent",
-            70,
-            Causality::Output,
-            Variability::Discrete,
-            Access::Boolean {
-                get: |m| m.overcurrent(),
-                set: None,
-            },
-        )
-    },
+    V::output("phi_H", 60, Access::real(|m| m.state()[PHI_H])).unit("rad").text("Horizontal angle phi_H (pitch, the lab's phi)"),
+    V::output("phi_V", 61, Access::real(|m| m.state()[PHI_V])).unit("rad").text("Vertical angle phi_V (yaw, the lab's psi)"),
+    V::output("omega_H", 62, Access::real(|m| m.state()[OMEGA_H])).unit("rad/s").text("Angular velocity about the horizontal axis"),
+    V::output("omega_V", 63, Access::real(|m| m.state()[OMEGA_V])).unit("rad/s").text("Angular velocity about the vertical axis"),
+    V::output("omega_R", 64, Access::real(|m| m.state()[OMEGA_R])).unit("rad/s").text("Main rotor speed"),
+    V::output("omega_S", 65, Access::real(|m| m.state()[OMEGA_S])).unit("rad/s").text("Rear rotor speed"),
+    V::output("y_H", 66, Access::real(|m| m.p.k_messH * m.state()[PHI_H])).unit("V").text("Horizontal angle sensor voltage k_messH*phi_H"),
+    V::output("y_V", 67, Access::real(|m| m.p.k_messV * m.state()[PHI_V])).unit("V").text("Vertical angle sensor voltage k_messV*phi_V"),
+    V::output("i_R", 68, Access::real(|m| m.currents().0)).unit("A").depends_on(&["U_R"]).text("Main motor current (U~_R - c_GR*omega_R)/R_R, (B.15)"),
+    V::output("i_S", 69, Access::real(|m| m.currents().1)).unit("A").depends_on(&["U_S"]).text("Rear motor current (U~_S - c_GS*omega_S)/R_S, (B.16)"),
+    V::output("overcurrent", 70, Access::boolean(|m| m.overcurrent())).depends_on(&["U_R", "U_S"]).text("True while |i_R| or |i_S| exceeds i_max"),
     // Parameters of Helipar.m
-    param!(
-        r_V,
-        1,
-        "m",
-        Some(-1.0),
-        Some(1.0),
-        false,
-        "Distance to the horizontal axis"
-    ),
-    param!(
-        r_H,
-        2,
-        "m",
-        Some(-1.0),
-        Some(1.0),
-        false,
-        "Distance to the centre of gravity"
-    ),
-    param!(
-        r_G,
-        3,
-        "m",
-        POS,
-        Some(2.0),
-        false,
-        "Distance of the counterweight"
-    ),
-    param!(
-        r_R,
-        4,
-        "m",
-        POS,
-        Some(2.0),
-        true,
-        "Distance to the main rotor"
-    ),
-    param!(
-        r_S,
-        5,
-        "m",
-        POS,
-        Some(2.0),
-        true,
-        "Distance to the rear rotor"
-    ),
-    param!(m_G, 6, "kg", POS, INF, true, "Total mass of the helicopter"),
-    param!(g, 7, "m/s2", POS, INF, false, "Gravitational acceleration"),
-    param!(theta_R, 8, "kg.m2", POS, INF, true, "Main rotor inertia"),
-    param!(
-        c_muR,
-        9,
-        "N.m.s",
-        POS,
-        INF,
-        false,
-        "Main rotor friction constant"
-    ),
-    param!(
-        k_MR,
-        10,
-        "N.m.s2",
-        POS,
-        INF,
-        false,
-        "Main rotor propeller drag constant"
-    ),
-    param!(
-        c_MR,
-        11,
-        "N.m/A",
-        POS,
-        INF,
-        true,
-        "Main motor torque constant"
-    ),
-    param!(
-        c_GR,
-        12,
-        "V.s",
-        POS,
-        INF,
-        false,
-        "Main generator (back-EMF) constant"
-    ),
-    param!(R_R, 13, "Ohm", POS, INF, true, "Main motor resistance"),
-    param!(
-        i_max,
-        14,
-        "A",
-        POS,
-        INF,
-        true,
-        "Maximum motor current (both motors; sets overcurrent)"
-    ),
-    param!(
-        u_max_phi,
-        15,
-        "V",
-        POS,
-        INF,
-        true,
-        "Maximum main rotor voltage (saturation (1.9))"
-    ),
-    param!(theta_S, 16, "kg.m2", POS, INF, true, "Rear rotor inertia"),
-    param!(
-        c_muS,
-        17,
-        "N.m.s",
-        POS,
-        INF,
-        false,
-        "Rear rotor friction constant"
-    ),
-    param!(
-        k_MS,
-        18,
-        "N.m.s2",
-        POS,
-        INF,
-        false,
-        "Rear rotor propeller drag constant"
-    ),
-    param!(
-        c_MS,
-        19,
-        "N.m/A",
-        POS,
-        INF,
-        true,
-        "Rear motor torque constant"
-    ),
-    param!(
-        c_GS,
-        20,
-        "V.s",
-        POS,
-        INF,
-        false,
-        "Rear generator (back-EMF) constant"
-    ),
-    param!(R_S, 21, "Ohm", POS, INF, true, "Rear motor resistance"),
-    param!(
-        u_max_psi,
-        22,
-        "V",
-        POS,
-        INF,
-        true,
-        "Maximum rear rotor voltage (saturation (1.8))"
-    ),
-    param!(
-        theta_H,
-        23,
-        "kg.m2",
-        POS,
-        INF,
-        true,
-        "Inertia about the horizontal axis"
-    ),
-    param!(
-        c_muH,
-        24,
-        "N.m.s",
-        POS,
-        INF,
-        false,
-        "Friction of the horizontal axis (bearing and cable)"
-    ),
-    param!(k_FR, 25, "N.s2", POS, INF, true, "Main rotor lift constant"),
-    param!(
-        phi_maxH,
-        26,
-        "rad",
-        Some(-PI / 2.0),
-        Some(PI / 2.0),
-        false,
-        "Upper stop of the horizontal axis"
-    ),
-    param!(
-        phi_minH,
-        27,
-        "rad",
-        Some(-PI / 2.0),
-        Some(PI / 2.0),
-        false,
-        "Lower stop of the horizontal axis"
-    ),
-    param!(
-        theta_V1,
-        28,
-        "kg.m2",
-        POS,
-        INF,
-        false,
-        "Inertia about the vertical axis, part 1"
-    ),
-    param!(
-        theta_V2,
-        29,
-        "kg.m2",
-        POS,
-        INF,
-        false,
-        "Inertia about the vertical axis, part 2 (rod)"
-    ),
-    param!(
-        theta_zyl,
-        30,
-        "kg.m2",
-        POS,
-        INF,
-        false,
-        "Inertia of the cylindrical stand"
-    ),
-    param!(
-        c_muV,
-        31,
-        "N.m.s",
-        POS,
-        INF,
-        false,
-        "Friction of the vertical axis (bearing and cable)"
-    ),
-    param!(
-        k_FS,
-        32,
-        "N.s2",
-        POS,
-        INF,
-        true,
-        "Rear rotor thrust constant"
-    ),
-    param!(
-        phi_maxV,
-        33,
-        "rad",
-        Some(-2.0 * PI),
-        Some(2.0 * PI),
-        false,
-        "Upper stop of the vertical axis"
-    ),
-    param!(
-        phi_minV,
-        34,
-        "rad",
-        Some(-2.0 * PI),
-        Some(2.0 * PI),
-        false,
-        "Lower stop of the vertical axis"
-    ),
-    param!(
-        k_messH,
-        35,
-        "V/rad",
-        POS,
-        INF,
-        true,
-        "Horizontal angle sensor gain"
-    ),
-    param!(
-        k_messV,
-        36,
-        "V/rad",
-        POS,
-        INF,
-        true,
-        "Vertical angle sensor gain"
-    ),
+    V::parameter("r_V", 1, field!(p.r_V)).unit("m").range(-1.0, 1.0).text("Distance to the horizontal axis"),
+    V::parameter("r_H", 2, field!(p.r_H)).unit("m").range(-1.0, 1.0).text("Distance to the centre of gravity"),
+    V::parameter("r_G", 3, field!(p.r_G)).unit("m").range(0.0, 2.0).text("Distance of the counterweight"),
+    V::parameter("r_R", 4, field!(p.r_R)).unit("m").above_to(0.0, 2.0).text("Distance to the main rotor"),
+    V::parameter("r_S", 5, field!(p.r_S)).unit("m").above_to(0.0, 2.0).text("Distance to the rear rotor"),
+    V::parameter("m_G", 6, field!(p.m_G)).unit("kg").above(0.0).text("Total mass of the helicopter"),
+    V::parameter("g", 7, field!(p.g)).unit("m/s2").at_least(0.0).text("Gravitational acceleration"),
+    V::parameter("theta_R", 8, field!(p.theta_R)).unit("kg.m2").above(0.0).text("Main rotor inertia"),
+    V::parameter("c_muR", 9, field!(p.c_muR)).unit("N.m.s").at_least(0.0).text("Main rotor friction constant"),
+    V::parameter("k_MR", 10, field!(p.k_MR)).unit("N.m.s2").at_least(0.0).text("Main rotor propeller drag constant"),
+    V::parameter("c_MR", 11, field!(p.c_MR)).unit("N.m/A").above(0.0).text("Main motor torque constant"),
+    V::parameter("c_GR", 12, field!(p.c_GR)).unit("V.s").at_least(0.0).text("Main generator (back-EMF) constant"),
+    V::parameter("R_R", 13, field!(p.R_R)).unit("Ohm").above(0.0).text("Main motor resistance"),
+    V::parameter("i_max", 14, field!(p.i_max)).unit("A").above(0.0).text("Maximum motor current (both motors; sets overcurrent)"),
+    V::parameter("u_max_phi", 15, field!(p.u_max_phi)).unit("V").above(0.0).text("Maximum main rotor voltage (saturation (1.9))"),
+    V::parameter("theta_S", 16, field!(p.theta_S)).unit("kg.m2").above(0.0).text("Rear rotor inertia"),
+    V::parameter("c_muS", 17, field!(p.c_muS)).unit("N.m.s").at_least(0.0).text("Rear rotor friction constant"),
+    V::parameter("k_MS", 18, field!(p.k_MS)).unit("N.m.s2").at_least(0.0).text("Rear rotor propeller drag constant"),
+    V::parameter("c_MS", 19, field!(p.c_MS)).unit("N.m/A").above(0.0).text("Rear motor torque constant"),
+    V::parameter("c_GS", 20, field!(p.c_GS)).unit("V.s").at_least(0.0).text("Rear generator (back-EMF) constant"),
+    V::parameter("R_S", 21, field!(p.R_S)).unit("Ohm").above(0.0).text("Rear motor resistance"),
+    V::parameter("u_max_psi", 22, field!(p.u_max_psi)).unit("V").above(0.0).text("Maximum rear rotor voltage (saturation (1.8))"),
+    V::parameter("theta_H", 23, field!(p.theta_H)).unit("kg.m2").above(0.0).text("Inertia about the horizontal axis"),
+    V::parameter("c_muH", 24, field!(p.c_muH)).unit("N.m.s").at_least(0.0).text("Friction of the horizontal axis (bearing and cable)"),
+    V::parameter("k_FR", 25, field!(p.k_FR)).unit("N.s2").above(0.0).text("Main rotor lift constant"),
+    V::parameter("phi_maxH", 26, field!(p.phi_maxH)).unit("rad").range(-PI / 2.0, PI / 2.0).text("Upper stop of the horizontal axis"),
+    V::parameter("phi_minH", 27, field!(p.phi_minH)).unit("rad").range(-PI / 2.0, PI / 2.0).text("Lower stop of the horizontal axis"),
+    V::parameter("theta_V1", 28, field!(p.theta_V1)).unit("kg.m2").at_least(0.0).text("Inertia about the vertical axis, part 1"),
+    V::parameter("theta_V2", 29, field!(p.theta_V2)).unit("kg.m2").at_least(0.0).text("Inertia about the vertical axis, part 2 (rod)"),
+    V::parameter("theta_zyl", 30, field!(p.theta_zyl)).unit("kg.m2").at_least(0.0).text("Inertia of the cylindrical stand"),
+    V::parameter("c_muV", 31, field!(p.c_muV)).unit("N.m.s").at_least(0.0).text("Friction of the vertical axis (bearing and cable)"),
+    V::parameter("k_FS", 32, field!(p.k_FS)).unit("N.s2").above(0.0).text("Rear rotor thrust constant"),
+    V::parameter("phi_maxV", 33, field!(p.phi_maxV)).unit("rad").range(-2.0 * PI, 2.0 * PI).text("Upper stop of the vertical axis"),
+    V::parameter("phi_minV", 34, field!(p.phi_minV)).unit("rad").range(-2.0 * PI, 2.0 * PI).text("Lower stop of the vertical axis"),
+    V::parameter("k_messH", 35, field!(p.k_messH)).unit("V/rad").above(0.0).text("Horizontal angle sensor gain"),
+    V::parameter("k_messV", 36, field!(p.k_messV)).unit("V/rad").above(0.0).text("Vertical angle sensor gain"),
     // Initial state
-    param!(self phistart_H, 40, "rad", "Initial horizontal angle (Helipar.m phistart_H)"),
-    param!(self phistart_V, 41, "rad", "Initial vertical angle (Helipar.m phistart_V)"),
-    param!(self omegastart_R, 42, "rad/s", "Initial main rotor speed, used when rotors_start_at_equilibrium is false"),
-    param!(self omegastart_S, 43, "rad/s", "Initial rear rotor speed, used when rotors_start_at_equilibrium is false"),
-    Variable {
-        description: "Start both rotors at the equilibrium speeds of the current parameters \
-                      (omega_R_eq, omega_S_eq) instead of omegastart_R, omegastart_S",
-        ..Variable::new(
-            "rotors_start_at_equilibrium",
-            91,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Boolean {
-                get: |m| m.rotors_start_at_equilibrium,
-                set: Some(|m, b| m.rotors_start_at_equilibrium = b),
-            },
-        )
-    },
-    Variable {
-        description: "Integrate the linear model of section 2.1 around the equilibrium (Task 9.1) \
-                      instead of the nonlinear one; no stops",
-        ..Variable::new(
-            "linear",
-            90,
-            Causality::Parameter,
-            Variability::Fixed,
-            Access::Boolean {
-                get: |m| m.linear,
-                set: Some(|m, b| m.linear = b),
-            },
-        )
-    },
+    V::parameter("phistart_H", 40, field!(phistart_H)).unit("rad").text("Initial horizontal angle (Helipar.m phistart_H)"),
+    V::parameter("phistart_V", 41, field!(phistart_V)).unit("rad").text("Initial vertical angle (Helipar.m phistart_V)"),
+    V::parameter("omegastart_R", 42, field!(omegastart_R)).unit("rad/s").text("Initial main rotor speed, used when rotors_start_at_equilibrium is false"),
+    V::parameter("omegastart_S", 43, field!(omegastart_S)).unit("rad/s").text("Initial rear rotor speed, used when rotors_start_at_equilibrium is false"),
+    V::parameter("rotors_start_at_equilibrium", 91, field!(bool: rotors_start_at_equilibrium)).text("Start both rotors at the equilibrium speeds of the current parameters (omega_R_eq, omega_S_eq) instead of omegastart_R, omegastart_S"),
+    V::parameter("linear", 90, field!(bool: linear)).text("Integrate the linear model of section 2.1 around the equilibrium (Task 9.1) instead of the nonlinear one; no stops"),
     // The equilibrium (2.1) of the current parameters
-    calculated!(
-        "U_R_eq",
-        80,
-        "V",
-        |m| m.eq.U_R,
-        "Equilibrium main rotor voltage (2.1) (Helipar.m phi_FF)"
-    ),
-    calculated!(
-        "U_S_eq",
-        81,
-        "V",
-        |m| m.eq.U_S,
-        "Equilibrium rear rotor voltage (2.1) (Helipar.m psi_FF)"
-    ),
-    calculated!(
-        "omega_R_eq",
-        82,
-        "rad/s",
-        |m| m.eq.omega_R,
-        "Equilibrium main rotor speed (2.1) (Helipar.m omega_R_b)"
-    ),
-    calculated!(
-        "omega_S_eq",
-        83,
-        "rad/s",
-        |m| m.eq.omega_S,
-        "Equilibrium rear rotor speed (2.1) (Helipar.m omega_S_b)"
-    ),
+    V::calculated("U_R_eq", 80, Access::real(|m| m.eq.U_R)).unit("V").text("Equilibrium main rotor voltage (2.1) (Helipar.m phi_FF)"),
+    V::calculated("U_S_eq", 81, Access::real(|m| m.eq.U_S)).unit("V").text("Equilibrium rear rotor voltage (2.1) (Helipar.m psi_FF)"),
+    V::calculated("omega_R_eq", 82, Access::real(|m| m.eq.omega_R)).unit("rad/s").text("Equilibrium main rotor speed (2.1) (Helipar.m omega_R_b)"),
+    V::calculated("omega_S_eq", 83, Access::real(|m| m.eq.omega_S)).unit("rad/s").text("Equilibrium rear rotor speed (2.1) (Helipar.m omega_S_b)"),
 ];
