@@ -264,6 +264,12 @@ pub trait Hybrid<const N: usize, const E: usize> {
 
     /// At an event at time `t`: make the mode consistent with `x`, which may be changed.
     fn on_event(&mut self, t: f64, x: &mut [f64; N]);
+
+    /// The state after an accepted step without an event (the plant: tiny values to zero).
+    #[inline(always)]
+    fn after_step(&self, x: [f64; N]) -> [f64; N] {
+        x
+    }
 }
 
 /// The right-hand side of one step of a [`Hybrid`] system, inlined into the stages.
@@ -318,15 +324,12 @@ impl<const N: usize> std::fmt::Display for Failure<N> {
     }
 }
 
-/// How [`integrate`] steps: tolerances, the first step size, and what becomes of the state
-/// after each accepted step.
+/// How [`integrate`] steps: tolerances and the first step size.
 pub struct Control<const N: usize> {
     pub rtol: f64,
     pub atol: [f64; N],
     /// The step size to try first.
     pub h: f64,
-    /// Applied to the state after each accepted step without an event.
-    pub after_step: fn([f64; N]) -> [f64; N],
 }
 
 /// Integrates `system` from `x` at `t0` to `t_end` with Dormand-Prince steps under `control`,
@@ -393,7 +396,7 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
         let g1 = system.events(&s.x1);
         let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
         if !(0..E).any(crosses) {
-            x = (control.after_step)(s.x1);
+            x = system.after_step(s.x1);
             t = t1;
             k1 = s.k7;
             local = system.local(&x);

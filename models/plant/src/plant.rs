@@ -47,6 +47,7 @@ const N_EVENTS: usize = 6;
 /// every operation about a hundred times slower.
 const TINY: f64 = 1e-150;
 
+#[inline(always)]
 fn flush_tiny(x: State) -> State {
     x.map(|v| if v.abs() < TINY { 0.0 } else { v })
 }
@@ -75,9 +76,15 @@ impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
             .derivative(&self.contact, x, self.u_r, self.u_s, near)
     }
 
+    #[inline(always)]
     fn events(&self, x: &State) -> [f64; N_EVENTS] {
         self.plant
             .event_values(&self.contact, x, self.u_r, self.u_s)
+    }
+
+    #[inline(always)]
+    fn after_step(&self, x: State) -> State {
+        flush_tiny(x)
     }
 
     fn on_event(&mut self, t: f64, x: &mut State) {
@@ -223,6 +230,7 @@ impl HeliPlant {
     }
 
     /// The event functions; an event is a sign change of one of them.
+    #[inline(always)]
     fn event_values(
         &self,
         contact: &[Contact; 2],
@@ -332,7 +340,6 @@ impl HeliPlant {
             rtol,
             atol: [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol],
             h: self.h_next,
-            after_step: flush_tiny,
         };
         let near = self.anchor.moved_to(self.x[ix::PHI_H]);
         let mut flight = Flight {
