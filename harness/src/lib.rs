@@ -4,7 +4,8 @@
 //! - [`archive`]: safe extraction of `.fmu` files; [`fmu`]: loading, instantiation and
 //!   status-checked calls; [`fmu_log`]: where the FMUs' log lines go.
 //! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
-//! - [`master`]: the system, ordered by direct feedthrough, and its run.
+//! - [`plan`]: names resolved, connections validated, the exchange ordered by direct
+//!   feedthrough, from the descriptions alone; [`master`]: the loaded system and its run.
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
 //! - [`pack`]: building and packing FMUs made with `fmi2-export`.
@@ -15,6 +16,7 @@ pub mod fmu;
 pub mod fmu_log;
 pub mod master;
 pub mod pack;
+pub mod plan;
 pub mod plot;
 pub mod results;
 pub mod scenario;

@@ -1,6 +1,6 @@
 //! An SVG of the recorded signals: one panel per unit, time on the x axis.
 
-use crate::master::Run;
+use crate::results::Run;
 use plotters::prelude::*;
 use std::path::Path;
 

@@ -1,10 +1,37 @@
 //! Writing results: CSV with a quoted header, "time" first and columns `instance.variable`
 //! (the format of the FMI cross-check, read by fmpy.util.read_csv), and the lab's heli_record.csv.
 
-use crate::master::Run;
 use crate::scenario::LabRecord;
 use std::io::Write;
 use std::path::Path;
+
+/// The recorded result of a run: `rows` holds, per recorded point, the time and then one value
+/// per column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub columns: Vec<String>,
+    pub rows: Vec<f64>,
+    /// Why the run ended before the stop time (an FMU discarded a step), if it did.
+    pub ended_early: Option<String>,
+}
+
+impl Run {
+    /// The number of values per row (time included).
+    pub fn width(&self) -> usize {
+        self.columns.len() + 1
+    }
+
+    /// The times of the rows.
+    pub fn times(&self) -> Vec<f64> {
+        self.rows.chunks(self.width()).map(|r| r[0]).collect()
+    }
+
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.columns.iter().position(|c| c == name)? + 1;
+        Some(self.rows.chunks(self.width()).map(|r| r[i]).collect())
+    }
+}
 
 fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, String> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

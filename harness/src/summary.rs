@@ -1,7 +1,7 @@
 //! The summary of a run: per axis rise time, overshoot, settling time (2 %) and steady-state
 //! error; per limited signal its peak and the time beyond the limit; per flag the time it is true.
 
-use crate::master::Run;
+use crate::results::Run;
 use crate::scenario::SummarySpec;
 use serde::Serialize;
 

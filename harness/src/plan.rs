@@ -1,0 +1,635 @@
+//! The plan of a system, made from its members' modelDescription.xml alone: which variable
+//! each name of a scenario means (resolve), whether each connection, input and parameter is
+//! allowed (validate), and in which order the values of a communication point are exchanged
+//! (plan). Nothing here loads an FMU, so the rules and the orders are unit-tested on
+//! descriptions.
+
+use crate::scenario::{split_name, LoopPolicy, Scenario};
+use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+use std::collections::HashMap;
+
+/// A member of the system as the plan sees it: its instance name and its description.
+#[derive(Clone, Copy)]
+pub struct Named<'a> {
+    pub name: &'a str,
+    pub md: &'a ModelDescription,
+}
+
+/// A variable of one member of the system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VarRef {
+    pub member: usize,
+    pub var: ScalarVariable,
+    /// 1-based index in the member's ModelVariables.
+    pub index: u32,
+}
+
+/// A connection output -> input.
+#[derive(Debug, Clone)]
+pub struct Link {
+    pub from: VarRef,
+    pub to: VarRef,
+}
+
+/// Reads or writes a batch of Real variables of one member through a value buffer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Op {
+    Get {
+        member: usize,
+        vrs: Vec<u32>,
+        slots: Vec<usize>,
+    },
+    Set {
+        member: usize,
+        vrs: Vec<u32>,
+        slots: Vec<usize>,
+    },
+    /// A non-Real variable, one at a time.
+    GetOne {
+        source: VarRef,
+        slot: usize,
+    },
+    SetOne {
+        target: VarRef,
+        slot: usize,
+    },
+}
+
+/// The exchange of one communication point.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// In dependency order.
+    pub ops: Vec<Op>,
+    /// The size of the value buffer: one slot per connected output.
+    pub slots: usize,
+    /// Whether the exchange must be iterated (an algebraic loop the scenario asks to solve).
+    pub iterate: bool,
+}
+
+/// What the names of a scenario mean, checked.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    pub links: Vec<Link>,
+    /// Each external input's target, in the order of the scenario's inputs.
+    pub inputs: Vec<VarRef>,
+    pub recorded: Vec<VarRef>,
+}
+
+/// The most values one batched call carries.
+pub const BATCH: usize = 64;
+
+/// "instance.variable" of `v`.
+pub fn full_name(members: &[Named], v: &VarRef) -> String {
+    format!("{}.{}", members[v.member].name, v.var.name)
+}
+
+/// The variable that "instance.variable" names.
+pub fn lookup(members: &[Named], full: &str) -> Result<VarRef, String> {
+    let (inst, var) = split_name(full)?;
+    let m = members.iter().position(|m| m.name == inst).ok_or_else(|| {
+        format!(
+            "\"{full}\": there is no instance \"{inst}\" (the instances are {})",
+            members
+                .iter()
+                .map(|m| m.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })?;
+    let md = members[m].md;
+    let v = md
+        .variable(var)
+        .ok_or_else(|| format!("\"{full}\": {} has no variable \"{var}\"", md.model_name))?;
+    Ok(VarRef {
+        member: m,
+        var: v.clone(),
+        index: md.index_of(var).expect("found above"),
+    })
+}
+
+/// Resolves and validates the connections, external inputs, records and parameters of `s`.
+pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
+    let mut driven: HashMap<String, String> = HashMap::new();
+    let mut links = Vec::new();
+    for (i, c) in s.connections.iter().enumerate() {
+        let what = format!("connection {} ({} -> {})", i + 1, c.from, c.to);
+        let from = lookup(members, &c.from).map_err(|e| format!("{what}: {e}"))?;
+        let to = lookup(members, &c.to).map_err(|e| format!("{what}: {e}"))?;
+        validate_connection(&what, &c.from, &from, &c.to, &to)?;
+        if let Some(other) = driven.insert(c.to.clone(), what.clone()) {
+            return Err(format!("{what}: \"{}\" is already driven by {other}", c.to));
+        }
+        links.push(Link { from, to });
+    }
+    let mut inputs = Vec::new();
+    for (i, inp) in s.inputs.iter().enumerate() {
+        let what = format!("input {} (-> {})", i + 1, inp.to);
+        let to = lookup(members, &inp.to).map_err(|e| format!("{what}: {e}"))?;
+        if to.var.causality != Causality::Input {
+            return Err(format!(
+                "{what}: \"{}\" has causality {}, not input",
+                inp.to, to.var.causality
+            ));
+        }
+        if let Some(other) = driven.insert(inp.to.clone(), what.clone()) {
+            return Err(format!(
+                "{what}: \"{}\" is already driven by {other}",
+                inp.to
+            ));
+        }
+        inputs.push(to);
+    }
+    let recorded = if s.record.is_empty() {
+        members
+            .iter()
+            .enumerate()
+            .flat_map(|(m, mem)| {
+                mem.md
+                    .model_variables
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| {
+                        v.causality == Causality::Output && v.kind != VariableType::String
+                    })
+                    .map(move |(i, v)| VarRef {
+                        member: m,
+                        var: v.clone(),
+                        index: i as u32 + 1,
+                    })
+            })
+            .collect()
+    } else {
+        s.record
+            .iter()
+            .map(|r| lookup(members, r).map_err(|e| format!("record: {e}")))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    // Parameters are checked here so that a typo is named before anything runs.
+    for (spec, m) in s.fmus.iter().zip(members) {
+        for name in spec.parameters.keys() {
+            let v = m.md.variable(name).ok_or_else(|| {
+                format!(
+                    "[[fmu]] \"{}\": {} has no variable \"{name}\"",
+                    spec.name, m.md.model_name
+                )
+            })?;
+            validate_start_value(&spec.name, name, v)?;
+        }
+    }
+    Ok(Resolved {
+        links,
+        inputs,
+        recorded,
+    })
+}
+
+/// An output may drive an input of the same type and unit (String connections excepted).
+fn validate_connection(
+    what: &str,
+    from_name: &str,
+    from: &VarRef,
+    to_name: &str,
+    to: &VarRef,
+) -> Result<(), String> {
+    if from.var.causality != Causality::Output {
+        return Err(format!(
+            "{what}: \"{from_name}\" has causality {}, not output",
+            from.var.causality
+        ));
+    }
+    if to.var.causality != Causality::Input {
+        return Err(format!(
+            "{what}: \"{to_name}\" has causality {}, not input",
+            to.var.causality
+        ));
+    }
+    if from.var.kind != to.var.kind {
+        return Err(format!(
+            "{what}: types differ ({} -> {})",
+            from.var.kind.element(),
+            to.var.kind.element()
+        ));
+    }
+    if from.var.unit != to.var.unit {
+        return Err(format!(
+            "{what}: units differ ({} -> {})",
+            from.var.unit.as_deref().unwrap_or("none"),
+            to.var.unit.as_deref().unwrap_or("none")
+        ));
+    }
+    if from.var.kind == VariableType::String {
+        return Err(format!("{what}: String connections are not supported"));
+    }
+    Ok(())
+}
+
+/// A scenario may set what the standard lets be set before initialization.
+fn validate_start_value(instance: &str, name: &str, v: &ScalarVariable) -> Result<(), String> {
+    if v.settable_before_initialization() {
+        return Ok(());
+    }
+    let initial = v
+        .effective_initial()
+        .map_or("none".to_string(), |i| i.to_string());
+    Err(format!(
+        "[[fmu]] \"{instance}\": \"{name}\" (causality {}, variability {}, initial {initial}) \
+         cannot be set before initialization; only inputs and variables with \
+         initial exact or approx (parameters, start values of states) can",
+        v.causality, v.variability
+    ))
+}
+
+/// The gets of the recorded variables, into slots in their order.
+pub fn record(recorded: &[VarRef]) -> Vec<Op> {
+    batched(
+        recorded
+            .iter()
+            .cloned()
+            .enumerate()
+            .map(|(i, v)| (v, i))
+            .collect(),
+        true,
+    )
+}
+
+/// Gets (or sets) of these variables: the Reals of each member in one call, the others one
+/// at a time.
+pub fn batched(items: Vec<(VarRef, usize)>, get: bool) -> Vec<Op> {
+    let mut ops: Vec<Op> = Vec::new();
+    let mut by_member: Vec<(usize, Vec<u32>, Vec<usize>)> = Vec::new();
+    for (v, slot) in items {
+        if v.var.kind != VariableType::Real {
+            ops.push(if get {
+                Op::GetOne { source: v, slot }
+            } else {
+                Op::SetOne { target: v, slot }
+            });
+            continue;
+        }
+        match by_member
+            .iter_mut()
+            .find(|(m, vrs, _)| *m == v.member && vrs.len() < BATCH)
+        {
+            Some((_, vrs, slots)) => {
+                vrs.push(v.var.value_reference);
+                slots.push(slot);
+            }
+            None => by_member.push((v.member, vec![v.var.value_reference], vec![slot])),
+        }
+    }
+    for (member, vrs, slots) in by_member {
+        ops.push(if get {
+            Op::Get { member, vrs, slots }
+        } else {
+            Op::Set { member, vrs, slots }
+        });
+    }
+    ops
+}
+
+/// Which inputs of its member an output depends on directly (all of them if undeclared).
+fn feedthrough(members: &[Named], out: &VarRef) -> Vec<u32> {
+    let md = members[out.member].md;
+    let declared = md
+        .model_structure
+        .outputs
+        .iter()
+        .find(|u| u.index == out.index)
+        .and_then(|u| u.dependencies.clone());
+    let inputs = md
+        .model_variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input)
+        .map(|(i, _)| i as u32 + 1);
+    match declared {
+        Some(deps) => deps
+            .into_iter()
+            .filter(|d| md.model_variables[*d as usize - 1].causality == Causality::Input)
+            .collect(),
+        None => inputs.collect(),
+    }
+}
+
+/// The exchange of one communication point: the connected outputs in dependency order, each
+/// passed on to its inputs at once; an algebraic loop is an error naming it, unless `policy`
+/// says to iterate.
+pub fn exchange(members: &[Named], links: &[Link], policy: LoopPolicy) -> Result<Plan, String> {
+    // Nodes: the distinct connected outputs.
+    let mut nodes: Vec<VarRef> = Vec::new();
+    for l in links {
+        if !nodes.contains(&l.from) {
+            nodes.push(l.from.clone());
+        }
+    }
+    let node_of = |v: &VarRef| nodes.iter().position(|n| n == v);
+    // Edge a -> b: a feeds an input of b's member on which b depends directly.
+    let n = nodes.len();
+    let mut edges: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n]; // (to node, via link)
+    let mut indegree = vec![0usize; n];
+    for (b, out) in nodes.iter().enumerate() {
+        let deps = feedthrough(members, out);
+        for (li, l) in links.iter().enumerate() {
+            if l.to.member == out.member && deps.contains(&l.to.index) {
+                let a = node_of(&l.from).expect("every link's source is a node");
+                edges[a].push((b, li));
+                indegree[b] += 1;
+            }
+        }
+    }
+    // Kahn's algorithm by levels: the outputs of one level need only values of earlier
+    // levels, so each level is one get per member, then one set per member.
+    let mut levels: Vec<Vec<usize>> = Vec::new();
+    let mut deg = indegree.clone();
+    let mut ready: Vec<usize> = (0..n).filter(|&i| deg[i] == 0).collect();
+    let mut done = 0;
+    while !ready.is_empty() {
+        let mut next = Vec::new();
+        for &a in &ready {
+            for &(b, _) in &edges[a] {
+                deg[b] -= 1;
+                if deg[b] == 0 {
+                    next.push(b);
+                }
+            }
+        }
+        done += ready.len();
+        levels.push(std::mem::replace(&mut ready, next));
+    }
+    let mut iterate = false;
+    if done < n {
+        let in_loop: Vec<usize> = (0..n)
+            .filter(|i| !levels.iter().flatten().any(|d| d == i))
+            .collect();
+        let cycle = describe_cycle(members, &nodes, &edges, links, &in_loop);
+        match policy {
+            LoopPolicy::Error => {
+                return Err(format!(
+                    "algebraic loop through direct feedthrough: {cycle} (set algebraic_loops = \"iterate\" in the scenario to solve it by fixed-point iteration)"
+                ))
+            }
+            LoopPolicy::Iterate => {
+                iterate = true;
+                levels.push(in_loop);
+            }
+        }
+    }
+    let mut ops = Vec::new();
+    for level in &levels {
+        ops.extend(batched(
+            level.iter().map(|&a| (nodes[a].clone(), a)).collect(),
+            true,
+        ));
+        let nodes = &nodes;
+        let targets = level
+            .iter()
+            .flat_map(|&a| {
+                links
+                    .iter()
+                    .filter(move |l| l.from == nodes[a])
+                    .map(move |l| (l.to.clone(), a))
+            })
+            .collect();
+        ops.extend(batched(targets, false));
+    }
+    Ok(Plan {
+        ops,
+        slots: n,
+        iterate,
+    })
+}
+
+fn describe_cycle(
+    members: &[Named],
+    nodes: &[VarRef],
+    edges: &[Vec<(usize, usize)>],
+    links: &[Link],
+    in_loop: &[usize],
+) -> String {
+    // Walk from a node of the loop along edges inside the loop until a node repeats.
+    let mut path = vec![in_loop[0]];
+    let mut vias = Vec::new();
+    loop {
+        let a = *path.last().expect("non-empty");
+        let Some(&(b, via)) = edges[a].iter().find(|(b, _)| in_loop.contains(b)) else {
+            break;
+        };
+        vias.push(via);
+        if let Some(pos) = path.iter().position(|&p| p == b) {
+            let mut text = Vec::new();
+            for (k, &node) in path[pos..].iter().enumerate() {
+                text.push(full_name(members, &nodes[node]));
+                text.push(full_name(members, &links[vias[pos + k]].to));
+            }
+            text.push(full_name(members, &nodes[b]));
+            return text.join(" -> ");
+        }
+        path.push(b);
+    }
+    in_loop
+        .iter()
+        .map(|&i| full_name(members, &nodes[i]))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An FMU with input u and outputs y (direct feedthrough from u if `feedthrough`, declared
+    /// in ModelStructure unless `undeclared`) and x (no feedthrough), unit V, and a parameter k.
+    fn gain(feedthrough: bool, undeclared: bool) -> ModelDescription {
+        let deps = if feedthrough { "1" } else { "" };
+        let outputs = if undeclared {
+            "<Unknown index=\"2\"/><Unknown index=\"3\" dependencies=\"\"/>".to_string()
+        } else {
+            format!("<Unknown index=\"2\" dependencies=\"{deps}\"/><Unknown index=\"3\" dependencies=\"\"/>")
+        };
+        let xml = format!(
+            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Gain\" guid=\"g\">\
+             <CoSimulation modelIdentifier=\"Gain\"/>\
+             <UnitDefinitions><Unit name=\"V\"/><Unit name=\"A\"/></UnitDefinitions>\
+             <ModelVariables>\
+             <ScalarVariable name=\"u\" valueReference=\"1\" causality=\"input\"><Real unit=\"V\" start=\"0\"/></ScalarVariable>\
+             <ScalarVariable name=\"y\" valueReference=\"2\" causality=\"output\"><Real unit=\"V\"/></ScalarVariable>\
+             <ScalarVariable name=\"x\" valueReference=\"3\" causality=\"output\"><Real unit=\"A\"/></ScalarVariable>\
+             <ScalarVariable name=\"k\" valueReference=\"4\" causality=\"parameter\" variability=\"fixed\"><Real start=\"1\"/></ScalarVariable>\
+             <ScalarVariable name=\"k2\" valueReference=\"5\" causality=\"calculatedParameter\" variability=\"fixed\" initial=\"calculated\"><Real/></ScalarVariable>\
+             </ModelVariables>\
+             <ModelStructure><Outputs>{outputs}</Outputs></ModelStructure>\
+             </fmiModelDescription>"
+        );
+        model_description::from_xml(&xml).expect("a valid description")
+    }
+
+    /// A scenario of members a and b; `body`'s top-level keys come first, then its tables.
+    fn scenario(body: &str) -> Scenario {
+        let tables = body.find("[[").unwrap_or(body.len());
+        let mut text = format!("stop = 1.0\nstep = 0.1\n{}", &body[..tables]);
+        for name in ["a", "b"] {
+            text += &format!("[[fmu]]\nname = \"{name}\"\npath = \"{name}.fmu\"\n");
+        }
+        toml::from_str(&(text + &body[tables..])).expect("a valid scenario")
+    }
+
+    fn connections(pairs: &[(&str, &str)]) -> String {
+        pairs
+            .iter()
+            .map(|(f, t)| format!("[[connection]]\nfrom = \"{f}\"\nto = \"{t}\"\n"))
+            .collect()
+    }
+
+    /// The plan of two members a and b.
+    fn plan_of(a: &ModelDescription, b: &ModelDescription, body: &str) -> Result<Plan, String> {
+        let members = [Named { name: "a", md: a }, Named { name: "b", md: b }];
+        let s = scenario(body);
+        let r = resolve(&s, &members)?;
+        exchange(&members, &r.links, s.algebraic_loops)
+    }
+
+    fn get(member: usize, vrs: &[u32], slots: &[usize]) -> Op {
+        Op::Get {
+            member,
+            vrs: vrs.to_vec(),
+            slots: slots.to_vec(),
+        }
+    }
+
+    fn set(member: usize, vrs: &[u32], slots: &[usize]) -> Op {
+        Op::Set {
+            member,
+            vrs: vrs.to_vec(),
+            slots: slots.to_vec(),
+        }
+    }
+
+    #[test]
+    fn a_feedthrough_output_is_read_after_the_input_it_depends_on_is_written() {
+        // a is a plant (no feedthrough), b a controller (y depends on u): a.x -> b.u first,
+        // then b.y -> a.u, so the controller's output at t_k sees the plant's output at t_k.
+        let (plant, controller) = (gain(false, false), gain(true, false));
+        let body = connections(&[("b.y", "a.u"), ("a.y", "b.u")]);
+        let p = plan_of(&plant, &controller, &body).unwrap();
+        assert_eq!(
+            p.ops,
+            vec![
+                get(0, &[2], &[1]),
+                set(1, &[1], &[1]),
+                get(1, &[2], &[0]),
+                set(0, &[1], &[0])
+            ]
+        );
+        assert_eq!((p.slots, p.iterate), (2, false));
+    }
+
+    #[test]
+    fn outputs_of_one_level_are_read_in_one_call_per_member() {
+        let (a, b) = (gain(false, false), gain(false, false));
+        let body = connections(&[("a.y", "b.u"), ("b.y", "a.u")]);
+        let p = plan_of(&a, &b, &body).unwrap();
+        // No feedthrough anywhere: one level, the gets of both members, then the sets.
+        assert_eq!(
+            p.ops,
+            vec![
+                get(0, &[2], &[0]),
+                get(1, &[2], &[1]),
+                set(1, &[1], &[0]),
+                set(0, &[1], &[1])
+            ]
+        );
+    }
+
+    #[test]
+    fn an_algebraic_loop_is_named_or_iterated_when_the_scenario_asks() {
+        let (a, b) = (gain(true, false), gain(true, false));
+        let body = connections(&[("a.y", "b.u"), ("b.y", "a.u")]);
+        let e = plan_of(&a, &b, &body).unwrap_err();
+        assert!(e.contains("a.y -> b.u -> b.y -> a.u -> a.y"), "{e}");
+        assert!(e.contains("algebraic_loops = \"iterate\""), "{e}");
+        let p = plan_of(
+            &a,
+            &b,
+            &(String::from("algebraic_loops = \"iterate\"\n") + &body),
+        );
+        assert!(p.unwrap().iterate);
+    }
+
+    #[test]
+    fn an_output_without_declared_dependencies_depends_on_every_input() {
+        // Undeclared: y may depend on u, so two such members in a ring are a loop.
+        let (a, b) = (gain(false, true), gain(false, true));
+        let body = connections(&[("a.y", "b.u"), ("b.y", "a.u")]);
+        assert!(plan_of(&a, &b, &body)
+            .unwrap_err()
+            .contains("algebraic loop"));
+    }
+
+    #[test]
+    fn connections_are_validated_with_their_reasons() {
+        let g = gain(false, false);
+        let cases = [
+            (connections(&[("a.x", "b.u")]), "units differ (A -> V)"),
+            (
+                connections(&[("a.y", "b.x")]),
+                "\"b.x\" has causality output, not input",
+            ),
+            (
+                connections(&[("a.u", "b.u")]),
+                "\"a.u\" has causality input, not output",
+            ),
+            (
+                connections(&[("a.y", "b.u"), ("a.y", "b.u")]),
+                "\"b.u\" is already driven by connection 1",
+            ),
+            (
+                connections(&[("c.y", "b.u")]),
+                "there is no instance \"c\" (the instances are a, b)",
+            ),
+            (connections(&[("a.z", "b.u")]), "Gain has no variable \"z\""),
+            (
+                connections(&[("a.y", "b.u")])
+                    + "[[input]]\nto = \"b.u\"\nsignal = { kind = \"constant\", value = 1.0 }\n",
+                "input 1 (-> b.u): \"b.u\" is already driven by connection 1",
+            ),
+        ];
+        for (body, expected) in cases {
+            let e = plan_of(&g, &g, &body).unwrap_err();
+            assert!(e.contains(expected), "{body}: {e}");
+        }
+    }
+
+    #[test]
+    fn only_what_may_be_set_before_initialization_is_a_start_value() {
+        let g = gain(false, false);
+        let members = [Named { name: "a", md: &g }, Named { name: "b", md: &g }];
+        let mut s = scenario("");
+        let ok = toml::from_str("k = 2.0\nu = 1.0").unwrap();
+        s.fmus[0].parameters = ok;
+        assert!(resolve(&s, &members).is_ok());
+        s.fmus[0].parameters = toml::from_str("k2 = 2.0").unwrap();
+        let e = resolve(&s, &members).unwrap_err();
+        assert!(e.contains("\"k2\" (causality calculatedParameter"), "{e}");
+        s.fmus[0].parameters = toml::from_str("q = 2.0").unwrap();
+        assert!(resolve(&s, &members)
+            .unwrap_err()
+            .contains("has no variable \"q\""));
+    }
+
+    #[test]
+    fn every_output_is_recorded_unless_the_scenario_names_some() {
+        let g = gain(false, false);
+        let members = [Named { name: "a", md: &g }, Named { name: "b", md: &g }];
+        let names = |r: &Resolved| -> Vec<String> {
+            r.recorded.iter().map(|v| full_name(&members, v)).collect()
+        };
+        let all = resolve(&scenario(""), &members).unwrap();
+        assert_eq!(names(&all), ["a.y", "a.x", "b.y", "b.x"]);
+        let some = resolve(&scenario("record = [\"b.x\", \"a.u\"]\n"), &members).unwrap();
+        assert_eq!(names(&some), ["b.x", "a.u"]);
+        assert_eq!(
+            record(&some.recorded),
+            vec![get(1, &[3], &[0]), get(0, &[1], &[1])]
+        );
+    }
+}
