@@ -10,23 +10,31 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The functions a co-simulation master calls; an FMU lacking one is refused when loaded.
-const REQUIRED: &[&str] = &[
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2GetReal",
-    "fmi2SetReal",
-    "fmi2GetInteger",
-    "fmi2SetInteger",
-    "fmi2GetBoolean",
-    "fmi2SetBoolean",
-    "fmi2DoStep",
-    "fmi2GetVersion",
-];
+/// The functions a co-simulation master calls, each with how to tell that the binary lacks
+/// it; an FMU lacking one is refused when loaded.
+macro_rules! required {
+    ($($f:ident),* $(,)?) => {
+        const REQUIRED: &[(&str, fn(&Fmi2Binding) -> bool)] =
+            &[$((stringify!($f), |b| b.$f.is_err())),*];
+    };
+}
+
+required!(
+    fmi2Instantiate,
+    fmi2FreeInstance,
+    fmi2SetupExperiment,
+    fmi2EnterInitializationMode,
+    fmi2ExitInitializationMode,
+    fmi2Terminate,
+    fmi2GetReal,
+    fmi2SetReal,
+    fmi2GetInteger,
+    fmi2SetInteger,
+    fmi2GetBoolean,
+    fmi2SetBoolean,
+    fmi2DoStep,
+    fmi2GetVersion,
+);
 
 /// A loaded FMU: its files, its description and its library, shared by its instances.
 pub struct Fmu {
@@ -39,26 +47,6 @@ struct Loaded {
     binding: Fmi2Binding,
     // Kept alive while the library is loaded: its resources folder is the FMU's.
     extracted: Extracted,
-}
-
-fn missing(b: &Fmi2Binding, name: &str) -> bool {
-    match name {
-        "fmi2Instantiate" => b.fmi2Instantiate.is_err(),
-        "fmi2FreeInstance" => b.fmi2FreeInstance.is_err(),
-        "fmi2SetupExperiment" => b.fmi2SetupExperiment.is_err(),
-        "fmi2EnterInitializationMode" => b.fmi2EnterInitializationMode.is_err(),
-        "fmi2ExitInitializationMode" => b.fmi2ExitInitializationMode.is_err(),
-        "fmi2Terminate" => b.fmi2Terminate.is_err(),
-        "fmi2GetReal" => b.fmi2GetReal.is_err(),
-        "fmi2SetReal" => b.fmi2SetReal.is_err(),
-        "fmi2GetInteger" => b.fmi2GetInteger.is_err(),
-        "fmi2SetInteger" => b.fmi2SetInteger.is_err(),
-        "fmi2GetBoolean" => b.fmi2GetBoolean.is_err(),
-        "fmi2SetBoolean" => b.fmi2SetBoolean.is_err(),
-        "fmi2DoStep" => b.fmi2DoStep.is_err(),
-        "fmi2GetVersion" => b.fmi2GetVersion.is_err(),
-        _ => false,
-    }
 }
 
 impl Fmu {
@@ -119,8 +107,8 @@ impl Fmu {
             .map_err(|e| format!("{}: cannot load {}: {e}", path.display(), binary.display()))?;
         let absent: Vec<&str> = REQUIRED
             .iter()
-            .copied()
-            .filter(|f| missing(&binding, f))
+            .filter(|(_, lacks)| lacks(&binding))
+            .map(|(name, _)| *name)
             .collect();
         if !absent.is_empty() {
             return Err(format!(

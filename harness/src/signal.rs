@@ -3,97 +3,37 @@
 use crate::scenario::{Interpolation, Signal};
 use std::path::Path;
 
-/// A signal ready to evaluate.
+/// A scenario's signal ready to evaluate: the signal itself, and for a table its rows.
 #[derive(Debug, Clone)]
-pub enum Source {
-    Constant(f64),
-    Step {
-        time: f64,
-        before: f64,
-        after: f64,
-    },
-    Ramp {
-        start: f64,
-        end: f64,
-        from: f64,
-        to: f64,
-    },
-    Sine {
-        amplitude: f64,
-        frequency: f64,
-        phase: f64,
-        offset: f64,
-    },
-    Table {
-        times: Vec<f64>,
-        values: Vec<f64>,
-        interpolation: Interpolation,
-    },
+pub struct Source {
+    signal: Signal,
+    /// The rows (times, values) of a table signal.
+    rows: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Source {
     /// The signal of a scenario; a table is read from its CSV file (relative to `dir`).
     pub fn new(signal: &Signal, dir: &Path) -> Result<Source, String> {
-        Ok(match signal {
-            Signal::Constant { value } => Source::Constant(*value),
-            Signal::Step {
-                time,
-                before,
-                after,
-            } => Source::Step {
-                time: *time,
-                before: *before,
-                after: *after,
-            },
-            Signal::Ramp {
-                start,
-                end,
-                from,
-                to,
-            } => {
-                if end < start {
-                    return Err(format!("ramp end = {end} is before its start = {start}"));
-                }
-                Source::Ramp {
-                    start: *start,
-                    end: *end,
-                    from: *from,
-                    to: *to,
-                }
+        let rows = match signal {
+            Signal::Ramp { start, end, .. } if end < start => {
+                return Err(format!("ramp end = {end} is before its start = {start}"))
             }
-            Signal::Sine {
-                amplitude,
-                frequency,
-                phase,
-                offset,
-            } => Source::Sine {
-                amplitude: *amplitude,
-                frequency: *frequency,
-                phase: *phase,
-                offset: *offset,
-            },
             Signal::Table {
-                path,
-                time,
-                column,
-                interpolation,
-            } => {
-                let file = dir.join(path);
-                let (times, values) = read_table(&file, time, column)?;
-                Source::Table {
-                    times,
-                    values,
-                    interpolation: *interpolation,
-                }
-            }
+                path, time, column, ..
+            } => Some(read_table(&dir.join(path), time, column)?),
+            _ => None,
+        };
+        Ok(Source {
+            signal: signal.clone(),
+            rows,
         })
     }
 
     /// The value at `t` (a step is right-continuous: `after` from `time` on).
     pub fn at(&self, t: f64) -> f64 {
-        match self {
-            Source::Constant(v) => *v,
-            Source::Step {
+        match &self.signal {
+            Signal::Constant { value } => *value,
+            Signal::Step {
                 time,
                 before,
                 after,
@@ -104,7 +44,7 @@ impl Source {
                     *before
                 }
             }
-            Source::Ramp {
+            Signal::Ramp {
                 start,
                 end,
                 from,
@@ -118,17 +58,14 @@ impl Source {
                     from + (to - from) * (t - start) / (end - start)
                 }
             }
-            Source::Sine {
+            Signal::Sine {
                 amplitude,
                 frequency,
                 phase,
                 offset,
             } => offset + amplitude * (2.0 * std::f64::consts::PI * frequency * t + phase).sin(),
-            Source::Table {
-                times,
-                values,
-                interpolation,
-            } => {
+            Signal::Table { interpolation, .. } => {
+                let (times, values) = self.rows.as_ref().expect("read in Source::new");
                 // The last row at or before t; before the first row, the first value.
                 let i = times.partition_point(|&x| x <= t);
                 if i == 0 {
@@ -197,40 +134,51 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
 mod tests {
     use super::*;
 
+    /// The source of a signal given as TOML, e.g. `{ kind = "constant", value = 1.0 }`.
+    fn source(toml_text: &str, dir: &Path) -> Source {
+        #[derive(serde::Deserialize)]
+        struct One {
+            signal: Signal,
+        }
+        let one: One = toml::from_str(&format!("signal = {toml_text}")).unwrap();
+        Source::new(&one.signal, dir).unwrap()
+    }
+
     #[test]
     fn every_kind_of_signal() {
-        let step = Source::Step {
-            time: 1.0,
-            before: 2.0,
-            after: 3.0,
-        };
+        let here = Path::new(".");
+        let step = source(
+            r#"{ kind = "step", time = 1.0, before = 2.0, after = 3.0 }"#,
+            here,
+        );
         assert_eq!(
             (step.at(0.999), step.at(1.0), step.at(5.0)),
             (2.0, 3.0, 3.0)
         );
-        let ramp = Source::Ramp {
-            start: 1.0,
-            end: 3.0,
-            from: 0.0,
-            to: 4.0,
-        };
+        let ramp = source(
+            r#"{ kind = "ramp", start = 1.0, end = 3.0, from = 0.0, to = 4.0 }"#,
+            here,
+        );
         assert_eq!(
             (ramp.at(0.0), ramp.at(2.0), ramp.at(3.0), ramp.at(9.0)),
             (0.0, 2.0, 4.0, 4.0)
         );
-        let sine = Source::Sine {
-            amplitude: 2.0,
-            frequency: 0.25,
-            phase: 0.0,
-            offset: 1.0,
-        };
+        let sine = source(
+            r#"{ kind = "sine", amplitude = 2.0, frequency = 0.25, offset = 1.0 }"#,
+            here,
+        );
         assert!((sine.at(1.0) - 3.0).abs() < 1e-15 && (sine.at(2.0) - 1.0).abs() < 1e-15);
-        let table = |interpolation| Source::Table {
-            times: vec![0.0, 1.0, 1.0, 3.0],
-            values: vec![0.0, 10.0, 20.0, 40.0],
-            interpolation,
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("t.csv"), "time,u\n0,0\n1,10\n1,20\n3,40\n").unwrap();
+        let table = |interpolation: &str| {
+            source(
+                &format!(
+                    r#"{{ kind = "table", path = "t.csv", column = "u", interpolation = "{interpolation}" }}"#
+                ),
+                dir.path(),
+            )
         };
-        let lin = table(Interpolation::Linear);
+        let lin = table("linear");
         assert_eq!(
             (
                 lin.at(-1.0),
@@ -241,12 +189,25 @@ mod tests {
             ),
             (0.0, 5.0, 20.0, 30.0, 40.0)
         );
-        let hold = table(Interpolation::Hold);
+        let hold = table("hold");
         assert_eq!(
             (hold.at(0.5), hold.at(1.0), hold.at(2.9), hold.at(3.0)),
             (0.0, 20.0, 20.0, 40.0)
         );
-        assert_eq!(Source::Constant(7.0).at(123.0), 7.0);
+        assert_eq!(
+            source(r#"{ kind = "constant", value = 7.0 }"#, here).at(123.0),
+            7.0
+        );
+        let backwards: Signal = toml::from_str::<toml::Table>(
+            r#"s = { kind = "ramp", start = 2.0, end = 1.0, from = 0.0, to = 1.0 }"#,
+        )
+        .unwrap()["s"]
+            .clone()
+            .try_into()
+            .unwrap();
+        assert!(Source::new(&backwards, here)
+            .unwrap_err()
+            .contains("ramp end = 1 is before its start = 2"));
     }
 
     #[test]

@@ -53,23 +53,11 @@ fn type_element(kind: VariableType) -> &'static str {
 }
 
 /// The scenario's TOML without what the SSD itself says (FMUs, connections).
-fn annotation_toml(text: &str) -> String {
-    let mut out = String::new();
-    let mut skipping = false;
-    for line in text.lines() {
-        let t = line.trim_start();
-        if t.starts_with('[') {
-            let sub_table_of_skipped =
-                skipping && (t.starts_with("[fmu.") || t.starts_with("[connection."));
-            skipping =
-                t.starts_with("[[fmu]]") || t.starts_with("[[connection]]") || sub_table_of_skipped;
-        }
-        if !skipping {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    out
+fn annotation_toml(text: &str) -> Result<String, String> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    table.remove("fmu");
+    table.remove("connection");
+    toml::to_string(&table).map_err(|e| e.to_string())
 }
 
 /// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`.
@@ -227,7 +215,7 @@ pub fn export(
         "heli:Scenario",
         &[
             ("xmlns:heli", "urn:heli-fmu:scenario"),
-            ("toml", &annotation_toml(&text)),
+            ("toml", &annotation_toml(&text)?),
         ],
         true,
     );
@@ -236,8 +224,18 @@ pub fn export(
     end(&mut w, "ssd:SystemStructureDescription");
     let ssd = w.into_inner();
     // Tables of external signals go along, next to the SSD, as the scenario refers to them.
-    let file =
-        std::fs::File::create(to).map_err(|e| format!("cannot write {}: {e}", to.display()))?;
+    // Written next to `to` and renamed when complete: a failed export leaves no partial
+    // package and keeps an older one.
+    let folder = match to.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut temp = tempfile::Builder::new();
+    #[cfg(unix)]
+    temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
+    let file = temp
+        .tempfile_in(folder)
+        .map_err(|e| format!("cannot write in {}: {e}", folder.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
@@ -252,14 +250,20 @@ pub fn export(
             &std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?,
         )?;
     }
+    // A table that drives several inputs goes in once.
+    let mut tables = std::collections::BTreeSet::new();
     for inp in &s.inputs {
         if let crate::scenario::Signal::Table { path, .. } = &inp.signal {
-            let bytes =
-                std::fs::read(s.resolve(path)).map_err(|e| format!("{}: {e}", path.display()))?;
-            put(&path.to_string_lossy(), &bytes)?;
+            if tables.insert(path.clone()) {
+                let bytes = std::fs::read(s.resolve(path))
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                put(&path.to_string_lossy(), &bytes)?;
+            }
         }
     }
-    zip.finish().map_err(|e| e.to_string())?;
+    let file = zip.finish().map_err(|e| e.to_string())?;
+    file.persist(to)
+        .map_err(|e| format!("cannot write {}: {}", to.display(), e.error))?;
     Ok(())
 }
 
@@ -362,42 +366,60 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
             _ => {}
         }
     }
-    let mut toml_body = toml_text.unwrap_or_else(|| {
-        let stop = stop_time.unwrap_or(1.0);
-        format!(
-            "start = {start_time:?}\nstop = {stop:?}\nstep = {:?}\n",
-            (stop - start_time) / 1000.0
-        )
-    });
+    let mut scenario: toml::Table = match toml_text {
+        Some(text) => toml::from_str(&text)
+            .map_err(|e| format!("{}: the scenario annotation: {e}", path.display()))?,
+        None => {
+            let stop = stop_time.unwrap_or(1.0);
+            toml::Table::from_iter([
+                ("start".to_string(), toml::Value::Float(start_time)),
+                ("stop".to_string(), toml::Value::Float(stop)),
+                (
+                    "step".to_string(),
+                    toml::Value::Float((stop - start_time) / 1000.0),
+                ),
+            ])
+        }
+    };
     // The FMUs, their parameters and the connections, from the SSD.
+    let mut fmus = Vec::new();
     for (name, source) in &components {
-        toml_body.push_str(&format!(
-            "\n[[fmu]]\nname = {name:?}\npath = {source:?}\n[fmu.parameters]\n"
-        ));
-        for (p, v) in parameters
+        let prefix = format!("{name}.");
+        let values: toml::Table = parameters
             .iter()
-            .filter_map(|(p, v)| p.strip_prefix(&format!("{name}.")).map(|rest| (rest, v)))
-        {
-            let text = match v {
-                Value::Bool(b) => b.to_string(),
-                Value::Number(x) => format!("{x:?}"),
-            };
-            toml_body.push_str(&format!("{p:?} = {text}\n"));
-        }
+            .filter_map(|(p, v)| p.strip_prefix(&prefix).map(|rest| (rest, v)))
+            .map(|(p, v)| {
+                let value = match v {
+                    Value::Bool(b) => toml::Value::Boolean(*b),
+                    Value::Number(x) => toml::Value::Float(*x),
+                };
+                (p.to_string(), value)
+            })
+            .collect();
+        fmus.push(toml::Value::Table(toml::Table::from_iter([
+            ("name".to_string(), toml::Value::String(name.clone())),
+            ("path".to_string(), toml::Value::String(source.clone())),
+            ("parameters".to_string(), toml::Value::Table(values)),
+        ])));
     }
+    let mut links = Vec::new();
     for (a, ac, b, bc) in &connections {
-        match (a, ac, b, bc) {
-            (Some(a), Some(ac), Some(b), Some(bc)) => toml_body.push_str(&format!(
-                "\n[[connection]]\nfrom = \"{a}.{ac}\"\nto = \"{b}.{bc}\"\n"
-            )),
-            _ => {
-                return Err(format!(
-                    "{}: connections to the system's own connectors are not supported",
-                    path.display()
-                ))
-            }
-        }
+        let (Some(a), Some(ac), Some(b), Some(bc)) = (a, ac, b, bc) else {
+            return Err(format!(
+                "{}: connections to the system's own connectors are not supported",
+                path.display()
+            ));
+        };
+        links.push(toml::Value::Table(toml::Table::from_iter([
+            ("from".to_string(), toml::Value::String(format!("{a}.{ac}"))),
+            ("to".to_string(), toml::Value::String(format!("{b}.{bc}"))),
+        ])));
     }
+    scenario.insert("fmu".into(), toml::Value::Array(fmus));
+    if !links.is_empty() {
+        scenario.insert("connection".into(), toml::Value::Array(links));
+    }
+    let toml_body = toml::to_string(&scenario).map_err(|e| e.to_string())?;
     let scenario_path = extracted.path().join("scenario.toml");
     std::fs::write(&scenario_path, toml_body).map_err(|e| e.to_string())?;
     let scenario = Scenario::load(&scenario_path)

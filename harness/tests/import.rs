@@ -66,6 +66,38 @@ fn feedthrough_orders_the_exchange_whatever_the_file_order() {
     }
 }
 
+#[test]
+fn an_ssp_package_runs_as_its_scenario_and_carries_a_shared_table_once() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("u.csv"), "time,u\n0,1\n0.5,2\n1,4\n").unwrap();
+    let body = format!(
+        "{HEAD}record = [\"a.y\", \"b.x\"]\n\
+         [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 2.0 }}\n\
+         [[fmu]]\nname = \"b\"\npath = \"GAIN\"\n\
+         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"table\", path = \"u.csv\", column = \"u\" }}\n\
+         [[input]]\nto = \"b.u\"\nsignal = {{ kind = \"table\", path = \"u.csv\", column = \"u\", interpolation = \"hold\" }}\n"
+    );
+    let s = scenario(dir.path(), &body).unwrap();
+    let direct = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    let package = dir.path().join("s.ssp");
+    std::fs::write(&package, "an older package").unwrap();
+    let system = System::build(&s, false).unwrap();
+    harness::ssp::export(&s, &dir.path().join("s.toml"), &system, &package).unwrap();
+    let loaded = harness::ssp::load(&package).unwrap();
+    let from_ssp = System::build(&loaded.scenario, false)
+        .unwrap()
+        .run(&loaded.scenario, |_| {})
+        .unwrap();
+    assert_eq!(from_ssp, direct);
+    // Nothing but the package is left in the folder (no temporary file).
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["s.ssp", "s.toml", "u.csv"]);
+}
+
 const LOOP: &str = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = { k = 0.5, c = 1.0 }\n\
     [[fmu]]\nname = \"b\"\npath = \"GAIN\"\nparameters = { k = 0.5, c = 1.0 }\n\
     [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n[[connection]]\nfrom = \"b.y\"\nto = \"a.u\"\n";
@@ -264,6 +296,24 @@ fn broken_archives_are_refused_with_a_reason() {
     );
     let e = Fmu::open(no_bin.path()).err().unwrap();
     assert!(e.contains("no binary binaries/linux64/Gain.so"), "{e}");
+    // A library without the FMI functions (libm, which every process has loaded already).
+    let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap();
+    let not_an_fmu = rewritten(
+        |n, b| {
+            if n == "binaries/linux64/Gain.so" {
+                keep(n, libm.clone())
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(not_an_fmu.path()).err().unwrap();
+    assert!(
+        e.contains("the binary does not export fmi2Instantiate, fmi2FreeInstance,")
+            && e.ends_with("fmi2DoStep, fmi2GetVersion"),
+        "{e}"
+    );
     let bad_xml = rewritten(
         |n, b| {
             if n == "modelDescription.xml" {
