@@ -1,17 +1,22 @@
-//! The FMI 2.0 common and co-simulation functions, generic over the model. The
-//! [`crate::export_fmi2!`] macro exports them under their C names; tests call them directly.
+//! The C entry points of FMI 2.0 (common and co-simulation functions), generic over the model:
+//! a thin shim that turns the importer's pointers into Rust values, calls the safe methods of
+//! [`Instance`] (in [`crate::calls`]), and turns their [`Refusal`] into a status and a log
+//! line. The [`crate::export_fmi2!`] macro exports them under their C names; tests call them
+//! directly.
 //!
-//! Every function checks the call sequence and its arguments, logs why it fails, and catches
-//! panics so that none crosses the C ABI (a panic becomes fmi2Fatal).
+//! Every function checks the call sequence, logs why it fails, and catches panics so that
+//! none crosses the C ABI (a panic becomes fmi2Fatal).
 
 #![allow(clippy::missing_safety_doc)] // the safety contract is the FMI 2.0 standard's
 
+use crate::calls::{Outcome, Refusal};
 use crate::description::guid;
-use crate::instance::{rust_string, Instance, Kind};
-use crate::logging::{CALLS, DISCARD, EVENTS, FATAL};
-use crate::model::{Access, Causality, Model, StepContext, StepError, Variable};
+use crate::instance::{rust_string, Instance};
+use crate::logging::{CALLS, DISCARD, FATAL};
+use crate::model::Model;
 use crate::snapshot::Snapshot;
 use crate::state::{self, Allowed, State};
+use crate::values::{self, FmiType};
 use fmi_sys::fmi2::*;
 use std::any::Any;
 use std::ffi::c_char;
@@ -30,21 +35,44 @@ fn panic_text(p: &(dyn Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
+/// The status of an outcome, with its log line: fmi2Error moves the instance to state Error.
+#[inline]
+fn status<M: Model>(inst: &mut Instance<M>, function: &str, outcome: Outcome) -> fmi2Status {
+    match outcome {
+        Ok(()) => OK,
+        Err(refusal) => refused(inst, function, refusal),
+    }
+}
+
+#[cold]
+fn refused<M: Model>(inst: &mut Instance<M>, function: &str, refusal: Refusal) -> fmi2Status {
+    match refusal {
+        Refusal::Error(why) => inst.error(function, &why),
+        Refusal::Discard(why) => {
+            inst.log(DISCARD, DISCARD_STATUS, &format!("{function}: {why}"));
+            DISCARD_STATUS
+        }
+    }
+}
+
 /// Runs `body` on the instance behind `c` if `function` is allowed in its state, turning a
-/// panic into fmi2Fatal.
+/// panic into fmi2Fatal. `body` holds the function's pointer handling; its outcome becomes
+/// the status.
 unsafe fn with<M: Model>(
     c: fmi2Component,
     function: &str,
     allowed: Allowed,
-    body: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
     if c.is_null() {
         return ERROR; // no instance, so no logger to say why
     }
-    // SAFETY: a non-null fmi2Component is one that fmi2Instantiate of this model returned.
+    // SAFETY: a non-null fmi2Component is one that fmi2Instantiate of this model returned
+    // and fmi2FreeInstance has not freed (the standard's contract), and calls on one instance
+    // are not concurrent.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        if inst.state == State::Fatal {
+        if inst.state == State::Fatal && !allowed.contains(State::Fatal) {
             inst.log(
                 FATAL,
                 FATAL_STATUS,
@@ -60,7 +88,8 @@ unsafe fn with<M: Model>(
         if inst.sink.is_on(CALLS) {
             inst.log(CALLS, OK, function);
         }
-        body(inst)
+        let outcome = body(inst);
+        status(inst, function, outcome)
     }));
     result.unwrap_or_else(|p| {
         inst.state = State::Fatal;
@@ -73,32 +102,39 @@ unsafe fn with<M: Model>(
     })
 }
 
-/// A slice from an importer's pointer and length; `None` if the pointer is NULL and n > 0.
+/// An importer's array of `n` elements; `None` if the pointer is NULL and n > 0.
+///
+/// # Safety
+/// A non-null `p` points to `n` initialized elements that live for `'a`.
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
         None
     } else {
-        // SAFETY: the importer passes an array of n elements.
+        // SAFETY: the importer passes an array of n elements (the caller's contract).
         Some(unsafe { std::slice::from_raw_parts(p, n) })
     }
 }
 
+/// An importer's writable array of `n` elements; `None` if the pointer is NULL and n > 0.
+///
+/// # Safety
+/// As [`slice`], and nothing else refers to the array while it is written.
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
         None
     } else {
-        // SAFETY: the importer passes an array of n elements.
+        // SAFETY: the importer passes an array of n elements it does not use during the call.
         Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
 }
 
 #[cold]
-fn null(inst: &mut Instance<impl Model>, function: &str, argument: &str) -> fmi2Status {
-    inst.error(function, &format!("{argument} must not be NULL"))
+fn null(argument: &str) -> Refusal {
+    Refusal::Error(format!("{argument} must not be NULL"))
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -127,6 +163,7 @@ pub unsafe fn instantiate<M: Model>(
         let Some(logger) = f.logger else {
             return ptr::null_mut();
         };
+        // SAFETY: NULL or a NUL-terminated string, as the standard says.
         let name = unsafe { rust_string(instance_name) }.unwrap_or_default();
         let shown = if name.is_empty() { "(no name)" } else { &name };
         let inst = Instance::<M>::new(shown, f.componentEnvironment, logger, logging_on != 0);
@@ -149,6 +186,7 @@ pub unsafe fn instantiate<M: Model>(
             ));
         }
         let expected = guid::<M>();
+        // SAFETY: as for the instance name.
         match unsafe { rust_string(fmu_guid) } {
             None => return refuse("fmuGUID is NULL".into()),
             Some(g) if g != expected => {
@@ -164,6 +202,7 @@ pub unsafe fn instantiate<M: Model>(
     made.unwrap_or(ptr::null_mut())
 }
 
+/// Frees the instance and every FMU state it still owns.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     if c.is_null() {
         return;
@@ -178,23 +217,16 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    const F: &str = "fmi2SetDebugLogging";
     unsafe {
-        with::<M>(c, F, state::SET_DEBUG_LOGGING, |inst| {
-            let Some(cats) = slice(categories, n) else {
-                return null(inst, F, "categories[]");
-            };
-            let mut names = Vec::with_capacity(n);
-            for &p in cats {
-                match rust_string(p) {
-                    Some(s) => names.push(s),
-                    None => return null(inst, F, "an entry of categories[]"),
-                }
-            }
-            match inst.set_debug_logging(logging_on != 0, &names) {
-                Ok(()) => OK,
-                Err(e) => inst.error(F, &e),
-            }
+        with::<M>(c, "fmi2SetDebugLogging", state::SET_DEBUG_LOGGING, |inst| {
+            // SAFETY: categories[] has n entries, each NULL or a NUL-terminated string.
+            let cats = slice(categories, n).ok_or_else(|| null("categories[]"))?;
+            let names = cats
+                .iter()
+                .map(|&p| rust_string(p).ok_or_else(|| null("an entry of categories[]")))
+                .collect::<Result<Vec<_>, _>>()?;
+            inst.set_debug_logging(logging_on != 0, &names)
+                .map_err(Refusal::Error)
         })
     }
 }
@@ -207,485 +239,172 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    const F: &str = "fmi2SetupExperiment";
     unsafe {
-        with::<M>(c, F, state::SETUP_EXPERIMENT, |inst| {
-            if tolerance_defined != 0 && !(tolerance.is_finite() && tolerance > 0.0) {
-                return inst.error(
-                    F,
-                    &format!("tolerance = {tolerance}; it must be a finite number > 0"),
-                );
-            }
-            if !start_time.is_finite() {
-                return inst.error(F, &format!("startTime = {start_time}; it must be finite"));
-            }
-            if stop_time_defined != 0 && !(stop_time.is_finite() && stop_time >= start_time) {
-                return inst.error(
-                    F,
-                    &format!(
-                        "stopTime = {stop_time}; it must be finite and >= startTime = {start_time}"
-                    ),
-                );
-            }
-            inst.tolerance = (tolerance_defined != 0).then_some(tolerance);
-            inst.start_time = start_time;
-            inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
-            OK
+        with::<M>(c, "fmi2SetupExperiment", state::SETUP_EXPERIMENT, |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start_time,
+                (stop_time_defined != 0).then_some(stop_time),
+            )
         })
     }
-}
-
-/// `update` then `start` on a copy of the model, committed only if both succeed.
-fn prepare<M: Model>(inst: &mut Instance<M>, function: &str, restart: bool) -> fmi2Status {
-    let mut m = inst.model.clone();
-    if let Err(e) = m.update() {
-        return inst.error(function, &e.0);
-    }
-    if restart {
-        m.start();
-    }
-    inst.model = m;
-    OK
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2EnterInitializationMode";
     unsafe {
-        with::<M>(c, F, state::ENTER_INITIALIZATION_MODE, |inst| {
-            let status = prepare(inst, F, true);
-            if status == OK {
-                inst.state = State::InitializationMode;
-                inst.time = inst.start_time;
-                inst.last_successful_time = inst.start_time;
-            }
-            status
-        })
+        with::<M>(
+            c,
+            "fmi2EnterInitializationMode",
+            state::ENTER_INITIALIZATION_MODE,
+            Instance::enter_initialization_mode,
+        )
     }
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2ExitInitializationMode";
     unsafe {
-        with::<M>(c, F, state::EXIT_INITIALIZATION_MODE, |inst| {
-            let status = prepare(inst, F, true);
-            if status == OK {
-                inst.state = State::StepComplete;
-            }
-            status
-        })
+        with::<M>(
+            c,
+            "fmi2ExitInitializationMode",
+            state::EXIT_INITIALIZATION_MODE,
+            Instance::exit_initialization_mode,
+        )
     }
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2Terminate", state::TERMINATE, |inst| {
-            inst.state = State::Terminated;
-            OK
-        })
-    }
+    unsafe { with::<M>(c, "fmi2Terminate", state::TERMINATE, Instance::terminate) }
 }
 
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2Reset", state::RESET, |inst| {
-            inst.model = M::default();
-            inst.state = State::Instantiated;
-            inst.time = 0.0;
-            inst.start_time = 0.0;
-            inst.stop_time = None;
-            inst.tolerance = None;
-            inst.last_successful_time = 0.0;
-            OK
-        })
-    }
+    unsafe { with::<M>(c, "fmi2Reset", state::RESET, Instance::reset) }
 }
 
-/// Which value function runs, for the lookups and the messages of get_values and set_values.
-#[derive(Clone, Copy)]
-struct ValueCall {
-    function: &'static str,
-    kind: Kind,
-}
-
-/// Reads `vrs` of `kind` into `out` with `read`.
-unsafe fn get_values<M: Model, T>(
+/// fmi2Get{Real, Integer, Boolean, String}.
+unsafe fn get<M: Model, T: FmiType>(
     c: fmi2Component,
-    ValueCall { function, kind }: ValueCall,
+    function: &'static str,
     vr: *const fmi2ValueReference,
     n: usize,
-    out: *mut T,
-    read: impl Fn(&Access<M>, &M) -> T,
+    out: *mut T::C,
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, function, state::GET_VALUES, |inst| {
-            let Some(vrs) = slice(vr, n) else {
-                return null(inst, function, "vr[]");
-            };
-            let Some(values) = slice_mut(out, n) else {
-                return null(inst, function, "value[]");
-            };
-            for (&r, value) in vrs.iter().zip(values.iter_mut()) {
-                match inst.lookup(kind, r) {
-                    Ok(v) => *value = read(&v.access, &inst.model),
-                    Err(e) => return inst.error(function, &e),
-                }
-            }
-            OK
+            // SAFETY: vr[] and value[] have n elements each (the standard's contract).
+            let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
+            let values = slice_mut(out, n).ok_or_else(|| null("value[]"))?;
+            inst.get_values::<T>(vrs, values)
         })
     }
 }
 
-/// Checks every value first, then writes them all, so that a refused call changes nothing.
-unsafe fn set_values<M: Model, T: Copy>(
+/// fmi2Set{Real, Integer, Boolean, String}.
+unsafe fn set<M: Model, T: FmiType>(
     c: fmi2Component,
-    ValueCall { function, kind }: ValueCall,
+    function: &'static str,
     vr: *const fmi2ValueReference,
     n: usize,
-    input: *const T,
-    check: impl Fn(&Variable<M>, T) -> Result<(), String>,
-    write: impl Fn(&Access<M>, &mut M, T),
+    input: *const T::C,
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, function, state::SET_VALUES, |inst| {
-            let Some(vrs) = slice(vr, n) else {
-                return null(inst, function, "vr[]");
-            };
-            let Some(values) = slice(input, n) else {
-                return null(inst, function, "value[]");
-            };
-            // First every value is checked, then all are written: a refused call changes nothing,
-            // and no allocation is needed on this hot path.
-            let mut parameter_changed = false;
-            for (&r, &x) in vrs.iter().zip(values) {
-                let v = match inst.lookup(kind, r) {
-                    Ok(v) => v,
-                    Err(e) => return inst.error(function, &e),
-                };
-                if let Some(why) = inst.not_settable(v) {
-                    return inst.error(function, &why);
-                }
-                if let Err(why) = check(v, x) {
-                    return inst.error(function, &why);
-                }
-                parameter_changed |= v.causality == Causality::Parameter;
-            }
-            match inst.state {
-                // Parameters are checked together when initialization mode is entered.
-                State::Instantiated => write_all(inst, kind, vrs, values, &write),
-                // Initial values must be right at once: check and recompute on a copy.
-                State::InitializationMode => {
-                    let saved = inst.model.clone();
-                    write_all(inst, kind, vrs, values, &write);
-                    if prepare(inst, function, true) != OK {
-                        inst.model = saved;
-                        return ERROR;
-                    }
-                }
-                _ if parameter_changed => {
-                    let saved = inst.model.clone();
-                    write_all(inst, kind, vrs, values, &write);
-                    if prepare(inst, function, false) != OK {
-                        inst.model = saved;
-                        return ERROR;
-                    }
-                }
-                _ => write_all(inst, kind, vrs, values, &write),
-            }
-            OK
+            // SAFETY: vr[] and value[] have n elements each (the standard's contract).
+            let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
+            let values = slice(input, n).ok_or_else(|| null("value[]"))?;
+            inst.set_values::<T>(vrs, values)
         })
     }
 }
 
-/// Writes values that the first pass of `set_values` has checked.
-fn write_all<M: Model, T: Copy>(
+/// The eight value functions, one line each over [`get`] and [`set`].
+macro_rules! value_functions {
+    ($($get:ident, $set:ident, $c_get:literal, $c_set:literal, $t:ty, $c:ty;)*) => {$(
+        pub unsafe fn $get<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            value: *mut $c,
+        ) -> fmi2Status {
+            unsafe { get::<M, $t>(c, $c_get, vr, n, value) }
+        }
+
+        pub unsafe fn $set<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            value: *const $c,
+        ) -> fmi2Status {
+            unsafe { set::<M, $t>(c, $c_set, vr, n, value) }
+        }
+    )*};
+}
+
+value_functions! {
+    get_real, set_real, "fmi2GetReal", "fmi2SetReal", values::Real, fmi2Real;
+    get_integer, set_integer, "fmi2GetInteger", "fmi2SetInteger", values::Integer, fmi2Integer;
+    get_boolean, set_boolean, "fmi2GetBoolean", "fmi2SetBoolean", values::Boolean, fmi2Boolean;
+    get_string, set_string, "fmi2GetString", "fmi2SetString", values::FmiString, fmi2String;
+}
+
+/// Stores `snapshot` in `*state` (a new FMU state if `*state` is NULL, else the live state it
+/// names): fmi2GetFMUstate and fmi2DeSerializeFMUstate.
+///
+/// # Safety
+/// `state` is NULL or points to an fmi2FMUstate the importer owns.
+unsafe fn store<M: Model>(
     inst: &mut Instance<M>,
-    kind: Kind,
-    vrs: &[fmi2ValueReference],
-    values: &[T],
-    write: &impl Fn(&Access<M>, &mut M, T),
-) {
-    for (&r, &x) in vrs.iter().zip(values) {
-        let v = inst.variable(kind, r).expect("checked in the first pass");
-        write(&v.access, &mut inst.model, x);
+    state: *mut fmi2FMUstate,
+    snapshot: impl FnOnce(&Instance<M>) -> Result<Snapshot<M>, Refusal>,
+) -> Outcome {
+    if state.is_null() {
+        return Err(null("FMUstate"));
     }
-}
-
-#[inline]
-fn check_real<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
-    if v.admits(x) {
-        Ok(())
-    } else {
-        Err(real_not_allowed(v, x))
-    }
-}
-
-#[cold]
-fn real_not_allowed<M>(v: &Variable<M>, x: f64) -> String {
-    format!(
-        "{} = {x} is not allowed; allowed values are finite numbers in {}",
-        v.name,
-        v.range_text()
-    )
-}
-
-pub unsafe fn get_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        get_values::<M, f64>(
-            c,
-            ValueCall {
-                function: "fmi2GetReal",
-                kind: Kind::Real,
-            },
-            vr,
-            n,
-            value,
-            |a, m| match a {
-                Access::Real { get, .. } => get(m),
-                _ => unreachable!("looked up as Real"),
-            },
-        )
-    }
-}
-
-pub unsafe fn get_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        get_values::<M, i32>(
-            c,
-            ValueCall {
-                function: "fmi2GetInteger",
-                kind: Kind::Integer,
-            },
-            vr,
-            n,
-            value,
-            |a, m| match a {
-                Access::Integer { get, .. } => get(m),
-                _ => unreachable!("looked up as Integer"),
-            },
-        )
-    }
-}
-
-pub unsafe fn get_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        get_values::<M, fmi2Boolean>(
-            c,
-            ValueCall {
-                function: "fmi2GetBoolean",
-                kind: Kind::Boolean,
-            },
-            vr,
-            n,
-            value,
-            |a, m| match a {
-                Access::Boolean { get, .. } => get(m) as fmi2Boolean,
-                _ => unreachable!("looked up as Boolean"),
-            },
-        )
-    }
-}
-
-pub unsafe fn get_string<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // No model of this layer has String variables, so any reference is unknown.
-    unsafe {
-        get_values::<M, fmi2String>(
-            c,
-            ValueCall {
-                function: "fmi2GetString",
-                kind: Kind::String,
-            },
-            vr,
-            n,
-            value,
-            |_, _| ptr::null(),
-        )
-    }
-}
-
-pub unsafe fn set_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        set_values::<M, f64>(
-            c,
-            ValueCall {
-                function: "fmi2SetReal",
-                kind: Kind::Real,
-            },
-            vr,
-            n,
-            value,
-            check_real,
-            |a, m, x| {
-                if let Access::Real { set: Some(set), .. } = a {
-                    set(m, x)
-                }
-            },
-        )
-    }
-}
-
-pub unsafe fn set_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        set_values::<M, i32>(
-            c,
-            ValueCall {
-                function: "fmi2SetInteger",
-                kind: Kind::Integer,
-            },
-            vr,
-            n,
-            value,
-            |v, x| check_real(v, x as f64),
-            |a, m, x| {
-                if let Access::Integer { set: Some(set), .. } = a {
-                    set(m, x)
-                }
-            },
-        )
-    }
-}
-
-pub unsafe fn set_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        set_values::<M, fmi2Boolean>(
-            c,
-            ValueCall {
-                function: "fmi2SetBoolean",
-                kind: Kind::Boolean,
-            },
-            vr,
-            n,
-            value,
-            |_, _| Ok(()),
-            |a, m, x| {
-                if let Access::Boolean { set: Some(set), .. } = a {
-                    set(m, x != 0)
-                }
-            },
-        )
-    }
-}
-
-pub unsafe fn set_string<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    unsafe {
-        set_values::<M, fmi2String>(
-            c,
-            ValueCall {
-                function: "fmi2SetString",
-                kind: Kind::String,
-            },
-            vr,
-            n,
-            value,
-            |_, _| Ok(()),
-            |_, _, _| {},
-        )
-    }
+    // SAFETY: non-null, and the importer's (the caller's contract); only compared below.
+    let existing = unsafe { *state } as *const Snapshot<M>;
+    let snapshot = snapshot(inst)?;
+    let stored = inst.store_state(existing, snapshot)?;
+    // SAFETY: as above; the importer reads it back as its FMU state.
+    unsafe { *state = stored as fmi2FMUstate };
+    Ok(())
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    const F: &str = "fmi2GetFMUstate";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
-            }
-            let snap = Snapshot::of(inst);
-            let existing = *state as *mut Snapshot<M>;
-            if existing.is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else if (*existing).is_valid() {
-                *existing = snap;
-            } else {
-                return inst.error(
-                    F,
-                    "*FMUstate is not NULL and is not an FMU state of this FMU",
-                );
-            }
-            OK
+        with::<M>(c, "fmi2GetFMUstate", state::FMU_STATE, |inst| {
+            store(inst, state, |inst| Ok(Snapshot::of(inst)))
         })
-    }
-}
-
-/// The snapshot behind an importer's FMU state pointer, if it is one of ours.
-unsafe fn snapshot<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a Snapshot<M>, &'static str> {
-    if state.is_null() {
-        return Err("FMUstate must not be NULL");
-    }
-    // SAFETY: the importer passes a pointer that fmi2GetFMUstate or fmi2DeSerializeFMUstate returned.
-    let s = unsafe { &*(state as *const Snapshot<M>) };
-    if s.is_valid() {
-        Ok(s)
-    } else {
-        Err("FMUstate is not an FMU state of this FMU")
     }
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    const F: &str = "fmi2SetFMUstate";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| match snapshot::<M>(state) {
-            Ok(s) => {
-                s.restore(inst);
-                OK
+        with::<M>(c, "fmi2SetFMUstate", state::FMU_STATE, |inst| {
+            if state.is_null() {
+                return Err(null("FMUstate"));
             }
-            Err(e) => inst.error(F, e),
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            inst.restore_state(i);
+            Ok(())
         })
     }
 }
 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    const F: &str = "fmi2FreeFMUstate";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| {
-            if state.is_null() || (*state).is_null() {
-                return OK; // nothing to free
+        with::<M>(c, "fmi2FreeFMUstate", state::FREE_FMU_STATE, |inst| {
+            if state.is_null() {
+                return Ok(()); // nothing to free
             }
-            if let Err(e) = snapshot::<M>(*state) {
-                return inst.error(F, e);
+            // SAFETY: non-null, and the importer's fmi2FMUstate (the standard's contract).
+            let address = *state as *const Snapshot<M>;
+            if address.is_null() {
+                return Ok(());
             }
-            drop(Box::from_raw(*state as *mut Snapshot<M>));
+            let i = inst.state_index(address)?;
+            inst.free_state(i);
+            // SAFETY: as above.
             *state = ptr::null_mut();
-            OK
+            Ok(())
         })
     }
 }
@@ -695,19 +414,15 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| {
+        with::<M>(c, "fmi2SerializedFMUstateSize", state::FMU_STATE, |inst| {
             if size.is_null() {
-                return null(inst, F, "size");
+                return Err(null("size"));
             }
-            match snapshot::<M>(state) {
-                Ok(s) => {
-                    *size = s.to_bytes().len();
-                    OK
-                }
-                Err(e) => inst.error(F, e),
-            }
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            // SAFETY: non-null, and the importer's (the standard's contract).
+            *size = inst.states[i].to_bytes().len();
+            Ok(())
         })
     }
 }
@@ -718,25 +433,22 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializeFMUstate";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| {
-            let s = match snapshot::<M>(state) {
-                Ok(s) => s,
-                Err(e) => return inst.error(F, e),
-            };
-            let bytes = s.to_bytes();
+        with::<M>(c, "fmi2SerializeFMUstate", state::FMU_STATE, |inst| {
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            let bytes = inst.states[i].to_bytes();
             if size < bytes.len() {
-                return inst.error(
-                    F,
-                    &format!("size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)", bytes.len()),
-                );
+                return Err(Refusal::Error(format!(
+                    "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
             }
-            if out.is_null() {
-                return null(inst, F, "serializedState[]");
-            }
-            ptr::copy_nonoverlapping(bytes.as_ptr(), out as *mut u8, bytes.len());
-            OK
+            // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
+            // contract), and is the importer's, apart from our bytes.
+            let out =
+                slice_mut(out as *mut u8, bytes.len()).ok_or_else(|| null("serializedState[]"))?;
+            out.copy_from_slice(&bytes);
+            Ok(())
         })
     }
 }
@@ -747,65 +459,58 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
-        with::<M>(c, F, state::FMU_STATE, |inst| {
-            if state.is_null() {
-                return null(inst, F, "FMUstate");
-            }
-            let Some(data) = slice(bytes as *const u8, size) else {
-                return null(inst, F, "serializedState[]");
-            };
-            let snap = match Snapshot::<M>::from_bytes(data) {
-                Ok(s) => s,
-                Err(e) => return inst.error(F, &e),
-            };
-            let existing = *state as *mut Snapshot<M>;
-            if existing.is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else if (*existing).is_valid() {
-                *existing = snap;
-            } else {
-                return inst.error(
-                    F,
-                    "*FMUstate is not NULL and is not an FMU state of this FMU",
-                );
-            }
-            OK
+        with::<M>(c, "fmi2DeSerializeFMUstate", state::FMU_STATE, |inst| {
+            // SAFETY: serializedState[] has `size` bytes (the standard's contract).
+            let data = slice(bytes as *const u8, size).ok_or_else(|| null("serializedState[]"))?;
+            store(inst, state, |_| {
+                Snapshot::<M>::from_bytes(data).map_err(Refusal::Error)
+            })
         })
     }
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
     unsafe {
-        with::<M>(c, F, state::DIRECTIONAL_DERIVATIVE, |inst| {
-            inst.error(
-                F,
-                "directional derivatives are not provided (providesDirectionalDerivative = false)",
-            )
-        })
+        with::<M>(
+            c,
+            "fmi2GetDirectionalDerivative",
+            state::DIRECTIONAL_DERIVATIVE,
+            |_| {
+                Err(Refusal::Error(
+                    "directional derivatives are not provided (providesDirectionalDerivative = false)"
+                        .into(),
+                ))
+            },
+        )
     }
 }
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2SetRealInputDerivatives";
     unsafe {
-        with::<M>(c, F, state::SET_INPUT_DERIVATIVES, |inst| {
-            inst.error(F, "input derivatives are not supported (canInterpolateInputs = false): inputs are held constant over a step")
-        })
+        with::<M>(
+            c,
+            "fmi2SetRealInputDerivatives",
+            state::SET_INPUT_DERIVATIVES,
+            |_| {
+                Err(Refusal::Error("input derivatives are not supported (canInterpolateInputs = false): inputs are held constant over a step".into()))
+            },
+        )
     }
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2GetRealOutputDerivatives";
     unsafe {
-        with::<M>(c, F, state::GET_OUTPUT_DERIVATIVES, |inst| {
-            inst.error(
-                F,
-                "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
-            )
-        })
+        with::<M>(
+            c,
+            "fmi2GetRealOutputDerivatives",
+            state::GET_OUTPUT_DERIVATIVES,
+            |_| {
+                Err(Refusal::Error(
+                    "output derivatives are not provided (maxOutputDerivativeOrder = 0)".into(),
+                ))
+            },
+        )
     }
 }
 
@@ -815,68 +520,11 @@ pub unsafe fn do_step<M: Model>(
     h: fmi2Real,
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
-    const F: &str = "fmi2DoStep";
-    unsafe {
-        with::<M>(c, F, state::DO_STEP, |inst| {
-            if !(h.is_finite() && h > 0.0) {
-                return inst.error(
-                    F,
-                    &format!("communicationStepSize = {h}; it must be a finite number > 0"),
-                );
-            }
-            let slack = 1e-9 * inst.time.abs().max(1.0);
-            if !t.is_finite() || (t - inst.time).abs() > slack {
-                return inst.error(
-                    F,
-                    &format!(
-                        "currentCommunicationPoint = {t}, but the FMU is at t = {} (the end of the previous step)",
-                        inst.time
-                    ),
-                );
-            }
-            if let Some(stop) = inst.stop_time {
-                if t + h > stop + slack {
-                    return inst.error(
-                        F,
-                        &format!("the step would end at t = {}, after stopTime = {stop} of fmi2SetupExperiment", t + h),
-                    );
-                }
-            }
-            let sink = &inst.sink;
-            let events_on = sink.is_on(EVENTS);
-            let mut events = |message: &str| {
-                if events_on {
-                    sink.log(EVENTS, OK, message)
-                }
-            };
-            let mut ctx = StepContext {
-                tolerance: inst.tolerance,
-                events: &mut events,
-            };
-            match inst.model.do_step(t, h, &mut ctx) {
-                Ok(()) => {
-                    inst.time = t + h;
-                    inst.last_successful_time = inst.time;
-                    OK
-                }
-                Err(StepError::Discard(why)) => {
-                    inst.state = State::StepFailed;
-                    inst.last_successful_time = t;
-                    inst.log(
-                        DISCARD,
-                        DISCARD_STATUS,
-                        &format!("{F}: step from t = {t} with h = {h} discarded: {why}"),
-                    );
-                    DISCARD_STATUS
-                }
-                Err(StepError::Error(why)) => inst.error(F, &why),
-            }
-        })
-    }
+    unsafe { with::<M>(c, "fmi2DoStep", state::DO_STEP, |inst| inst.do_step(t, h)) }
 }
 
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| OK) }
+    unsafe { with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| Ok(())) }
 }
 
 /// A status function: checks the state and the value pointer, then answers `kind` with
@@ -892,25 +540,17 @@ unsafe fn status_query<M: Model, T>(
     unsafe {
         with::<M>(c, function, state::GET_STATUS, |inst| {
             if value.is_null() {
-                return null(inst, function, "value");
+                return Err(null("value"));
             }
-            match answer(inst, kind) {
-                Some(v) => {
-                    *value = v;
-                    OK
-                }
-                None => {
-                    inst.log(
-                        DISCARD,
-                        DISCARD_STATUS,
-                        &format!(
-                            "{function}: status kind {kind} is not defined for this function here \
-                             (fmi2DoStep never returns fmi2Pending)"
-                        ),
-                    );
-                    DISCARD_STATUS
-                }
-            }
+            let v = answer(inst, kind).ok_or_else(|| {
+                Refusal::Discard(format!(
+                    "status kind {kind} is not defined for this function here \
+                     (fmi2DoStep never returns fmi2Pending)"
+                ))
+            })?;
+            // SAFETY: non-null, and the importer's (the standard's contract).
+            *value = v;
+            Ok(())
         })
     }
 }

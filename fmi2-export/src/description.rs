@@ -14,12 +14,36 @@ fn start_text<M: Model>(v: &Variable<M>, m: &M) -> String {
     }
 }
 
-/// Whether the XML carries a start value for `v` (inputs and initial exact/approx).
-pub(crate) fn has_start<M>(v: &Variable<M>) -> bool {
-    let initial = v
-        .initial
-        .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
-    v.causality == Causality::Input || matches!(initial, Some(Initial::Exact | Initial::Approx))
+/// What the XML says of `v`, but its start value.
+fn scalar_variable<M>(v: &Variable<M>) -> ScalarVariable {
+    let mut sv = ScalarVariable::new(
+        v.name,
+        v.value_reference,
+        v.kind(),
+        v.causality,
+        v.variability,
+    );
+    sv.description = (!v.description.is_empty()).then(|| v.description.to_string());
+    sv.initial = v.initial;
+    sv.unit = (!v.unit.is_empty()).then(|| v.unit.to_string());
+    sv.min = v.min;
+    sv.max = v.max;
+    sv.nominal = v.nominal;
+    sv
+}
+
+/// Whether the XML carries a start value for `sv` (inputs and initial exact/approx).
+fn has_start(sv: &ScalarVariable) -> bool {
+    sv.causality == Causality::Input
+        || matches!(
+            sv.effective_initial(),
+            Some(Initial::Exact | Initial::Approx)
+        )
+}
+
+/// The start value of `v` as the XML and the documentation write it, if it has one.
+pub(crate) fn start_value<M: Model>(v: &Variable<M>, m: &M) -> Option<String> {
+    has_start(&scalar_variable(v)).then(|| start_text(v, m))
 }
 
 /// The GUID of the model: a name-based UUID (v5) of everything the XML says of its variables,
@@ -41,7 +65,7 @@ pub fn guid<M: Model>() -> String {
             v.min,
             v.max,
             v.min_exclusive,
-            has_start(v).then(|| start_text(v, &m))
+            start_value(v, &m)
         ));
     }
     format!(
@@ -72,25 +96,12 @@ pub fn model_description<M: Model>(
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in vars.iter().enumerate() {
-        let mut sv = ScalarVariable::new(
-            v.name,
-            v.value_reference,
-            v.kind(),
-            v.causality,
-            v.variability,
-        );
-        sv.description = (!v.description.is_empty()).then(|| v.description.to_string());
-        sv.initial = v.initial;
+        let mut sv = scalar_variable(v);
         if !v.unit.is_empty() {
             units.insert(v.unit);
-            sv.unit = Some(v.unit.to_string());
         }
-        sv.min = v.min;
-        sv.max = v.max;
-        sv.nominal = v.nominal;
-        if has_start(v) {
-            sv.start = Some(start_text(v, &m));
-        }
+        sv.start = start_value(v, &m);
+        let initial = sv.effective_initial();
         model_variables.push(sv);
         let index = i as u32 + 1;
         if v.causality == Causality::Output {
@@ -110,9 +121,6 @@ pub fn model_description<M: Model>(
                 dependencies_kind: None,
             });
         }
-        let initial = v
-            .initial
-            .or(allowed_initials(v.causality, v.variability).and_then(|(d, _)| d));
         if v.causality == Causality::CalculatedParameter
             || (v.causality == Causality::Output && initial != Some(Initial::Exact))
         {

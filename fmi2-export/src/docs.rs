@@ -1,9 +1,8 @@
 //! The files of an FMU that come from its variable table: modelDescription.xml and the
 //! variable reference of documentation/index.html.
 
-use crate::description::{has_start, model_description};
-use crate::model::{Access, Model};
-use model_description::format_f64;
+use crate::description::{model_description, start_value};
+use crate::model::Model;
 
 /// Escapes text for HTML.
 pub fn html_escape(s: &str) -> String {
@@ -22,15 +21,7 @@ pub fn variable_table<M: Model>() -> String {
          <th>type</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr></thead>\n<tbody>\n",
     );
     for v in M::variables() {
-        let start = if !has_start(v) {
-            "&mdash;".to_string()
-        } else {
-            match v.access {
-                Access::Real { get, .. } => format_f64(get(&m)),
-                Access::Integer { get, .. } => get(&m).to_string(),
-                Access::Boolean { get, .. } => get(&m).to_string(),
-            }
-        };
+        let start = start_value(v, &m).unwrap_or_else(|| "&mdash;".to_string());
         let range = if v.min.is_none() && v.max.is_none() {
             String::new()
         } else {

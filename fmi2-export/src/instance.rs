@@ -2,9 +2,11 @@
 //! access to variables. All state lives here, on the heap, one per fmi2Component.
 
 use crate::logging::{self, CATEGORIES};
-use crate::model::{Access, Causality, Model, Variability, Variable};
+use crate::model::{Causality, Model, Variability, Variable};
+use crate::snapshot::Snapshot;
 use crate::state::{Allowed, State};
 use fmi_sys::fmi2::*;
+use model_description::VariableType;
 use std::ffi::{c_char, CString};
 
 /// The importer's logger: `(env, instanceName, status, category, format, ...)`.
@@ -16,26 +18,6 @@ pub type Logger = unsafe extern "C" fn(
     fmi2String,
     ...
 );
-
-/// Which kind of FMI value a function handles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
-
-impl Kind {
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Real => "Real",
-            Kind::Integer => "Integer",
-            Kind::Boolean => "Boolean",
-            Kind::String => "String",
-        }
-    }
-}
 
 /// Where an instance's messages go: the importer's logger, with the categories that are on.
 pub struct LogSink {
@@ -83,6 +65,9 @@ pub struct Instance<M: Model> {
     pub(crate) tolerance: Option<f64>,
     pub(crate) last_successful_time: f64,
     pub(crate) model: M,
+    /// The FMU states this instance handed out and has not freed: an importer's state pointer
+    /// is one of these or is refused, without being read.
+    pub(crate) states: Vec<Box<Snapshot<M>>>,
     /// Variable index by value reference, one table per type (value references are per type).
     by_reference: [Vec<Option<u16>>; 3],
 }
@@ -97,7 +82,7 @@ impl<M: Model> Instance<M> {
     ) -> Self {
         let mut by_reference: [Vec<Option<u16>>; 3] = Default::default();
         for (i, v) in M::variables().iter().enumerate() {
-            let t = &mut by_reference[kind_slot(v)];
+            let t = &mut by_reference[slot(v.kind()).expect("a table type")];
             let vr = v.value_reference as usize;
             if t.len() <= vr {
                 t.resize(vr + 1, None);
@@ -119,6 +104,7 @@ impl<M: Model> Instance<M> {
             tolerance: None,
             last_successful_time: 0.0,
             model: M::default(),
+            states: Vec::new(),
             by_reference,
         }
     }
@@ -202,31 +188,25 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// The variable of `kind` with value reference `vr`.
+    /// The variable of type `kind` with value reference `vr`.
     #[inline]
-    pub fn variable(&self, kind: Kind, vr: u32) -> Option<&'static Variable<M>> {
-        let slot = match kind {
-            Kind::Real => 0,
-            Kind::Integer => 1,
-            Kind::Boolean => 2,
-            Kind::String => return None,
-        };
-        let i = (*self.by_reference[slot].get(vr as usize)?)?;
+    pub fn variable(&self, kind: VariableType, vr: u32) -> Option<&'static Variable<M>> {
+        let i = (*self.by_reference[slot(kind)?].get(vr as usize)?)?;
         Some(&M::variables()[i as usize])
     }
 
     /// The variable for `vr`, or an error message that names the reference and the type.
     #[inline]
-    pub fn lookup(&self, kind: Kind, vr: u32) -> Result<&'static Variable<M>, String> {
+    pub fn lookup(&self, kind: VariableType, vr: u32) -> Result<&'static Variable<M>, String> {
         self.variable(kind, vr)
             .ok_or_else(|| Self::unknown_reference(kind, vr))
     }
 
     #[cold]
-    fn unknown_reference(kind: Kind, vr: u32) -> String {
+    fn unknown_reference(kind: VariableType, vr: u32) -> String {
         format!(
             "unknown value reference {vr}: no {} variable of {} has it",
-            kind.name(),
+            kind.element(),
             M::INFO.identifier
         )
     }
@@ -285,11 +265,14 @@ fn article(word: &str) -> &'static str {
     }
 }
 
-fn kind_slot<M>(v: &Variable<M>) -> usize {
-    match v.access {
-        Access::Real { .. } => 0,
-        Access::Integer { .. } => 1,
-        Access::Boolean { .. } => 2,
+/// The value-reference table of a type; none for String, which no model of this layer has.
+#[inline]
+fn slot(kind: VariableType) -> Option<usize> {
+    match kind {
+        VariableType::Real => Some(0),
+        VariableType::Integer => Some(1),
+        VariableType::Boolean => Some(2),
+        VariableType::String | VariableType::Enumeration => None,
     }
 }
 

@@ -8,6 +8,7 @@
 //! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model.
 
 pub mod api;
+pub mod calls;
 pub mod description;
 pub mod docs;
 pub mod instance;
@@ -18,6 +19,7 @@ pub mod state;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod units;
+pub mod values;
 
 pub use description::{guid, model_description};
 pub use model::*;

@@ -17,42 +17,24 @@ pub const MAGIC: &[u8; 8] = b"FMI2XST\x01";
 /// The version of the byte layout; a state of another version is refused.
 pub const FORMAT_VERSION: u32 = 1;
 
-/// A saved simulation state of one instance. The tag guards against a pointer that an
-/// importer got from another FMU.
+/// A saved simulation state of one instance.
 #[derive(Clone)]
 pub struct Snapshot<M> {
-    tag: u64,
     pub(crate) state: State,
     pub(crate) time: f64,
     pub(crate) last_successful_time: f64,
     pub(crate) model: M,
 }
 
-const TAG: u64 = 0x4845_4c49_534e_4150;
-
 impl<M: Model> Snapshot<M> {
     /// The simulation state of `inst`.
     pub fn of(inst: &Instance<M>) -> Self {
         Snapshot {
-            tag: TAG,
             state: inst.state,
             time: inst.time,
             last_successful_time: inst.last_successful_time,
             model: inst.model.clone(),
         }
-    }
-
-    /// Whether this memory holds a snapshot made by this layer.
-    pub fn is_valid(&self) -> bool {
-        self.tag == TAG
-    }
-
-    /// Puts this state back into `inst`.
-    pub fn restore(&self, inst: &mut Instance<M>) {
-        inst.state = self.state;
-        inst.time = self.time;
-        inst.last_successful_time = self.last_successful_time;
-        inst.model = self.model.clone();
     }
 
     /// The serialized bytes.
@@ -171,7 +153,6 @@ impl<M: Model> Snapshot<M> {
         model.load_internal(&internal).map_err(|e| e.0)?;
         model.update().map_err(|e| e.0)?;
         Ok(Snapshot {
-            tag: TAG,
             state,
             time,
             last_successful_time,

@@ -40,6 +40,7 @@ const FAILED: u8 = State::StepFailed as u8;
 const CANCELED: u8 = State::StepCanceled as u8;
 const TERM: u8 = State::Terminated as u8;
 const ERR: u8 = State::Error as u8;
+const FATAL: u8 = State::Fatal as u8;
 
 /// Where a function may be called: a set of states.
 #[derive(Debug, Clone, Copy)]
@@ -72,6 +73,8 @@ pub const RESET: Allowed = ANY_BUT_FATAL;
 pub const GET_VALUES: Allowed = Allowed(INIT | DONE | FAILED | CANCELED | TERM | ERR);
 pub const SET_VALUES: Allowed = Allowed(INST | INIT | DONE);
 pub const FMU_STATE: Allowed = ANY_BUT_FATAL;
+/// Freeing an FMU state frees memory only, so it is allowed wherever a state can exist.
+pub const FREE_FMU_STATE: Allowed = Allowed(ANY_BUT_FATAL.0 | FATAL);
 pub const DIRECTIONAL_DERIVATIVE: Allowed = Allowed(INIT | DONE | FAILED | CANCELED | TERM | ERR);
 pub const SET_INPUT_DERIVATIVES: Allowed = Allowed(INST | INIT | DONE);
 pub const GET_OUTPUT_DERIVATIVES: Allowed = Allowed(DONE | FAILED | CANCELED | TERM | ERR);

@@ -146,12 +146,11 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ),
         (
             "SetFMUstate",
-            |i| unsafe {
-                // A state taken from a fresh instance of the same FMU.
-                let other = Instance::<Lag>::new("donor");
-                let (_, st) = other.get_fmu_state();
+            |i| {
+                // A state of this instance (an instance accepts only the states it made).
+                let (_, st) = i.get_fmu_state();
                 let s = i.set_fmu_state(st);
-                fmi2_export::api::free_fmu_state::<Lag>(other.c, &mut { st });
+                i.free_fmu_state(st);
                 s
             },
             ANY,
@@ -165,11 +164,10 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ),
         (
             "SerializeFMUstate",
-            |i| unsafe {
-                let other = Instance::<Lag>::new("donor2");
-                let (_, st) = other.get_fmu_state();
+            |i| {
+                let (_, st) = i.get_fmu_state();
                 let (s, _) = i.serialize(st);
-                fmi2_export::api::free_fmu_state::<Lag>(other.c, &mut { st });
+                i.free_fmu_state(st);
                 s
             },
             ANY,
@@ -183,7 +181,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 let (_, bytes) = other.serialize(st);
                 other.free_fmu_state(st);
                 let (s, st) = i.deserialize(&bytes);
-                unsafe { fmi2_export::api::free_fmu_state::<Lag>(other.c, &mut { st }) };
+                i.free_fmu_state(st);
                 s
             },
             ANY,
@@ -309,7 +307,10 @@ fn every_function_in_every_state() {
         for state in states {
             let i = in_state(state);
             let got = op(&i);
-            if state == Fatal {
+            if state == Fatal && name == "FreeFMUstate" {
+                // Freeing memory is allowed even after a fatal error.
+                assert_eq!(got, OK, "fmi2{name} in Fatal: {}", i.last_line());
+            } else if state == Fatal {
                 assert_eq!(got, FATAL, "fmi2{name} in Fatal");
             } else if allowed.contains(&state) {
                 assert_eq!(got, answer, "fmi2{name} in {state:?}: {}", i.last_line());

@@ -1,0 +1,122 @@
+//! The four FMI value types as one definition: how fmi2Get*/fmi2Set* read, check and write a
+//! variable of each, so that the eight value functions are one generic pair.
+
+use crate::model::{Access, Variable};
+use fmi_sys::fmi2::{fmi2Boolean, fmi2False, fmi2String, fmi2True};
+use model_description::VariableType;
+
+/// One FMI value type: its C type, and how a variable of the table is read and written.
+pub trait FmiType {
+    /// The C type of the values (fmi2Real, fmi2Integer, ...).
+    type C: Copy;
+    const TYPE: VariableType;
+    /// The value of a variable looked up as this type.
+    fn get<M>(access: &Access<M>, model: &M) -> Self::C;
+    /// Why `x` may not be given to `v`, if it may not.
+    fn check<M>(v: &Variable<M>, x: Self::C) -> Result<(), String>;
+    /// Writes a value that [`FmiType::check`] accepted (a variable without a setter is left).
+    fn set<M>(access: &Access<M>, model: &mut M, x: Self::C);
+}
+
+pub struct Real;
+pub struct Integer;
+pub struct Boolean;
+pub struct FmiString;
+
+#[cold]
+fn not_allowed<M>(v: &Variable<M>, x: impl std::fmt::Display, allowed: &str) -> String {
+    format!(
+        "{} = {x} is not allowed; allowed values are {allowed}",
+        v.name
+    )
+}
+
+#[inline]
+fn check_number<M>(v: &Variable<M>, x: f64, shown: impl std::fmt::Display) -> Result<(), String> {
+    if v.admits(x) {
+        Ok(())
+    } else {
+        Err(not_allowed(
+            v,
+            shown,
+            &format!("finite numbers in {}", v.range_text()),
+        ))
+    }
+}
+
+impl FmiType for Real {
+    type C = f64;
+    const TYPE: VariableType = VariableType::Real;
+    #[inline]
+    fn get<M>(access: &Access<M>, model: &M) -> f64 {
+        match access {
+            Access::Real { get, .. } => get(model),
+            _ => unreachable!("looked up as Real"),
+        }
+    }
+    #[inline]
+    fn check<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
+        check_number(v, x, x)
+    }
+    #[inline]
+    fn set<M>(access: &Access<M>, model: &mut M, x: f64) {
+        if let Access::Real { set: Some(set), .. } = access {
+            set(model, x)
+        }
+    }
+}
+
+impl FmiType for Integer {
+    type C = i32;
+    const TYPE: VariableType = VariableType::Integer;
+    fn get<M>(access: &Access<M>, model: &M) -> i32 {
+        match access {
+            Access::Integer { get, .. } => get(model),
+            _ => unreachable!("looked up as Integer"),
+        }
+    }
+    fn check<M>(v: &Variable<M>, x: i32) -> Result<(), String> {
+        check_number(v, x as f64, x)
+    }
+    fn set<M>(access: &Access<M>, model: &mut M, x: i32) {
+        if let Access::Integer { set: Some(set), .. } = access {
+            set(model, x)
+        }
+    }
+}
+
+impl FmiType for Boolean {
+    type C = fmi2Boolean;
+    const TYPE: VariableType = VariableType::Boolean;
+    fn get<M>(access: &Access<M>, model: &M) -> fmi2Boolean {
+        match access {
+            Access::Boolean { get, .. } => get(model) as fmi2Boolean,
+            _ => unreachable!("looked up as Boolean"),
+        }
+    }
+    fn check<M>(v: &Variable<M>, x: fmi2Boolean) -> Result<(), String> {
+        if x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean {
+            Ok(())
+        } else {
+            Err(not_allowed(v, x, "fmi2True (1) and fmi2False (0)"))
+        }
+    }
+    fn set<M>(access: &Access<M>, model: &mut M, x: fmi2Boolean) {
+        if let Access::Boolean { set: Some(set), .. } = access {
+            set(model, x != 0)
+        }
+    }
+}
+
+/// No model of this layer has String variables, so every lookup of one fails before these run.
+impl FmiType for FmiString {
+    type C = fmi2String;
+    const TYPE: VariableType = VariableType::String;
+    fn get<M>(_: &Access<M>, _: &M) -> fmi2String {
+        std::ptr::null()
+    }
+    fn check<M>(_: &Variable<M>, _: fmi2String) -> Result<(), String> {
+        Ok(())
+    }
+    fn set<M>(_: &Access<M>, _: &mut M, _: fmi2String) {}
+}
