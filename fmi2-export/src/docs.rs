@@ -98,3 +98,22 @@ pub fn utc_now() -> String {
         rem % 60
     )
 }
+
+/// The `main` of a describe binary: writes modelDescription.xml and documentation/index.html
+/// (from `template`) into the folder given as the first argument, with the generation date
+/// and time given as the second or now; exits 2 on a usage error, 1 if it cannot write.
+pub fn describe_main<M: Model>(template: &str) -> std::process::ExitCode {
+    let program = std::env::args().next().unwrap_or_else(|| "describe".into());
+    let Some(dir) = std::env::args().nth(1) else {
+        eprintln!("usage: {program} <folder> [generationDateAndTime]");
+        return std::process::ExitCode::from(2);
+    };
+    let date = std::env::args().nth(2).unwrap_or_else(utc_now);
+    match write_fmu_files::<M>(dir.as_ref(), template, &date) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{program}: cannot write the FMU files into {dir}: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,21 +1,8 @@
-//! Writes HeliController's modelDescription.xml and documentation/index.html into the folder
-//! given as the first argument; `heli dist` packs them with the shared library.
+//! Writes HeliController's modelDescription.xml and documentation/index.html into the folder given
+//! as the first argument; `heli dist` packs them with the shared library into HeliController.fmu.
 
-fn main() {
-    let Some(dir) = std::env::args().nth(1) else {
-        eprintln!("usage: heli-controller-describe <folder> [generationDateAndTime]");
-        std::process::exit(2);
-    };
-    let date = std::env::args()
-        .nth(2)
-        .unwrap_or_else(fmi2_export::docs::utc_now);
-    let template = include_str!("../../doc/index.html");
-    if let Err(e) = fmi2_export::docs::write_fmu_files::<heli_controller::HeliController>(
-        dir.as_ref(),
-        template,
-        &date,
-    ) {
-        eprintln!("heli-controller-describe: cannot write the FMU files into {dir}: {e}");
-        std::process::exit(1);
-    }
+fn main() -> std::process::ExitCode {
+    fmi2_export::docs::describe_main::<heli_controller::HeliController>(include_str!(
+        "../../doc/index.html"
+    ))
 }
