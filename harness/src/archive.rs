@@ -5,23 +5,52 @@ use std::fs;
 use std::io::{self, Read};
 use std::path::{Component, Path, PathBuf};
 
-/// Limits of what an archive may unpack to.
+/// Limits of what the archives of one run may unpack to.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
-    /// Total uncompressed bytes.
+    /// Total uncompressed bytes, across all the archives a [`Budget`] extracts.
     pub max_total: u64,
-    /// Uncompressed / compressed bytes of one entry.
+    /// Uncompressed / compressed bytes of one entry, and of a whole archive over
+    /// `ratio_from` bytes.
     pub max_ratio: u64,
+    /// Bytes from which the ratio of an entry or an archive is checked.
+    pub ratio_from: u64,
+    /// Entries of one archive.
     pub max_entries: usize,
 }
 
 impl Default for Limits {
     fn default() -> Self {
         Limits {
-            max_total: 2 << 30,
-            max_ratio: 1000,
+            max_total: 1 << 30,
+            max_ratio: 100,
+            ratio_from: 1 << 20,
             max_entries: 10_000,
         }
+    }
+}
+
+/// What the archives of one run may still unpack to.
+#[derive(Debug, Clone)]
+pub struct Budget {
+    pub limits: Limits,
+    written: u64,
+}
+
+impl Budget {
+    pub fn new(limits: Limits) -> Self {
+        Budget { limits, written: 0 }
+    }
+
+    /// Bytes written so far.
+    pub fn written(&self) -> u64 {
+        self.written
+    }
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget::new(Limits::default())
     }
 }
 
@@ -40,8 +69,9 @@ fn bad(fmu: &Path, why: String) -> String {
     format!("{}: {why}", fmu.display())
 }
 
-/// The entry's path below the extraction folder, if it is a plain relative path.
-fn safe_relative(name: &str) -> Option<PathBuf> {
+/// The path below a folder that `name` (a '/'-separated relative path, as in an archive)
+/// names, if it is a plain relative path: no root, no "..", no backslash.
+pub fn safe_relative(name: &str) -> Option<PathBuf> {
     if name.contains('\\') || name.starts_with('/') {
         return None;
     }
@@ -57,8 +87,9 @@ fn safe_relative(name: &str) -> Option<PathBuf> {
     Some(out)
 }
 
-/// Extracts `fmu` into a new private folder after checking every entry.
-pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
+/// Extracts `fmu` into a new private folder after checking every entry, within `budget`.
+pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
+    let limits = budget.limits;
     let file = fs::File::open(fmu).map_err(|e| bad(fmu, format!("cannot open: {e}")))?;
     let mut zip =
         zip::ZipArchive::new(file).map_err(|e| bad(fmu, format!("is not a zip archive: {e}")))?;
@@ -73,7 +104,7 @@ pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
         ));
     }
     // Check the whole table of contents before writing anything.
-    let mut declared: u64 = 0;
+    let (mut declared, mut compressed) = (0u64, 0u64);
     for i in 0..zip.len() {
         let e = zip
             .by_index_raw(i)
@@ -86,8 +117,9 @@ pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
             return Err(bad(fmu, format!("entry \"{name}\" is a symbolic link")));
         }
         declared = declared.saturating_add(e.size());
+        compressed = compressed.saturating_add(e.compressed_size());
         if e.size() > limits.max_ratio.saturating_mul(e.compressed_size().max(1))
-            && e.size() > 1 << 20
+            && e.size() > limits.ratio_from
         {
             return Err(bad(
                 fmu,
@@ -99,12 +131,24 @@ pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
             ));
         }
     }
-    if declared > limits.max_total {
+    let left = limits.max_total.saturating_sub(budget.written);
+    if declared > left {
         return Err(bad(
             fmu,
             format!(
-                "unpacks to {declared} bytes, more than {}",
+                "unpacks to {declared} bytes, more than the {left} left of the run's {} \
+                 (all its archives together)",
                 limits.max_total
+            ),
+        ));
+    }
+    if declared > limits.ratio_from && declared > limits.max_ratio.saturating_mul(compressed.max(1))
+    {
+        return Err(bad(
+            fmu,
+            format!(
+                "expands {compressed} bytes to {declared} in {} entries (a zip bomb?)",
+                zip.len()
             ),
         ));
     }
@@ -112,7 +156,6 @@ pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
         .prefix("heli-fmu-")
         .tempdir()
         .map_err(|e| format!("cannot create a temporary folder: {e}"))?;
-    let mut written: u64 = 0;
     for i in 0..zip.len() {
         let mut e = zip
             .by_index(i)
@@ -130,17 +173,20 @@ pub fn extract(fmu: &Path, limits: Limits) -> Result<Extracted, String> {
         }
         let mut out = fs::File::create(&target)
             .map_err(|err| format!("cannot write {}: {err}", target.display()))?;
-        // Sizes in the table can lie: count what is really inflated.
-        let budget = limits.max_total - written;
-        let copied = io::copy(&mut (&mut e).take(budget + 1), &mut out)
+        // Sizes in the table can lie: inflate no more than the entry declares.
+        let size = e.size();
+        let copied = io::copy(&mut (&mut e).take(size + 1), &mut out)
             .map_err(|err| bad(fmu, format!("entry \"{}\": {err}", rel.display())))?;
-        if copied > budget {
+        if copied > size {
             return Err(bad(
                 fmu,
-                format!("unpacks to more than {} bytes", limits.max_total),
+                format!(
+                    "entry \"{}\" inflates to more than the {size} bytes it declares",
+                    rel.display()
+                ),
             ));
         }
-        written += copied;
+        budget.written += copied;
     }
     Ok(Extracted { dir })
 }

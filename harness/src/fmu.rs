@@ -36,6 +36,18 @@ required!(
     fmi2GetVersion,
 );
 
+/// The largest modelDescription.xml read (tools write a few MB for large models).
+const MAX_DESCRIPTION: u64 = 256 << 20;
+
+/// Whether `s` is a C identifier, as a modelIdentifier must be.
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
 /// A loaded FMU: its files, its description and its library, shared by its instances.
 pub struct Fmu {
     pub path: PathBuf,
@@ -53,8 +65,22 @@ impl Fmu {
     /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
     /// binary and its functions.
     pub fn open(path: &Path) -> Result<Fmu, String> {
-        let extracted = archive::extract(path, archive::Limits::default())?;
+        Fmu::open_within(path, &mut archive::Budget::default())
+    }
+
+    /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
+    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> Result<Fmu, String> {
+        let extracted = archive::extract(path, budget)?;
         let xml_path = extracted.path().join("modelDescription.xml");
+        if let Ok(meta) = std::fs::metadata(&xml_path) {
+            if meta.len() > MAX_DESCRIPTION {
+                return Err(format!(
+                    "{}: modelDescription.xml has {} bytes, more than the {MAX_DESCRIPTION} this importer reads",
+                    path.display(),
+                    meta.len()
+                ));
+            }
+        }
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| match e.kind() {
             std::io::ErrorKind::InvalidData => format!(
                 "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
@@ -77,6 +103,15 @@ impl Fmu {
                 "{}: needsExecutionTool is true: the FMU runs inside its tool, which must be installed here",
                 path.display()
             );
+        }
+        if !is_identifier(&cs.model_identifier) {
+            return Err(format!(
+                "{}: modelIdentifier \"{}\" is not a plain identifier (letters, digits and '_', \
+                 not starting with a digit): FMI 2.0 makes it the name of the binary, which \
+                 must be inside the archive",
+                path.display(),
+                cs.model_identifier
+            ));
         }
         let binary = extracted
             .path()

@@ -36,6 +36,9 @@ pub struct System {
     record_ops: Vec<Op>,
 }
 
+/// The most bytes a run's recorded values may take in memory.
+const MAX_RECORDING: u64 = 4 << 30;
+
 /// The members as the plan sees them.
 fn named(members: &[Member]) -> Vec<Named<'_>> {
     members
@@ -52,8 +55,9 @@ impl System {
     /// descriptions, and only then instantiates them.
     pub fn build(s: &Scenario, logging_on: bool) -> Result<System, String> {
         let mut fmus = Vec::new();
+        let mut budget = crate::archive::Budget::default();
         for spec in &s.fmus {
-            let fmu = Fmu::open(&s.resolve(&spec.path))
+            let fmu = Fmu::open_within(&s.resolve(&spec.path), &mut budget)
                 .map_err(|e| format!("[[fmu]] \"{}\": {e}", spec.name))?;
             check_step_size(s, &spec.name, &fmu)?;
             fmus.push(fmu);
@@ -78,6 +82,18 @@ impl System {
             iterate,
         } = plan::exchange(&named, &links, s.algebraic_loops)?;
         let record_ops = plan::record(&recorded);
+        let (n, every) = (s.steps(), s.record_every());
+        let rows = n / every + 1 + usize::from(n % every != 0);
+        let bytes = rows as f64 * (recorded.len() + 1) as f64 * 8.0;
+        if bytes > MAX_RECORDING as f64 {
+            return Err(format!(
+                "recording {rows} rows of {} values takes {:.1} GB, more than the {:.1} GB allowed; \
+                 record fewer variables or a longer output_interval",
+                recorded.len() + 1,
+                bytes / 1e9,
+                MAX_RECORDING as f64 / 1e9
+            ));
+        }
         let mut inputs = Vec::new();
         for (i, (inp, to)) in s.inputs.iter().zip(targets).enumerate() {
             let what = format!("input {} (-> {})", i + 1, inp.to);

@@ -198,6 +198,9 @@ pub struct Scenario {
     pub dir: PathBuf,
 }
 
+/// The most communication steps a scenario may have (10^4 s at 1 us: hours of run time).
+pub const MAX_STEPS: f64 = 1e10;
+
 fn max_iterations() -> usize {
     100
 }
@@ -250,6 +253,21 @@ impl Scenario {
         }
         if self.fmus.is_empty() {
             return Err("the scenario names no [[fmu]]".into());
+        }
+        let steps = (self.stop - self.start) / self.step;
+        if steps.is_nan() || steps > MAX_STEPS {
+            return Err(format!(
+                "(stop - start) / step = ({} - {}) / {} = {steps:e} communication steps, more than {MAX_STEPS:e}",
+                self.stop, self.start, self.step
+            ));
+        }
+        if let Some(lab) = &self.lab_record {
+            let text = lab.path.to_string_lossy();
+            if crate::archive::safe_relative(&text).is_none() {
+                return Err(format!(
+                    "[lab_record] path = \"{text}\" must be a relative path inside the output folder (no root, no \"..\")"
+                ));
+            }
         }
         Ok(())
     }

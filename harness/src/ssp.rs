@@ -5,7 +5,7 @@
 //! travel in an annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs and
 //! connections), which other tools ignore and `heli run` reads back.
 
-use crate::archive::{self, Extracted, Limits};
+use crate::archive::{self, Budget, Extracted};
 use crate::master::System;
 use crate::scenario::{Scenario, Value};
 use model_description::{format_f64, VariableType};
@@ -282,7 +282,7 @@ fn local(name: &[u8]) -> String {
 /// annotation for timing, signals, records and summary (without it: DefaultExperiment's
 /// start and stop, 1000 steps, every output recorded).
 pub fn load(path: &Path) -> Result<Loaded, String> {
-    let extracted = archive::extract(path, Limits::default())?;
+    let extracted = archive::extract(path, &mut Budget::default())?;
     let ssd_path = extracted.path().join("SystemStructure.ssd");
     let text = std::fs::read_to_string(&ssd_path)
         .map_err(|e| format!("{}: no SystemStructure.ssd: {e}", path.display()))?;
@@ -424,6 +424,25 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     std::fs::write(&scenario_path, toml_body).map_err(|e| e.to_string())?;
     let scenario = Scenario::load(&scenario_path)
         .map_err(|e| format!("{} (as read from the SSP): {e}", path.display()))?;
+    // Everything the package names is inside it.
+    let inside = |what: &str, p: &Path| -> Result<(), String> {
+        match archive::safe_relative(&p.to_string_lossy()) {
+            Some(_) => Ok(()),
+            None => Err(format!(
+                "{}: {what} \"{}\" is outside the package (an absolute path or \"..\")",
+                path.display(),
+                p.display()
+            )),
+        }
+    };
+    for f in &scenario.fmus {
+        inside(&format!("component \"{}\" source", f.name), &f.path)?;
+    }
+    for inp in &scenario.inputs {
+        if let crate::scenario::Signal::Table { path: table, .. } = &inp.signal {
+            inside(&format!("the table of the input to {}", inp.to), table)?;
+        }
+    }
     Ok(Loaded {
         scenario,
         extracted,

@@ -1,6 +1,6 @@
 //! The importer and the master against the tests' own FMU (Gain) and broken archives.
 
-use harness::archive::{self, Limits};
+use harness::archive::{self, Budget, Limits};
 use harness::fmu::Fmu;
 use harness::master::System;
 use harness::scenario::Scenario;
@@ -296,6 +296,29 @@ fn broken_archives_are_refused_with_a_reason() {
     );
     let e = Fmu::open(no_bin.path()).err().unwrap();
     assert!(e.contains("no binary binaries/linux64/Gain.so"), "{e}");
+    // A modelIdentifier that would name a binary outside the archive.
+    for id in ["../../../../tmp/x", "/usr/lib/x", "a.b", "9lives", ""] {
+        let sneaky = rewritten(
+            |n, b| {
+                if n == "modelDescription.xml" {
+                    let t = String::from_utf8(b).unwrap();
+                    keep(
+                        n,
+                        t.replace(
+                            "modelIdentifier=\"Gain\"",
+                            &format!("modelIdentifier=\"{id}\""),
+                        )
+                        .into_bytes(),
+                    )
+                } else {
+                    keep(n, b)
+                }
+            },
+            &[],
+        );
+        let e = Fmu::open(sneaky.path()).err().unwrap();
+        assert!(e.contains("is not a plain identifier"), "{id}: {e}");
+    }
     // A library without the FMI functions (libm, which every process has loaded already).
     let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap();
     let not_an_fmu = rewritten(
@@ -398,15 +421,15 @@ fn broken_archives_are_refused_with_a_reason() {
     let bomb = rewritten(keep, &[("resources/zeros.bin", &zeros)]);
     let e = archive::extract(
         bomb.path(),
-        Limits {
+        &mut Budget::new(Limits {
             max_total: 1 << 20,
             ..Limits::default()
-        },
+        }),
     )
     .err()
     .unwrap();
     assert!(e.contains("zip bomb") || e.contains("unpacks to"), "{e}");
-    let e = archive::extract(bomb.path(), Limits::default())
+    let e = archive::extract(bomb.path(), &mut Budget::default())
         .err()
         .unwrap();
     assert!(e.contains("zip bomb"), "{e}");
@@ -420,9 +443,170 @@ fn broken_archives_are_refused_with_a_reason() {
 
 #[test]
 fn the_extraction_folder_is_removed() {
-    let x = archive::extract(&gain_fmu(), Limits::default()).unwrap();
+    let x = archive::extract(&gain_fmu(), &mut Budget::default()).unwrap();
     let dir = x.path().to_path_buf();
     assert!(dir.join("modelDescription.xml").is_file());
     drop(x);
     assert!(!dir.exists());
+}
+
+#[test]
+fn many_small_entries_that_add_up_to_a_bomb_are_refused_from_the_table_of_contents() {
+    // 3000 entries of 200 KiB of zeros: each under the one-entry ratio threshold, 600 MB in
+    // all from 600 KB.
+    let zeros = vec![0u8; 200 << 10];
+    let names: Vec<String> = (0..3000).map(|i| format!("resources/z{i}.bin")).collect();
+    let extra: Vec<(&str, &[u8])> = names.iter().map(|n| (n.as_str(), &zeros[..])).collect();
+    let bomb = rewritten(keep, &extra);
+    let mut budget = Budget::default();
+    let e = archive::extract(bomb.path(), &mut budget).err().unwrap();
+    assert!(e.contains("zip bomb") && e.contains("3003 entries"), "{e}");
+    assert_eq!(budget.written(), 0, "refused from the table of contents");
+}
+
+#[test]
+fn an_entry_that_inflates_beyond_its_declared_size_is_cut_there() {
+    // 8 MiB of zeros whose headers claim 1000 bytes.
+    let zeros = vec![0u8; 8 << 20];
+    let fmu = rewritten(keep, &[("resources/liar.bin", &zeros)]);
+    let mut bytes = std::fs::read(fmu.path()).unwrap();
+    let real = (8u32 << 20).to_le_bytes();
+    let claimed = 1000u32.to_le_bytes();
+    // The uncompressed size in the local header (offset 22) and in the central directory
+    // (offset 24) of the entry named resources/liar.bin.
+    let name = b"resources/liar.bin";
+    let mut patched = 0;
+    for (sig, offset, name_at) in [(b"PK\x03\x04", 22, 30), (b"PK\x01\x02", 24, 46)] {
+        let mut i = 0;
+        while let Some(p) = bytes[i..].windows(4).position(|w| w == sig) {
+            let at = i + p;
+            if bytes[at + name_at..].starts_with(name) {
+                assert_eq!(bytes[at + offset..at + offset + 4], real);
+                bytes[at + offset..at + offset + 4].copy_from_slice(&claimed);
+                patched += 1;
+            }
+            i = at + 4;
+        }
+    }
+    assert_eq!(patched, 2);
+    std::fs::write(fmu.path(), &bytes).unwrap();
+    let mut budget = Budget::default();
+    let e = archive::extract(fmu.path(), &mut budget).err().unwrap();
+    assert!(
+        e.contains("inflates to more than the 1000 bytes it declares") || e.contains("liar.bin"),
+        "{e}"
+    );
+    assert!(
+        budget.written() < 1 << 20,
+        "{} bytes written",
+        budget.written()
+    );
+}
+
+#[test]
+fn the_archives_of_one_run_share_one_budget() {
+    let size = std::fs::metadata(gain_fmu()).unwrap().len();
+    let mut budget = Budget::new(Limits {
+        max_total: 5 * size, // the extracted Gain.fmu is larger than the archive
+        ..Limits::default()
+    });
+    let mut n = 0;
+    let e = loop {
+        match archive::extract(&gain_fmu(), &mut budget) {
+            Ok(_) => n += 1,
+            Err(e) => break e,
+        }
+        assert!(n < 100);
+    };
+    assert!(n >= 1, "{e}");
+    assert!(e.contains("all its archives together"), "{e}");
+}
+
+#[test]
+fn a_scenario_too_large_to_run_or_record_is_refused_before_it_runs_with_the_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n";
+    for (head, expected) in [
+        (
+            "stop = 1.0\nstep = 1e-12\n",
+            "1e12 communication steps, more than 1e10",
+        ),
+        (
+            "start = -1e308\nstop = 1.0\nstep = 1.0\n",
+            "communication steps, more than 1e10",
+        ),
+    ] {
+        let e = scenario(dir.path(), &format!("{head}{fmu}")).err().unwrap();
+        assert!(e.contains(expected), "{head}: {e}");
+    }
+    // 10^9 rows of three values would take 24 GB.
+    let s = scenario(dir.path(), &format!("stop = 1e3\nstep = 1e-6\n{fmu}")).unwrap();
+    let e = System::build(&s, false).err().unwrap();
+    assert!(
+        e.contains("recording 1000000001 rows of 3 values takes 24.0 GB"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_lab_record_stays_in_the_output_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    for bad in ["../heli_record.csv", "/tmp/heli_record.csv"] {
+        let e = scenario(
+            dir.path(),
+            &format!(
+                "{HEAD}[lab_record]\npath = \"{bad}\"\nphi_desired = \"a.y\"\nphi_actual = \"a.y\"\n\
+                 psi_desired = \"a.y\"\npsi_actual = \"a.y\"\n[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"
+            ),
+        )
+        .err()
+        .unwrap();
+        assert!(
+            e.contains("must be a relative path inside the output folder"),
+            "{bad}: {e}"
+        );
+    }
+}
+
+#[test]
+fn an_ssp_names_nothing_outside_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(
+        dir.path(),
+        &format!("{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"),
+    )
+    .unwrap();
+    let system = System::build(&s, false).unwrap();
+    let good = dir.path().join("good.ssp");
+    harness::ssp::export(&s, &dir.path().join("s.toml"), &system, &good).unwrap();
+    // The same package with its component's source pointing out of it.
+    let mut src = zip::ZipArchive::new(std::fs::File::open(&good).unwrap()).unwrap();
+    let evil = dir.path().join("evil.ssp");
+    let mut w = zip::ZipWriter::new(std::fs::File::create(&evil).unwrap());
+    for i in 0..src.len() {
+        let mut e = src.by_index(i).unwrap();
+        let name = e.name().to_string();
+        let mut bytes = Vec::new();
+        e.read_to_end(&mut bytes).unwrap();
+        if name == "SystemStructure.ssd" {
+            let text = String::from_utf8(bytes).unwrap();
+            assert!(text.contains("source=\"resources/Gain.fmu\""), "{text}");
+            bytes = text
+                .replace(
+                    "source=\"resources/Gain.fmu\"",
+                    &format!("source=\"{}\"", gain_fmu().display()),
+                )
+                .into_bytes();
+        }
+        w.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        w.write_all(&bytes).unwrap();
+    }
+    w.finish().unwrap();
+    let e = harness::ssp::load(&evil).err().unwrap();
+    assert!(
+        e.contains("component \"a\" source") && e.contains("is outside the package"),
+        "{e}"
+    );
+    assert!(harness::ssp::load(&good).is_ok());
 }

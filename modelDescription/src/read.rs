@@ -211,6 +211,11 @@ fn element_from(e: &BytesStart, line: usize) -> Result<Element, ReadError> {
     })
 }
 
+/// The deepest nesting a description may have: FMI 2.0's own elements go five levels deep,
+/// tools' annotations a few more. The bound keeps a hostile file from exhausting the stack
+/// (a tree is dropped recursively).
+pub const MAX_DEPTH: usize = 64;
+
 fn parse_tree(text: &str) -> Result<Element, ReadError> {
     let mut reader = Reader::from_str(text);
     reader.config_mut().trim_text(true);
@@ -234,7 +239,16 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
             .map(|i| before + i)
             .unwrap_or(before);
         match event {
-            Event::Start(e) => stack.push(element_from(&e, lines.at(start))?),
+            Event::Start(e) => {
+                let el = element_from(&e, lines.at(start))?;
+                if stack.len() >= MAX_DEPTH {
+                    return Err(el.error(
+                        None,
+                        format!("elements are nested deeper than {MAX_DEPTH} levels"),
+                    ));
+                }
+                stack.push(el)
+            }
             Event::Empty(e) => {
                 let el = element_from(&e, lines.at(start))?;
                 match stack.last_mut() {

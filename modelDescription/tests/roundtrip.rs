@@ -333,3 +333,16 @@ fn consistency_problems_are_found() {
         assert!(p.contains(needle), "{needle} not in {p}");
     }
 }
+
+#[test]
+fn a_description_nested_without_bound_is_refused_not_a_stack_overflow() {
+    let depth = 130_000;
+    let mut xml =
+        String::from("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n");
+    xml += &"<a>".repeat(depth);
+    xml += &"</a>".repeat(depth);
+    xml += "</fmiModelDescription>\n";
+    let e = err(&xml);
+    assert!(e.message.contains("nested deeper than 64 levels"), "{e}");
+    assert_eq!((e.line, e.element.as_str()), (2, "a"), "{e}");
+}
