@@ -2,9 +2,11 @@
 //! CSV, plot, lab record and summary.
 
 use anyhow::{anyhow, Result};
+use harness::master::End;
 use harness::{master, plot, results, scenario, ssp, summary};
 use model_description::VariableType;
 use std::io::IsTerminal;
+use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
@@ -32,8 +34,57 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
     progress.finish();
     let run_time = started.elapsed().as_secs_f64();
     let r = result.map_err(anyhow::Error::msg)?;
-    let csv = out.join(format!("{name}.csv"));
-    results::write_csv(&r, &csv).map_err(anyhow::Error::msg)?;
+    // A run that did not reach its end is written under names that say so, and leaves the
+    // complete results of an earlier run as they were.
+    let stem = if r.end.is_complete() {
+        name.clone()
+    } else {
+        format!("{name}.partial")
+    };
+    let written = write_results(&s, &system, &r, out, &stem);
+    if r.end.is_complete() && written.is_ok() {
+        // A complete run supersedes the partial results of an earlier one.
+        for ext in ["csv", "svg", "summary.txt"] {
+            let _ = std::fs::remove_file(out.join(format!("{name}.partial.{ext}")));
+        }
+    }
+    if let Some(m) = r.end.message() {
+        eprintln!("heli: {m}");
+    }
+    let sum = written?;
+    let text = sum.text();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&sum)?);
+    } else {
+        print!("{text}");
+        println!(
+            "wrote {} and {} ({} points; the run took {:.6} s of wall time, {:.0} times faster than real time)",
+            out.join(format!("{stem}.csv")).display(),
+            out.join(format!("{stem}.svg")).display(),
+            r.times().len(),
+            run_time,
+            (s.stop - s.start) / run_time
+        );
+    }
+    match &r.end {
+        End::Complete | End::Terminated(_) => Ok(()),
+        End::Discarded(why) | End::Failed(why) => {
+            Err(anyhow!("{why} (what was computed is in {stem}.csv)"))
+        }
+    }
+}
+
+/// Writes the CSV, the plot, the lab's record and the summary of `r` as `<out>/<stem>.*`; the
+/// summary of a partial run says so.
+fn write_results(
+    s: &scenario::Scenario,
+    system: &master::System,
+    r: &master::Run,
+    out: &Path,
+    stem: &str,
+) -> Result<summary::Summary> {
+    let csv = out.join(format!("{stem}.csv"));
+    results::write_csv(r, &csv).map_err(anyhow::Error::msg)?;
     let units: Vec<String> = system
         .recorded
         .iter()
@@ -45,33 +96,30 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
             }
         })
         .collect();
-    let svg = out.join(format!("{name}.svg"));
-    plot::write_svg(&r, &units, &format!("{name}: {}", s.description), &svg)
+    let svg = out.join(format!("{stem}.svg"));
+    plot::write_svg(r, &units, &format!("{stem}: {}", s.description), &svg)
         .map_err(anyhow::Error::msg)?;
     if let Some(lab) = &s.lab_record {
-        results::write_lab_record(&r, lab, &out.join(&lab.path)).map_err(anyhow::Error::msg)?;
+        let path = if r.end.is_complete() {
+            out.join(&lab.path)
+        } else {
+            out.join(lab.path.with_extension("partial.csv"))
+        };
+        results::write_lab_record(r, lab, &path).map_err(anyhow::Error::msg)?;
     }
-    let sum = summary::summarize(&r, &s.summary).map_err(anyhow::Error::msg)?;
-    let text = sum.text();
-    let summary_path = out.join(format!("{name}.summary.txt"));
-    std::fs::write(&summary_path, &text).map_err(|e| anyhow!(e))?;
-    if json {
-        println!("{}", serde_json::to_string_pretty(&sum)?);
-    } else {
-        print!("{text}");
-        println!(
-            "wrote {} and {} ({} points; the run took {:.6} s of wall time, {:.0} times faster than real time)",
-            csv.display(),
-            svg.display(),
-            r.times().len(),
-            run_time,
-            (s.stop - s.start) / run_time
+    let sum = summary::summarize(r, &s.summary).map_err(anyhow::Error::msg)?;
+    let mut text = sum.text();
+    if !r.end.is_complete() {
+        text = format!(
+            "PARTIAL: {}\n{text}",
+            r.end.message().unwrap_or("the run did not reach its end")
         );
     }
-    match r.ended_early {
-        Some(why) => Err(anyhow!(why)),
-        None => Ok(()),
-    }
+    results::write_atomically(&out.join(format!("{stem}.summary.txt")), |w| {
+        w.write_all(text.as_bytes())
+    })
+    .map_err(anyhow::Error::msg)?;
+    Ok(sum)
 }
 
 /// The progress bar of a run that takes over a second, on a terminal.

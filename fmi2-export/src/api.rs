@@ -588,11 +588,11 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    // A discarded step leaves the model intact: the master may retry with a smaller step, so
-    // the FMU never asks to terminate.
+    // True once the model has asked to end the simulation (StepError::Terminate); after any
+    // other discard the master may retry with a smaller step.
     unsafe {
-        status_query::<M, _>(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
-            (k == fmi2StatusKind_fmi2Terminated).then_some(fmi2False as fmi2Boolean)
+        status_query::<M, _>(c, "fmi2GetBooleanStatus", kind, value, |inst, k| {
+            (k == fmi2StatusKind_fmi2Terminated).then_some(inst.terminated as fmi2Boolean)
         })
     }
 }

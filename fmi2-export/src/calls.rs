@@ -97,6 +97,7 @@ impl<M: Model> Instance<M> {
         self.stop_time = None;
         self.tolerance = None;
         self.last_successful_time = 0.0;
+        self.terminated = false;
         Ok(())
     }
 
@@ -197,6 +198,15 @@ impl<M: Model> Instance<M> {
                 )))
             }
             Err(StepError::Error(why)) => error(why),
+            Err(StepError::Terminate { at, why }) => {
+                self.state = State::StepFailed;
+                self.time = at;
+                self.last_successful_time = at;
+                self.terminated = true;
+                Err(Refusal::Discard(format!(
+                    "the simulation ends at t = {at} (fmi2Terminated): {why}"
+                )))
+            }
         }
     }
 
@@ -236,6 +246,7 @@ impl<M: Model> Instance<M> {
         self.state = s.state;
         self.time = s.time;
         self.last_successful_time = s.last_successful_time;
+        self.terminated = false;
         self.model = s.model.clone();
     }
 

@@ -64,6 +64,8 @@ pub struct Instance<M: Model> {
     pub(crate) stop_time: Option<f64>,
     pub(crate) tolerance: Option<f64>,
     pub(crate) last_successful_time: f64,
+    /// The model asked to end the simulation (fmi2GetBooleanStatus(fmi2Terminated)).
+    pub(crate) terminated: bool,
     pub(crate) model: M,
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
     /// is one of these or is refused, without being read.
@@ -103,6 +105,7 @@ impl<M: Model> Instance<M> {
             stop_time: None,
             tolerance: None,
             last_successful_time: 0.0,
+            terminated: false,
             model: M::default(),
             states: Vec::new(),
             by_reference,

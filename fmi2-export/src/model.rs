@@ -275,6 +275,9 @@ pub enum StepError {
     Discard(String),
     /// The instance cannot go on (fmi2Error).
     Error(String),
+    /// The simulation is over as the model defines it (fmi2Discard, and fmi2Terminated is
+    /// true): the model has advanced to `at`, within the step, and says why.
+    Terminate { at: f64, why: String },
 }
 
 /// What a step may use from the importer: the tolerance given to fmi2SetupExperiment and a

@@ -355,6 +355,32 @@ impl Instance {
         })
     }
 
+    /// After a discarded step: whether the FMU asks to end the simulation, and where it got
+    /// to (fmi2GetBooleanStatus(fmi2Terminated), fmi2GetRealStatus(fmi2LastSuccessfulTime)).
+    /// None if it does not say (the functions are optional, and may refuse).
+    pub fn termination(&self) -> Option<f64> {
+        let b = self.b();
+        if b.fmi2GetBooleanStatus.is_err() || b.fmi2GetRealStatus.is_err() {
+            return None;
+        }
+        let (mut terminated, mut at) = (fmi2False as fmi2Boolean, f64::NAN);
+        // SAFETY: both functions exist (checked above); the pointers are to locals.
+        let ok = unsafe {
+            b.fmi2GetBooleanStatus(
+                self.component,
+                fmi2StatusKind_fmi2Terminated,
+                &mut terminated,
+            ) == fmi2Status_fmi2OK
+                && terminated != 0
+                && b.fmi2GetRealStatus(
+                    self.component,
+                    fmi2StatusKind_fmi2LastSuccessfulTime,
+                    &mut at,
+                ) == fmi2Status_fmi2OK
+        };
+        (ok && at.is_finite()).then_some(at)
+    }
+
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
         self.check("fmi2GetReal", unsafe {
             self.b()

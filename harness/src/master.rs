@@ -8,7 +8,7 @@
 
 use crate::fmu::{CallError, Fmu, Instance};
 use crate::plan::{self, Link, Named, Op, Plan, Resolved, VarRef, BATCH};
-pub use crate::results::Run;
+pub use crate::results::{End, Run};
 use crate::scenario::Scenario;
 use crate::signal::Source;
 
@@ -28,6 +28,8 @@ pub struct System {
     plan: Vec<Op>,
     /// Value buffer: one slot per connected output.
     buffer: Vec<f64>,
+    /// The connected output of each slot, for messages.
+    slot_names: Vec<String>,
     /// The values of one batched get or set call.
     scratch: Vec<f64>,
     /// Whether the exchange must be iterated (an algebraic loop the scenario asks to solve).
@@ -79,8 +81,10 @@ impl System {
         let Plan {
             ops: plan,
             slots,
+            sources,
             iterate,
         } = plan::exchange(&named, &links, s.algebraic_loops)?;
+        let slot_names = sources.iter().map(|v| plan::full_name(&named, v)).collect();
         let record_ops = plan::record(&recorded);
         let (n, every) = (s.steps(), s.record_every());
         let rows = n / every + 1 + usize::from(n % every != 0);
@@ -117,6 +121,7 @@ impl System {
             inputs,
             plan,
             buffer: vec![0.0; slots],
+            slot_names,
             scratch: vec![0.0; BATCH],
             iterate,
             recorded,
@@ -125,15 +130,25 @@ impl System {
     }
 
     fn exchange(&mut self, t: f64, s: &Scenario) -> Result<(), CallError> {
-        for (to, src) in &self.inputs {
-            self.members[to.member].instance.set(&to.var, src.at(t))?;
+        for (i, (to, src)) in self.inputs.iter().enumerate() {
+            let x = src.at(t);
+            if !x.is_finite() && !s.allow_non_finite {
+                return Err(CallError::Failed(format!(
+                    "input {} (-> {}) is {x}",
+                    i + 1,
+                    s.inputs[i].to
+                )));
+            }
+            self.members[to.member].instance.set(&to.var, x)?;
         }
+        let finite = (!s.allow_non_finite).then_some(&self.slot_names[..]);
         if !self.iterate {
             return run_ops(
                 &self.members,
                 &self.plan,
                 &mut self.buffer,
                 &mut self.scratch,
+                finite,
             );
         }
         for _ in 0..s.max_iterations {
@@ -143,7 +158,14 @@ impl System {
                 &self.plan,
                 &mut self.buffer,
                 &mut self.scratch,
-            )?;
+                finite,
+            )
+            .map_err(|e| match e {
+                CallError::Failed(m) => {
+                    CallError::Failed(format!("iterating the algebraic loop: {m}"))
+                }
+                other => other,
+            })?;
             let converged = self
                 .buffer
                 .iter()
@@ -167,6 +189,7 @@ impl System {
             &self.record_ops,
             &mut out[start..],
             &mut self.scratch,
+            None,
         )
     }
 
@@ -192,8 +215,6 @@ impl System {
         for m in &self.members {
             m.instance.exit_initialization_mode()?;
         }
-        let n = s.steps();
-        let every = s.record_every();
         let mut run = Run {
             columns: self
                 .recorded
@@ -201,25 +222,58 @@ impl System {
                 .map(|v| plan::full_name(&named(&self.members), v))
                 .collect(),
             rows: Vec::new(),
-            ended_early: None,
+            end: End::Complete,
         };
+        run.end = match self.steps(s, &mut run, &mut progress) {
+            Ok(end) => end,
+            Err(why) => End::Failed(why),
+        };
+        if run.end.is_complete() {
+            for m in &self.members {
+                if let Err(e) = m.instance.terminate() {
+                    run.end = End::Failed(e.to_string());
+                    break;
+                }
+            }
+        }
+        Ok(run)
+    }
+
+    /// The communication points of the run, recorded into `run`; how the run ended, or why it
+    /// failed.
+    fn steps(
+        &mut self,
+        s: &Scenario,
+        run: &mut Run,
+        progress: &mut impl FnMut(f64),
+    ) -> Result<End, String> {
+        let n = s.steps();
+        let every = s.record_every();
         for k in 0..=n {
             let t = s.time(k);
-            self.exchange(t, s)?;
+            self.exchange(t, s)
+                .map_err(|e| format!("at t = {t}: {e}"))?;
             if k % every == 0 || k == n {
-                run.rows.push(t);
-                self.record(&mut run.rows)?;
+                self.record_row(t, s, run)?;
             }
             if k == n {
                 break;
             }
             let h = s.step_size(k);
-            for m in &self.members {
+            for i in 0..self.members.len() {
+                let m = &self.members[i];
                 match m.instance.do_step(t, h) {
                     Ok(()) => {}
                     Err(CallError::Discard(why)) => {
-                        run.ended_early = Some(format!("the run ended at t = {t}: {why}"));
-                        return Ok(run);
+                        let Some(at) = m.instance.termination() else {
+                            return Ok(End::Discarded(format!("the run ended at t = {t}: {why}")));
+                        };
+                        let message = format!("{} ended the simulation at t = {at}", m.name);
+                        // Where the FMU ended is the run's last point.
+                        if at > t {
+                            self.record_row(at, s, run)?;
+                        }
+                        return Ok(End::Terminated(message));
                     }
                     Err(e) => return Err(format!("at t = {t}: {e}")),
                 }
@@ -228,10 +282,27 @@ impl System {
                 progress(k as f64 / n as f64);
             }
         }
-        for m in &self.members {
-            m.instance.terminate()?;
+        Ok(End::Complete)
+    }
+
+    /// Records the row of time `t`; a non-finite value is an error unless the scenario allows
+    /// them.
+    fn record_row(&mut self, t: f64, s: &Scenario, run: &mut Run) -> Result<(), String> {
+        let start = run.rows.len();
+        run.rows.push(t);
+        self.record(&mut run.rows)
+            .map_err(|e| format!("at t = {t}: {e}"))?;
+        if !s.allow_non_finite {
+            if let Some(i) = run.rows[start + 1..].iter().position(|v| !v.is_finite()) {
+                run.rows.truncate(start);
+                return Err(format!(
+                    "{} = {} at t = {t} (set allow_non_finite = true in the scenario to record such values)",
+                    run.columns[i],
+                    run.rows.get(start + 1 + i).copied().unwrap_or(f64::NAN)
+                ));
+            }
         }
-        Ok(run)
+        Ok(())
     }
 }
 
@@ -256,11 +327,14 @@ fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
     ))
 }
 
+/// Runs `ops` through `buffer`. With `finite`, the names of the buffer's slots: a value read
+/// that is not finite stops there, before it is passed on.
 fn run_ops(
     members: &[Member],
     ops: &[Op],
     buffer: &mut [f64],
     scratch: &mut [f64],
+    finite: Option<&[String]>,
 ) -> Result<(), CallError> {
     for op in ops {
         match op {
@@ -269,6 +343,9 @@ fn run_ops(
                 members[*member].instance.get_real(vrs, vals)?;
                 for (s, v) in slots.iter().zip(vals.iter()) {
                     buffer[*s] = *v;
+                }
+                if let Some(names) = finite {
+                    check_finite(names, buffer, slots)?;
                 }
             }
             Op::Set { member, vrs, slots } => {
@@ -279,7 +356,10 @@ fn run_ops(
                 members[*member].instance.set_real(vrs, vals)?;
             }
             Op::GetOne { source, slot } => {
-                buffer[*slot] = members[source.member].instance.get(&source.var)?
+                buffer[*slot] = members[source.member].instance.get(&source.var)?;
+                if let Some(names) = finite {
+                    check_finite(names, buffer, std::slice::from_ref(slot))?;
+                }
             }
             Op::SetOne { target, slot } => members[target.member]
                 .instance
@@ -287,4 +367,15 @@ fn run_ops(
         }
     }
     Ok(())
+}
+
+#[inline]
+fn check_finite(names: &[String], buffer: &[f64], slots: &[usize]) -> Result<(), CallError> {
+    match slots.iter().find(|&&s| !buffer[s].is_finite()) {
+        None => Ok(()),
+        Some(&s) => Err(CallError::Failed(format!(
+            "{} = {} (set allow_non_finite = true in the scenario to pass such values on)",
+            names[s], buffer[s]
+        ))),
+    }
 }

@@ -62,6 +62,8 @@ pub struct Plan {
     pub ops: Vec<Op>,
     /// The size of the value buffer: one slot per connected output.
     pub slots: usize,
+    /// The connected output of each slot.
+    pub sources: Vec<VarRef>,
     /// Whether the exchange must be iterated (an algebraic loop the scenario asks to solve).
     pub iterate: bool,
 }
@@ -395,6 +397,7 @@ pub fn exchange(members: &[Named], links: &[Link], policy: LoopPolicy) -> Result
     Ok(Plan {
         ops,
         slots: n,
+        sources: nodes,
         iterate,
     })
 }

@@ -2,6 +2,7 @@
 
 use crate::results::Run;
 use plotters::prelude::*;
+use std::io::Write;
 use std::path::Path;
 
 const COLORS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
@@ -15,12 +16,21 @@ pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> Resul
             None => panels.push((u.clone(), vec![i])),
         }
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
+    let mut svg = String::new();
+    draw(run, &panels, title, &mut svg)?;
+    crate::results::write_atomically(path, |w| w.write_all(svg.as_bytes()))
+}
+
+/// Draws the panels into `svg`.
+fn draw(
+    run: &Run,
+    panels: &[(String, Vec<usize>)],
+    title: &str,
+    svg: &mut String,
+) -> Result<(), String> {
     let t = run.times();
-    let root = SVGBackend::new(path, (1000, 300 * panels.len().max(1) as u32)).into_drawing_area();
+    let root =
+        SVGBackend::with_string(svg, (1000, 300 * panels.len().max(1) as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
         .titled(title, ("sans-serif", 20))

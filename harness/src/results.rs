@@ -11,8 +11,36 @@ use std::path::Path;
 pub struct Run {
     pub columns: Vec<String>,
     pub rows: Vec<f64>,
-    /// Why the run ended before the stop time (an FMU discarded a step), if it did.
-    pub ended_early: Option<String>,
+    pub end: End,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// At the stop time.
+    Complete,
+    /// An FMU ended the simulation (fmi2Terminated), as its model defines: the run is
+    /// complete, and its last row is where the FMU ended.
+    Terminated(String),
+    /// An FMU discarded a step: the rows up to there.
+    Discarded(String),
+    /// An FMU failed or a value was not finite: the rows up to there.
+    Failed(String),
+}
+
+impl End {
+    /// Whether the rows are the whole run (at the stop time, or where an FMU ended it).
+    pub fn is_complete(&self) -> bool {
+        matches!(self, End::Complete | End::Terminated(_))
+    }
+
+    /// What a person is told of the end, if anything.
+    pub fn message(&self) -> Option<&str> {
+        match self {
+            End::Complete => None,
+            End::Terminated(m) | End::Discarded(m) | End::Failed(m) => Some(m),
+        }
+    }
 }
 
 impl Run {
@@ -33,30 +61,49 @@ impl Run {
     }
 }
 
-fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, String> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+/// Writes `path` whole or not at all: `write` fills a temporary file in the same folder, which
+/// replaces `path` only when it is complete. An error (a full disk, a failed plot) leaves an
+/// older `path` as it was and no temporary file behind.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut temp = tempfile::Builder::new();
+    temp.prefix(".heli-").suffix(".part");
+    #[cfg(unix)]
+    temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
+    let mut file = temp
+        .tempfile_in(dir)
+        .map_err(|e| format!("cannot write in {}: {e}", dir.display()))?;
+    let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+    {
+        let mut w = std::io::BufWriter::new(file.as_file_mut());
+        write(&mut w).map_err(err)?;
+        w.flush().map_err(err)?;
     }
-    std::fs::File::create(path)
-        .map(std::io::BufWriter::new)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    file.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
 }
 
 /// Writes `run` as CSV; numbers in their shortest exact form.
 pub fn write_csv(run: &Run, path: &Path) -> Result<(), String> {
-    let mut w = create(path)?;
-    let err = |e: std::io::Error| format!("{}: {e}", path.display());
-    let header: Vec<String> = std::iter::once("time")
-        .chain(run.columns.iter().map(String::as_str))
-        .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
-        .collect();
-    writeln!(w, "{}", header.join(",")).map_err(err)?;
-    for row in run.rows.chunks(run.width()) {
-        let line: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
-        writeln!(w, "{}", line.join(",")).map_err(err)?;
-    }
-    w.flush().map_err(err)
+    write_atomically(path, |w| {
+        let header: Vec<String> = std::iter::once("time")
+            .chain(run.columns.iter().map(String::as_str))
+            .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
+            .collect();
+        writeln!(w, "{}", header.join(","))?;
+        for row in run.rows.chunks(run.width()) {
+            let line: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+            writeln!(w, "{}", line.join(","))?;
+        }
+        Ok(())
+    })
 }
 
 /// Writes the lab's heli_record.csv: a header line, then PHI_desired, PHI_actual, PSI_desired,
@@ -72,14 +119,14 @@ pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> Result<(), 
         col(&spec.psi_desired)?,
         col(&spec.psi_actual)?,
     ];
-    let mut w = create(path)?;
-    let err = |e: std::io::Error| format!("{}: {e}", path.display());
-    writeln!(w, "PHI_desired,PHI_actual,PSI_desired,PSI_actual").map_err(err)?;
-    let [a, b, c, d] = &cols;
-    for (((a, b), c), d) in a.iter().zip(b).zip(c).zip(d) {
-        writeln!(w, "{a:?},{b:?},{c:?},{d:?}").map_err(err)?;
-    }
-    w.flush().map_err(err)
+    write_atomically(path, |w| {
+        writeln!(w, "PHI_desired,PHI_actual,PSI_desired,PSI_actual")?;
+        let [a, b, c, d] = &cols;
+        for (((a, b), c), d) in a.iter().zip(b).zip(c).zip(d) {
+            writeln!(w, "{a:?},{b:?},{c:?},{d:?}")?;
+        }
+        Ok(())
+    })
 }
 
 /// A result table read back from CSV.
@@ -145,4 +192,27 @@ pub fn read_csv(path: &Path) -> Result<Table, String> {
         }
     }
     Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_leaves_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.csv");
+        std::fs::write(&path, "complete").unwrap();
+        let e = write_atomically(&path, |w| {
+            w.write_all(b"half of a")?;
+            Err(std::io::Error::other("the disk is full"))
+        })
+        .unwrap_err();
+        assert!(e.contains("r.csv") && e.contains("the disk is full"), "{e}");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "complete");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        write_atomically(&path, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
 }

@@ -190,6 +190,9 @@ pub struct Scenario {
     pub max_iterations: usize,
     #[serde(default = "iteration_tolerance")]
     pub iteration_tolerance: f64,
+    /// Pass and record NaN and infinite values instead of ending the run at the first.
+    #[serde(default)]
+    pub allow_non_finite: bool,
     #[serde(default)]
     pub summary: SummarySpec,
     pub lab_record: Option<LabRecord>,

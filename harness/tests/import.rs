@@ -2,7 +2,7 @@
 
 use harness::archive::{self, Budget, Limits};
 use harness::fmu::Fmu;
-use harness::master::System;
+use harness::master::{End, System};
 use harness::scenario::Scenario;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -133,22 +133,100 @@ fn an_algebraic_loop_is_solved_when_asked() {
 #[test]
 fn discard_ends_the_run_cleanly_and_error_stops_it_with_the_fmus_words() {
     let r = run(&format!("{HEAD}record = [\"g.x\"]\n[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ discard_at = 0.5 }}\n")).unwrap();
-    let why = r.ended_early.clone().expect("ended early");
+    let End::Discarded(why) = &r.end else {
+        panic!("{:?}", r.end)
+    };
     assert!(
         why.contains("t = 0.5") && why.contains("fmi2Discard") && why.contains("asked to discard"),
         "{why}"
     );
     assert_eq!(*r.times().last().unwrap(), 0.5);
-    let e = run(&format!(
-        "{HEAD}[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ error_at = 0.3 }}\n"
+    let r = run(&format!(
+        "{HEAD}record = [\"g.x\"]\n[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ error_at = 0.3 }}\n"
     ))
-    .expect_err("fails");
+    .unwrap();
+    let End::Failed(e) = &r.end else {
+        panic!("{:?}", r.end)
+    };
     assert!(
         e.contains("fmi2DoStep returned fmi2Error")
             && e.contains("asked to fail from t = 0.3")
             && e.contains("[g]"),
         "{e}"
     );
+    // The rows up to the failure are kept.
+    assert_eq!(*r.times().last().unwrap(), 0.30000000000000004);
+}
+
+#[test]
+fn an_algebraic_loop_that_diverges_to_infinity_says_so() {
+    // y = 2 u + 1 in both: the iteration doubles until it overflows.
+    let body = LOOP.replace("k = 0.5", "k = 2.0");
+    let r = run(&format!(
+        "{HEAD}algebraic_loops = \"iterate\"\nmax_iterations = 5000\n{body}"
+    ));
+    let e = match r {
+        Err(e) => e,
+        Ok(r) => format!("{:?}", r.end),
+    };
+    assert!(
+        e.contains("iterating the algebraic loop: ") && e.contains(" = inf"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_fmu_that_ends_the_simulation_ends_the_run_cleanly_at_its_last_point() {
+    // Like the Reference FMUs' Stair: Gain ends the simulation at t = 0.55, inside a step.
+    let r = run(&format!(
+        "{HEAD}record = [\"g.x\"]\n[[fmu]]\nname = \"g\"\npath = \"GAIN\"\nparameters = {{ terminate_at = 0.55 }}\n\
+         [[input]]\nto = \"g.u\"\nsignal = {{ kind = \"constant\", value = 2.0 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        r.end,
+        End::Terminated("g ended the simulation at t = 0.55".into())
+    );
+    assert!(r.end.is_complete());
+    let (t, x) = (r.times(), r.column("g.x").unwrap());
+    assert_eq!(*t.last().unwrap(), 0.55);
+    assert!((x.last().unwrap() - 1.1).abs() < 1e-12, "{x:?}");
+}
+
+#[test]
+fn a_value_that_is_not_finite_ends_the_run_naming_it_unless_allowed() {
+    // y = k u overflows to infinity; it feeds b.u, and is recorded.
+    let body = |extra: &str| {
+        format!(
+            "{HEAD}{extra}record = [\"a.y\", \"b.x\"]\n\
+             [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 10.0 }}\n\
+             [[fmu]]\nname = \"b\"\npath = \"GAIN\"\n\
+             [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n\
+             [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"step\", time = 0.3, before = 1.0, after = 1e308 }}\n"
+        )
+    };
+    let r = run(&body("")).unwrap();
+    let End::Failed(e) = &r.end else {
+        panic!("{:?}", r.end)
+    };
+    assert!(e.contains("at t = 0.30000000000000004: a.y = inf"), "{e}");
+    assert!(e.contains("allow_non_finite"), "{e}");
+    assert!(r.rows.iter().all(|v| v.is_finite()));
+    // Allowed, the infinity reaches b, which refuses it (as FMI 2.0 lets an FMU do).
+    let r = run(&body("allow_non_finite = true\n")).unwrap();
+    let End::Failed(e) = &r.end else {
+        panic!("{:?}", r.end)
+    };
+    assert!(e.contains("[b] fmi2SetReal: u = inf is not allowed"), "{e}");
+    // Recorded only, it is recorded.
+    let r = run(&format!(
+        "{HEAD}allow_non_finite = true\nrecord = [\"a.y\"]\n\
+         [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 10.0 }}\n\
+         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"constant\", value = 1e308 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(r.end, End::Complete);
+    assert!(r.column("a.y").unwrap().iter().all(|y| y.is_infinite()));
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Gain: y = k u + c with direct feedthrough, x' = u (an integrator, no feedthrough). It
-//! discards the step that starts at or after `discard_at`, and fails the one after `error_at`.
+//! discards the step that starts at or after `discard_at`, fails the one after `error_at`, and
+//! ends the simulation at `terminate_at`.
 
 use fmi2_export::*;
 
@@ -11,6 +12,7 @@ pub struct Gain {
     pub c: f64,
     pub discard_at: f64,
     pub error_at: f64,
+    pub terminate_at: f64,
 }
 
 impl Default for Gain {
@@ -22,6 +24,7 @@ impl Default for Gain {
             c: 0.0,
             discard_at: 1e300,
             error_at: 1e300,
+            terminate_at: 1e300,
         }
     }
 }
@@ -37,6 +40,7 @@ static VARS: &[V] = &[
     V::parameter("c", 11, field!(c)),
     V::parameter("discard_at", 12, field!(discard_at)),
     V::parameter("error_at", 13, field!(error_at)),
+    V::parameter("terminate_at", 14, field!(terminate_at)),
 ];
 
 impl Model for Gain {
@@ -73,6 +77,14 @@ impl Model for Gain {
                 "asked to fail from t = {}",
                 self.error_at
             )));
+        }
+        if t + h > self.terminate_at + 1e-12 {
+            // Like the Reference FMUs' Stair: the simulation ends inside this step.
+            self.x += self.u * (self.terminate_at - t).max(0.0);
+            return Err(StepError::Terminate {
+                at: self.terminate_at.max(t),
+                why: format!("asked to terminate at t = {}", self.terminate_at),
+            });
         }
         self.x += self.u * h;
         Ok(())
