@@ -4,7 +4,7 @@
 
 use crate::instance::Instance;
 use crate::logging::EVENTS;
-use crate::model::{Causality, Model, StepContext, StepError};
+use crate::model::{Access, Causality, Model, StepContext, StepError, Variable};
 use crate::snapshot::Snapshot;
 use crate::state::State;
 use crate::values::FmiType;
@@ -24,6 +24,59 @@ pub type Outcome = Result<(), Refusal>;
 
 pub(crate) fn error<T>(message: impl Into<String>) -> Result<T, Refusal> {
     Err(Refusal::Error(message.into()))
+}
+
+/// The first Real variable among `which` whose value is not finite.
+#[inline]
+fn first_non_finite<M: Model>(
+    m: &M,
+    which: impl Fn(&Variable<M>) -> bool,
+) -> Option<(&'static str, f64)> {
+    M::variables()
+        .iter()
+        .filter(|v| which(v))
+        .find_map(|v| match v.access {
+            Access::Real { get, .. } => {
+                let x = get(m);
+                (!x.is_finite()).then_some((v.name, x))
+            }
+            _ => None,
+        })
+}
+
+#[cold]
+fn non_finite_after_step<M: Model>(m: &M, t: f64, h: f64) -> String {
+    match first_non_finite(m, |v| v.causality == Causality::Output) {
+        Some((name, x)) => format!("the step from t = {t} with h = {h} made {name} = {x}"),
+        None => format!("the step from t = {t} with h = {h} made an output non-finite"),
+    }
+}
+
+/// The parameters of `m` that differ from the model's defaults, for a message.
+#[cold]
+fn changed_parameters<M: Model>(m: &M) -> String {
+    let d = M::default();
+    let changed: Vec<String> = M::variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .filter_map(|v| match v.access {
+            Access::Real { get, .. } if get(m).to_bits() != get(&d).to_bits() => {
+                Some(format!("{} = {:?}", v.name, get(m)))
+            }
+            Access::Integer { get, .. } if get(m) != get(&d) => {
+                Some(format!("{} = {}", v.name, get(m)))
+            }
+            Access::Boolean { get, .. } if get(m) != get(&d) => {
+                Some(format!("{} = {}", v.name, get(m)))
+            }
+            _ => None,
+        })
+        .collect();
+    if changed.is_empty() {
+        "all parameters have their defaults".into()
+    } else {
+        format!("the parameters set: {}", changed.join(", "))
+    }
 }
 
 /// Which FMU state an importer's pointer names: one of the instance's live states, by index.
@@ -64,6 +117,12 @@ impl<M: Model> Instance<M> {
         m.update().or_else(|e| error(e.0))?;
         if restart {
             m.start();
+        }
+        if let Some((name, x)) = first_non_finite(&m, |_| true) {
+            return error(format!(
+                "with these values {name} = {x}; {}",
+                changed_parameters(&m)
+            ));
         }
         self.model = m;
         Ok(())
@@ -186,6 +245,9 @@ impl<M: Model> Instance<M> {
         };
         match self.model.do_step(t, h, &mut ctx) {
             Ok(()) => {
+                if !self.model.outputs_finite() {
+                    return error(non_finite_after_step(&self.model, t, h));
+                }
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 Ok(())

@@ -311,6 +311,16 @@ pub trait Model: Clone + Default + Send + 'static {
     /// Advances the model from `t` to `t + h` with the inputs held constant.
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError>;
 
+    /// Whether every output is finite, asked after each successful step (fmi2DoStep never
+    /// returns fmi2OK with an output that is not). The default evaluates every Real output;
+    /// a model whose outputs cost more than a check of what they are made of overrides it.
+    fn outputs_finite(&self) -> bool {
+        Self::variables().iter().all(|v| match v.access {
+            Access::Real { get, .. } if v.causality == Causality::Output => get(self).is_finite(),
+            _ => true,
+        })
+    }
+
     /// The internal state that is not in the variable table (integrator states, contact
     /// flags), for serialization. Together with the settable variables it must determine the
     /// model completely.

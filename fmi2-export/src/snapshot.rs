@@ -110,6 +110,13 @@ impl<M: Model> Snapshot<M> {
             ));
         }
         let state = State::from_bits(r.u8()?).ok_or("serialized state has an unknown state")?;
+        // What fmi2GetFMUstate can have saved: never Fatal, and never StepCanceled, since
+        // steps here are synchronous.
+        if matches!(state, State::Fatal | State::StepCanceled) {
+            return Err(format!(
+                "serialized state is in state {state:?}, which no FMU state of this FMU can have"
+            ));
+        }
         let time = r.f64()?;
         let last_successful_time = r.f64()?;
         let reals = r.f64s()?;
@@ -137,7 +144,17 @@ impl<M: Model> Snapshot<M> {
                     }
                     set(&mut model, x)
                 }
-                Access::Integer { set: Some(set), .. } => set(&mut model, *ii.next().ok_or(count)?),
+                Access::Integer { set: Some(set), .. } => {
+                    let i = *ii.next().ok_or(count)?;
+                    if !v.admits(i as f64) {
+                        return Err(format!(
+                            "serialized state has {} = {i}, outside {}",
+                            v.name,
+                            v.range_text()
+                        ));
+                    }
+                    set(&mut model, i)
+                }
                 Access::Boolean { set: Some(set), .. } => {
                     set(&mut model, *bi.next().ok_or(count)? != 0)
                 }
@@ -152,6 +169,17 @@ impl<M: Model> Snapshot<M> {
         }
         model.load_internal(&internal).map_err(|e| e.0)?;
         model.update().map_err(|e| e.0)?;
+        for v in M::variables() {
+            if let Access::Real { get, .. } = v.access {
+                let x = get(&model);
+                if !x.is_finite() {
+                    return Err(format!(
+                        "serialized state gives {} = {x}: its parameters and state do not go together",
+                        v.name
+                    ));
+                }
+            }
+        }
         Ok(Snapshot {
             state,
             time,

@@ -170,3 +170,125 @@ fn freeing_the_instance_frees_the_states_it_still_owns() {
     } // fmi2FreeInstance, with three states never freed
     assert_eq!(LIVE.load(Ordering::SeqCst), 0);
 }
+
+/// x' = 0, but each step multiplies x by u: large u makes y = x overflow.
+#[derive(Clone)]
+struct Blowup {
+    u: f64,
+    x: f64,
+}
+
+impl Default for Blowup {
+    fn default() -> Self {
+        Blowup { u: 1.0, x: 1.0 }
+    }
+}
+
+#[rustfmt::skip]
+static BLOWUP: &[Variable<Blowup>] = &[
+    Variable::input("u", 1, field!(u)),
+    Variable::output("y", 2, Access::real(|m| m.x)),
+    Variable::parameter("x0", 3, field!(x)),
+];
+
+impl Model for Blowup {
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "Blowup",
+        description: "overflows on request",
+        version: "1",
+        author: "tests",
+        default_experiment: DefaultExperiment {
+            start_time: None,
+            stop_time: None,
+            tolerance: None,
+            step_size: None,
+        },
+    };
+    fn variables() -> &'static [Variable<Self>] {
+        BLOWUP
+    }
+    fn update(&mut self) -> Result<(), ModelError> {
+        Ok(())
+    }
+    fn start(&mut self) {}
+    fn do_step(&mut self, _: f64, _: f64, _: &mut StepContext) -> Result<(), StepError> {
+        self.x *= self.u;
+        Ok(())
+    }
+    fn save_internal(&self, _: &mut Vec<f64>) {}
+    fn load_internal(&mut self, _: &[f64]) -> Result<(), ModelError> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_step_never_returns_ok_with_an_output_that_is_not_finite() {
+    let i = Instance::<Blowup>::new("blowup");
+    i.initialize();
+    assert_eq!(i.set_real(&[1], &[1e200]), OK);
+    assert_eq!(i.do_step(0.0, 1.0), OK);
+    assert_eq!(i.do_step(1.0, 1.0), ERROR);
+    assert!(
+        i.last_line()
+            .contains("fmi2DoStep: the step from t = 1 with h = 1 made y = inf"),
+        "{}",
+        i.last_line()
+    );
+}
+
+#[test]
+fn parameters_that_make_a_value_non_finite_are_refused_naming_them() {
+    // x0 = 1e308 is finite; 1e308 * 10 is not, but only after a step. A start value that is
+    // not finite cannot be set at all; here the output at initialization is fine.
+    let i = Instance::<Blowup>::new("blowup-init");
+    assert_eq!(i.set_real(&[3], &[1e308]), OK);
+    i.initialize();
+    // A crafted serialized state that makes the output infinite is refused too.
+    let (_, st) = i.get_fmu_state();
+    let (_, mut bytes) = i.serialize(st);
+    // The settable Reals are u, x0 (table order) after the header; put inf into x0 and fix
+    // the checksum.
+    let n = bytes.len();
+    let x0_at = bytes
+        .windows(8)
+        .rposition(|w| w == 1e308f64.to_le_bytes())
+        .unwrap();
+    bytes[x0_at..x0_at + 8].copy_from_slice(&f64::INFINITY.to_le_bytes());
+    let crc = crc32fast::hash(&bytes[..n - 4]);
+    bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
+    let (s, _) = i.deserialize(&bytes);
+    assert_eq!(s, ERROR);
+    assert!(i.last_line().contains("x0 = inf"), "{}", i.last_line());
+    assert_eq!(i.reset(), OK);
+}
+
+#[test]
+fn a_crafted_state_in_a_state_no_fmu_state_can_have_is_refused_and_the_instance_goes_on() {
+    let i = Instance::<Lag>::new("crafted");
+    i.initialize();
+    let (_, st) = i.get_fmu_state();
+    let (_, bytes) = i.serialize(st);
+    // The FMI state byte follows the magic, the version and the GUID.
+    let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let at = 16 + guid_len;
+    for bad in [
+        fmi2_export::state::State::Fatal,
+        fmi2_export::state::State::StepCanceled,
+    ] {
+        let mut b = bytes.clone();
+        b[at] = bad as u8;
+        let n = b.len();
+        let crc = crc32fast::hash(&b[..n - 4]);
+        b[n - 4..].copy_from_slice(&crc.to_le_bytes());
+        let (s, _) = i.deserialize(&b);
+        assert_eq!(s, ERROR);
+        assert!(
+            i.last_line()
+                .contains(&format!("in state {bad:?}, which no FMU state")),
+            "{}",
+            i.last_line()
+        );
+        assert_eq!(i.reset(), OK, "the instance is not stuck");
+        i.initialize();
+    }
+}

@@ -218,15 +218,19 @@ fn a_value_that_is_not_finite_ends_the_run_naming_it_unless_allowed() {
         panic!("{:?}", r.end)
     };
     assert!(e.contains("[b] fmi2SetReal: u = inf is not allowed"), "{e}");
-    // Recorded only, it is recorded.
+    // Recorded only, it is recorded (at t = 0.3; then Gain's own fmi2DoStep refuses to go on
+    // with an infinite output).
     let r = run(&format!(
         "{HEAD}allow_non_finite = true\nrecord = [\"a.y\"]\n\
          [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 10.0 }}\n\
-         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"constant\", value = 1e308 }}\n"
+         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"step\", time = 0.3, before = 1.0, after = 1e308 }}\n"
     ))
     .unwrap();
-    assert_eq!(r.end, End::Complete);
-    assert!(r.column("a.y").unwrap().iter().all(|y| y.is_infinite()));
+    let End::Failed(e) = &r.end else {
+        panic!("{:?}", r.end)
+    };
+    assert!(e.contains("made y = inf"), "{e}");
+    assert!(r.column("a.y").unwrap().last().unwrap().is_infinite());
 }
 
 #[test]

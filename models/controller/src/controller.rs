@@ -130,6 +130,14 @@ impl fmi2_export::Model for HeliController {
         self.advance(h)
     }
 
+    /// All four outputs in one product, C z + D w, then the feed-forward on the voltages.
+    fn outputs_finite(&self) -> bool {
+        let y = self.sys.C * self.z + self.sys.D * self.inputs();
+        y.iter().all(|v| v.is_finite())
+            && (self.U_FF_phi + self.sign_phi * y[0]).is_finite()
+            && (self.U_FF_psi + self.sign_psi * y[1]).is_finite()
+    }
+
     fn save_internal(&self, out: &mut Vec<f64>) {
         out.extend(self.z.iter());
     }

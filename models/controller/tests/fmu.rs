@@ -205,3 +205,21 @@ fn serialized_state_continues_bit_identically() {
     }
     assert_eq!(i.get_real(&[U_R, U_S]).1, j.get_real(&[U_R, U_S]).1);
 }
+
+#[test]
+fn gains_and_corners_that_make_the_outputs_non_finite_are_refused_naming_them() {
+    for (vr, value, name) in [
+        (K_PHI, 1e308, "K_phi = 1e308"),
+        (ALPHA_PHI, 5e-324, "alpha_phi = 5e-324"),
+    ] {
+        let i = Instance::<HeliController>::new("non-finite");
+        assert_eq!(i.set_real(&[vr], &[value]), OK);
+        assert_eq!(i.setup(None, 0.0, None), OK);
+        assert_eq!(i.enter_init(), ERROR);
+        let line = i.last_line();
+        assert!(
+            line.contains("with these values") && line.contains(name),
+            "{line}"
+        );
+    }
+}

@@ -448,6 +448,18 @@ impl fmi2_export::Model for HeliPlant {
         self.advance(t, h, ctx.tolerance, ctx.events)
     }
 
+    /// The outputs are the state, the sensor voltages and the currents: checked from those,
+    /// each computed once.
+    fn outputs_finite(&self) -> bool {
+        let x = self.state();
+        let (i_r, i_s) = self.currents();
+        x.iter().all(|v| v.is_finite())
+            && (self.p.k_messH * x[ix::PHI_H]).is_finite()
+            && (self.p.k_messV * x[ix::PHI_V]).is_finite()
+            && i_r.is_finite()
+            && i_s.is_finite()
+    }
+
     fn save_internal(&self, out: &mut Vec<f64>) {
         out.extend_from_slice(&self.x);
         out.extend(self.contact.iter().map(|c| *c as u8 as f64));
@@ -471,8 +483,27 @@ impl fmi2_export::Model for HeliPlant {
         if data[8] <= 0.0 {
             return Err(bad("non-positive step size"));
         }
-        self.x.copy_from_slice(&data[..6]);
-        self.contact = [contact(data[6])?, contact(data[7])?];
+        let x: State = data[..6].try_into().expect("six values");
+        let contacts = [contact(data[6])?, contact(data[7])?];
+        if !self.linear {
+            for (a, axis) in AXES.iter().enumerate() {
+                let (lo, hi) = self.limits(a);
+                let phi = x[axis.phi];
+                let at = match contacts[a] {
+                    Contact::Free => (lo..=hi).contains(&phi),
+                    Contact::AtMin => phi == lo && x[axis.omega] == 0.0,
+                    Contact::AtMax => phi == hi && x[axis.omega] == 0.0,
+                };
+                if !at {
+                    return Err(bad(&format!(
+                        "{} = {phi} (rate {}) does not fit its stops [{lo}, {hi}] and contact {:?}",
+                        axis.name, x[axis.omega], contacts[a]
+                    )));
+                }
+            }
+        }
+        self.x = x;
+        self.contact = contacts;
         self.h_next = data[8];
         Ok(())
     }

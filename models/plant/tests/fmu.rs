@@ -379,3 +379,43 @@ fn the_tolerance_of_setup_experiment_is_honoured() {
         "but stay within it: {loose} vs {reference}"
     );
 }
+
+#[test]
+fn parameters_that_make_an_output_infinite_are_refused_naming_them() {
+    const R_R: u32 = 13;
+    let i = Instance::<HeliPlant>::new("tiny-resistance");
+    assert_eq!(i.set_real(&[R_R], &[5e-324]), OK); // > 0, as the range says
+    assert_eq!(i.setup(None, 0.0, None), OK);
+    assert_eq!(i.enter_init(), ERROR);
+    let line = i.last_line();
+    assert!(
+        line.contains("fmi2EnterInitializationMode: with these values")
+            && line.contains("= inf")
+            && line.contains("R_R = 5e-324"),
+        "{line}"
+    );
+    assert_eq!(i.reset(), OK);
+    i.initialize();
+}
+
+#[test]
+fn a_serialized_state_with_an_angle_beyond_its_stop_is_refused() {
+    let i = plant("beyond");
+    let (_, st) = i.get_fmu_state();
+    let (_, mut bytes) = i.serialize(st);
+    // The internal state is the last 9 f64 before the checksum: omega_R, phi_H, ... ; put
+    // phi_H at 1.2 rad, above phi_maxH, while the contact says free.
+    let n = bytes.len();
+    let at = n - 4 - 9 * 8 + 8;
+    bytes[at..at + 8].copy_from_slice(&1.2f64.to_le_bytes());
+    let crc = crc32fast::hash(&bytes[..n - 4]);
+    bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
+    let (s, _) = i.deserialize(&bytes);
+    assert_eq!(s, ERROR);
+    assert!(
+        i.last_line()
+            .contains("phi_H = 1.2 (rate 0) does not fit its stops"),
+        "{}",
+        i.last_line()
+    );
+}
