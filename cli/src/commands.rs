@@ -72,7 +72,8 @@ pub fn check(
 
 pub fn export_ssp(path: &Path, out: &Path) -> Result<()> {
     let s = scenario::Scenario::load(path).map_err(anyhow::Error::msg)?;
-    let system = master::System::build(&s, false).map_err(anyhow::Error::msg)?;
+    let system =
+        master::System::build(&s, harness::fmu_log::verbose()).map_err(anyhow::Error::msg)?;
     ssp::export(&s, path, &system, out).map_err(anyhow::Error::msg)?;
     println!("{}", out.display());
     Ok(())

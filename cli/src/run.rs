@@ -27,7 +27,8 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
-    let mut system = master::System::build(&s, false).map_err(anyhow::Error::msg)?;
+    let mut system =
+        master::System::build(&s, harness::fmu_log::verbose()).map_err(anyhow::Error::msg)?;
     let started = Instant::now();
     let mut progress = Progress::new(!quiet && std::io::stderr().is_terminal(), started);
     let result = system.run(&s, |fraction| progress.show(fraction));

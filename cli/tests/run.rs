@@ -139,3 +139,68 @@ fn an_fmu_that_ends_the_simulation_is_a_complete_run() {
     let csv = std::fs::read_to_string(out.join("stair.csv")).unwrap();
     assert!(csv.lines().last().unwrap().starts_with("0.55,"), "{csv}");
 }
+
+/// A copy of Gain.fmu at `to` whose modelDescription.xml is changed by `edit`.
+fn gain_with(to: &Path, edit: impl Fn(String) -> String) {
+    use std::io::{Read, Write};
+    let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
+    let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    for i in 0..src.len() {
+        let mut e = src.by_index(i).unwrap();
+        let name = e.name().to_string();
+        let mut bytes = Vec::new();
+        e.read_to_end(&mut bytes).unwrap();
+        if name == "modelDescription.xml" {
+            bytes = edit(String::from_utf8(bytes).unwrap()).into_bytes();
+        }
+        w.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        w.write_all(&bytes).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn every_fmu_that_needs_its_tool_is_named_and_verbose_turns_the_fmus_logging_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let tool = dir.path().join("tool.fmu");
+    gain_with(&tool, |xml| {
+        xml.replace("<CoSimulation", "<CoSimulation needsExecutionTool=\"true\"")
+    });
+    let s = dir.path().join("two.toml");
+    std::fs::write(
+        &s,
+        format!(
+            "stop = 0.2\nstep = 0.1\n[[fmu]]\nname = \"first\"\npath = \"{0}\"\n\
+             [[fmu]]\nname = \"second\"\npath = \"{0}\"\n",
+            tool.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (code, err) = heli(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        err.matches("needsExecutionTool is true").count(),
+        2,
+        "{err}"
+    );
+    assert!(!err.contains("fmi2DoStep"), "{err}");
+    // --verbose: instantiated with loggingOn, so the FMU's logCalls lines are printed.
+    let (code, err) = heli(&[
+        "--verbose",
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("[first] info: fmi2DoStep"), "{err}");
+}

@@ -110,6 +110,11 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
             .by_index_raw(i)
             .map_err(|e| bad(fmu, format!("entry {i} is unreadable: {e}")))?;
         let name = e.name().to_string();
+        if name.contains('\\') {
+            return Err(bad(fmu, format!(
+                "entry \"{name}\" separates its folders with '\\'; ZIP archives (and FMI 2.0) use '/' (the archive was probably made on Windows by a tool that does not follow the ZIP format)"
+            )));
+        }
         if safe_relative(&name).is_none() || e.enclosed_name().is_none() {
             return Err(bad(fmu, format!("entry \"{name}\" points outside the extraction folder (absolute path or \"..\")")));
         }

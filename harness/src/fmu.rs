@@ -70,6 +70,8 @@ impl Fmu {
 
     /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
     pub fn open_within(path: &Path, budget: &mut archive::Budget) -> Result<Fmu, String> {
+        // The log is where the warnings below go.
+        fmu_log::install();
         let extracted = archive::extract(path, budget)?;
         let xml_path = extracted.path().join("modelDescription.xml");
         if let Ok(meta) = std::fs::metadata(&xml_path) {
@@ -152,7 +154,16 @@ impl Fmu {
                 absent.join(", ")
             ));
         }
-        let version = unsafe { CStr::from_ptr(binding.fmi2GetVersion()) }
+        // SAFETY: the function exists (checked above) and takes no arguments.
+        let version = unsafe { binding.fmi2GetVersion() };
+        if version.is_null() {
+            return Err(format!(
+                "{}: fmi2GetVersion returned NULL instead of \"2.0\"",
+                path.display()
+            ));
+        }
+        // SAFETY: non-null, and the standard makes it a NUL-terminated string.
+        let version = unsafe { CStr::from_ptr(version) }
             .to_string_lossy()
             .into_owned();
         if !version.starts_with("2.") {
@@ -462,6 +473,28 @@ impl Instance {
                 "{}: String variable \"{}\" cannot be set from a number",
                 self.name, v.name
             ))),
+        }
+    }
+
+    /// Sets one variable to a value checked against its type.
+    pub fn set_given(
+        &self,
+        v: &ScalarVariable,
+        value: &crate::scenario::Given,
+    ) -> Result<(), CallError> {
+        use crate::scenario::Given;
+        let vr = [v.value_reference];
+        match value {
+            Given::Real(x) => self.set_real(&vr, &[*x]),
+            Given::Integer(i) => self.set_integer(&vr, &[*i]),
+            Given::Boolean(b) => self.set_boolean(&vr, &[*b as i32]),
+            Given::Text(t) => {
+                let c = cstr(t);
+                self.check("fmi2SetString", unsafe {
+                    self.b()
+                        .fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
+                })
+            }
         }
     }
 

@@ -52,6 +52,11 @@ pub fn set_verbose(on: bool) {
     VERBOSE.store(on, Ordering::Relaxed);
 }
 
+/// Whether every FMU log line is printed: FMUs are then instantiated with loggingOn.
+pub fn verbose() -> bool {
+    VERBOSE.load(Ordering::Relaxed)
+}
+
 /// The last log lines of `instance`, formatted to end an error message ("" if none).
 pub fn last_lines(instance: &str) -> String {
     let last = LAST.lock().unwrap_or_else(|e| e.into_inner());

@@ -200,11 +200,9 @@ impl System {
             m.instance.setup_experiment(s.tolerance, s.start, stop)?;
             for (name, value) in &spec.parameters {
                 let v = m.fmu.variable(name).expect("checked in build");
-                m.instance.set(v, value.as_f64()).map_err(|e| {
-                    format!(
-                        "[[fmu]] \"{}\": setting {name} = {:?}: {e}",
-                        spec.name, value
-                    )
+                let given = value.for_type(v.kind)?;
+                m.instance.set_given(v, &given).map_err(|e| {
+                    format!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
                 })?;
             }
         }

@@ -176,6 +176,12 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
                 )
             })?;
             validate_start_value(&spec.name, name, v)?;
+            spec.parameters[name].for_type(v.kind).map_err(|e| {
+                format!(
+                    "[[fmu]] \"{}\": {name} = {}: {e}",
+                    spec.name, spec.parameters[name]
+                )
+            })?;
         }
     }
     Ok(Resolved {
@@ -229,6 +235,11 @@ fn validate_connection(
 fn validate_start_value(instance: &str, name: &str, v: &ScalarVariable) -> Result<(), String> {
     if v.settable_before_initialization() {
         return Ok(());
+    }
+    if v.variability == model_description::Variability::Constant {
+        return Err(format!(
+            "[[fmu]] \"{instance}\": \"{name}\" is a constant: its value is the FMU's and cannot be set"
+        ));
     }
     let initial = v
         .effective_initial()
@@ -459,6 +470,10 @@ mod tests {
              <ScalarVariable name=\"x\" valueReference=\"3\" causality=\"output\"><Real unit=\"A\"/></ScalarVariable>\
              <ScalarVariable name=\"k\" valueReference=\"4\" causality=\"parameter\" variability=\"fixed\"><Real start=\"1\"/></ScalarVariable>\
              <ScalarVariable name=\"k2\" valueReference=\"5\" causality=\"calculatedParameter\" variability=\"fixed\" initial=\"calculated\"><Real/></ScalarVariable>\
+             <ScalarVariable name=\"on\" valueReference=\"6\" causality=\"parameter\" variability=\"fixed\"><Boolean start=\"false\"/></ScalarVariable>\
+             <ScalarVariable name=\"n\" valueReference=\"7\" causality=\"parameter\" variability=\"fixed\"><Integer start=\"1\"/></ScalarVariable>\
+             <ScalarVariable name=\"label\" valueReference=\"8\" causality=\"parameter\" variability=\"fixed\"><String start=\"x\"/></ScalarVariable>\
+             <ScalarVariable name=\"g\" valueReference=\"9\" causality=\"parameter\" variability=\"constant\"><Real start=\"9.81\"/></ScalarVariable>\
              </ModelVariables>\
              <ModelStructure><Outputs>{outputs}</Outputs></ModelStructure>\
              </fmiModelDescription>"
@@ -617,6 +632,53 @@ mod tests {
         assert!(resolve(&s, &members)
             .unwrap_err()
             .contains("has no variable \"q\""));
+    }
+
+    #[test]
+    fn a_start_value_must_have_the_type_of_its_variable() {
+        let g = gain(false, false);
+        let members = [Named { name: "a", md: &g }, Named { name: "b", md: &g }];
+        let cases = [
+            (
+                "on = 2.5",
+                "on = 2.5: a Boolean variable takes true or false, not 2.5",
+            ),
+            (
+                "on = 1",
+                "on = 1: a Boolean variable takes true or false, not 1",
+            ),
+            (
+                "n = 2.5",
+                "n = 2.5: an Integer variable takes a whole number",
+            ),
+            (
+                "n = 3000000000",
+                "n = 3000000000: an Integer variable takes a whole number",
+            ),
+            (
+                "k = true",
+                "k = true: a Real variable takes a number, not true",
+            ),
+            (
+                "label = 1.0",
+                "label = 1.0: a String variable takes a string, not 1.0",
+            ),
+            (
+                "g = 9.0",
+                "\"g\" is a constant: its value is the FMU's and cannot be set",
+            ),
+        ];
+        for (set, expected) in cases {
+            let mut s = scenario("");
+            s.fmus[0].parameters = toml::from_str(set).unwrap();
+            let e = resolve(&s, &members).unwrap_err();
+            assert!(e.contains(expected), "{set}: {e}");
+            assert!(!e.contains("Number(") && !e.contains("Float("), "{e}");
+        }
+        let mut s = scenario("");
+        s.fmus[0].parameters =
+            toml::from_str("on = true\nn = 3.0\nk = 2\nlabel = \"text\"").unwrap();
+        assert!(resolve(&s, &members).is_ok());
     }
 
     #[test]

@@ -5,20 +5,70 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// A value given to a parameter or start value.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+/// A value given to a parameter or start value, as the TOML file types it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
 pub enum Value {
     Bool(bool),
-    Number(f64),
+    Integer(i64),
+    Float(f64),
+    Text(String),
+}
+
+/// A value checked against the type of the variable it is for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Given {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    Text(String),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Float(x) => write!(f, "{x:?}"),
+            Value::Text(t) => write!(f, "{t:?}"),
+        }
+    }
 }
 
 impl Value {
-    pub fn as_f64(self) -> f64 {
-        match self {
-            Value::Bool(b) => b as i32 as f64,
-            Value::Number(x) => x,
-        }
+    /// The value for a variable of type `kind`, or why it cannot be: a Real takes a number, an
+    /// Integer a whole number in the Int32 range, a Boolean true or false, a String a string.
+    pub fn for_type(&self, kind: model_description::VariableType) -> Result<Given, String> {
+        use model_description::VariableType as T;
+        let given = match (kind, self) {
+            (T::Real, Value::Float(x)) => Some(Given::Real(*x)),
+            (T::Real, Value::Integer(i)) => Some(Given::Real(*i as f64)),
+            (T::Integer | T::Enumeration, Value::Integer(i)) => {
+                i32::try_from(*i).ok().map(Given::Integer)
+            }
+            (T::Integer | T::Enumeration, Value::Float(x)) => {
+                (x.fract() == 0.0 && *x >= i32::MIN as f64 && *x <= i32::MAX as f64)
+                    .then_some(Given::Integer(*x as i32))
+            }
+            (T::Boolean, Value::Bool(b)) => Some(Given::Boolean(*b)),
+            (T::String, Value::Text(t)) => Some(Given::Text(t.clone())),
+            _ => None,
+        };
+        given.ok_or_else(|| {
+            let wanted = match kind {
+                T::Real => "a number",
+                T::Integer | T::Enumeration => "a whole number from -2147483648 to 2147483647",
+                T::Boolean => "true or false",
+                T::String => "a string",
+            };
+            let name = kind.element();
+            let a = if name.starts_with(['E', 'I']) {
+                "an"
+            } else {
+                "a"
+            };
+            format!("{a} {name} variable takes {wanted}, not {self}")
+        })
     }
 }
 

@@ -7,7 +7,7 @@
 
 use crate::archive::{self, Budget, Extracted};
 use crate::master::System;
-use crate::scenario::{Scenario, Value};
+use crate::scenario::{Given, Scenario, Value};
 use model_description::{format_f64, VariableType};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
@@ -154,13 +154,11 @@ pub fn export(
                     .variable(pname)
                     .expect("checked when the system was built");
                 start(&mut w, "ssv:Parameter", &[("name", pname)], false);
-                let text = match (v.kind, value) {
-                    (VariableType::Boolean, Value::Bool(b)) => b.to_string(),
-                    (VariableType::Boolean, Value::Number(x)) => (*x != 0.0).to_string(),
-                    (VariableType::Integer | VariableType::Enumeration, x) => {
-                        (x.as_f64().round() as i64).to_string()
-                    }
-                    (_, x) => format_f64(x.as_f64()),
+                let text = match value.for_type(v.kind)? {
+                    Given::Real(x) => format_f64(x),
+                    Given::Integer(i) => i.to_string(),
+                    Given::Boolean(b) => b.to_string(),
+                    Given::Text(t) => t,
                 };
                 let el = type_element(v.kind).replace("ssc:", "ssv:");
                 start(&mut w, &el, &[("value", &text)], true);
@@ -339,20 +337,26 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                     _ => n,
                 })
             }
-            "Real" | "Integer" | "Boolean" if parameter.is_some() => {
+            kind @ ("Real" | "Integer" | "Boolean" | "String") if parameter.is_some() => {
                 let v = attr("value").ok_or_else(|| {
                     format!("{}: parameter {:?} has no value", path.display(), parameter)
                 })?;
-                let value = match v.as_str() {
-                    "true" => Value::Bool(true),
-                    "false" => Value::Bool(false),
-                    x => Value::Number(x.parse().map_err(|_| {
-                        format!(
-                            "{}: parameter {:?} = \"{x}\" is not a number",
-                            path.display(),
-                            parameter
-                        )
-                    })?),
+                let bad = || {
+                    format!(
+                        "{}: parameter {:?} = \"{v}\" is not a {kind} value",
+                        path.display(),
+                        parameter
+                    )
+                };
+                let value = match kind {
+                    "Real" => Value::Float(v.parse().map_err(|_| bad())?),
+                    "Integer" => Value::Integer(v.parse().map_err(|_| bad())?),
+                    "Boolean" => match v.as_str() {
+                        "true" | "1" => Value::Bool(true),
+                        "false" | "0" => Value::Bool(false),
+                        _ => return Err(bad()),
+                    },
+                    _ => Value::Text(v.clone()),
                 };
                 parameters.push((parameter.clone().expect("checked"), value));
             }
@@ -391,7 +395,9 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
             .map(|(p, v)| {
                 let value = match v {
                     Value::Bool(b) => toml::Value::Boolean(*b),
-                    Value::Number(x) => toml::Value::Float(*x),
+                    Value::Integer(i) => toml::Value::Integer(*i),
+                    Value::Float(x) => toml::Value::Float(*x),
+                    Value::Text(t) => toml::Value::String(t.clone()),
                 };
                 (p.to_string(), value)
             })

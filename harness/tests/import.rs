@@ -692,3 +692,61 @@ fn an_ssp_names_nothing_outside_itself() {
     );
     assert!(harness::ssp::load(&good).is_ok());
 }
+
+#[test]
+fn a_backslash_entry_is_named_as_such() {
+    let fmu = rewritten(keep, &[("resources\\data.txt", b"x")]);
+    let e = Fmu::open(fmu.path()).err().unwrap();
+    assert!(
+        e.contains("entry \"resources\\data.txt\" separates its folders with '\\'; ZIP archives (and FMI 2.0) use '/'"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
+    // A binary with every function a master needs, whose fmi2GetVersion returns NULL.
+    let dir = tempfile::tempdir().unwrap();
+    let c = dir.path().join("null.c");
+    let mut src =
+        String::from("#include <stddef.h>\nconst char* fmi2GetVersion(void) { return NULL; }\n");
+    for f in [
+        "fmi2Instantiate",
+        "fmi2FreeInstance",
+        "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode",
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2GetReal",
+        "fmi2SetReal",
+        "fmi2GetInteger",
+        "fmi2SetInteger",
+        "fmi2GetBoolean",
+        "fmi2SetBoolean",
+        "fmi2DoStep",
+    ] {
+        src += &format!("int {f}(void) {{ return 3; }}\n");
+    }
+    std::fs::write(&c, src).unwrap();
+    let so = dir.path().join("null.so");
+    let built = std::process::Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(&c)
+        .status()
+        .unwrap();
+    assert!(built.success());
+    let lib = std::fs::read(&so).unwrap();
+    let fmu = rewritten(
+        |n, b| {
+            if n == "binaries/linux64/Gain.so" {
+                keep(n, lib.clone())
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(fmu.path()).err().unwrap();
+    assert!(e.contains("fmi2GetVersion returned NULL"), "{e}");
+}
