@@ -87,6 +87,22 @@ pub fn safe_relative(name: &str) -> Option<PathBuf> {
     Some(out)
 }
 
+/// The number of entries the end-of-central-directory record of the archive declares (None if
+/// it cannot be read, or for ZIP64, whose count is elsewhere).
+fn directory_entries(fmu: &Path) -> Option<u64> {
+    use std::io::{Seek, SeekFrom};
+    let mut f = fs::File::open(fmu).ok()?;
+    let len = f.metadata().ok()?.len();
+    // The record is 22 bytes, followed by a comment of up to 65535.
+    let tail = len.min(22 + 65_535);
+    f.seek(SeekFrom::Start(len - tail)).ok()?;
+    let mut buf = Vec::with_capacity(tail as usize);
+    f.take(tail).read_to_end(&mut buf).ok()?;
+    let at = buf.windows(4).rposition(|w| w == b"PK\x05\x06")?;
+    let total = u16::from_le_bytes(buf.get(at + 10..at + 12)?.try_into().ok()?);
+    (total != 0xFFFF).then_some(total as u64)
+}
+
 /// Extracts `fmu` into a new private folder after checking every entry, within `budget`.
 pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
     let limits = budget.limits;
@@ -103,8 +119,21 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
             ),
         ));
     }
+    // The zip crate keeps one entry per name; the directory's own count tells of the others.
+    if let Some(n) = directory_entries(fmu) {
+        if n != zip.len() as u64 {
+            return Err(bad(
+                fmu,
+                format!(
+                    "its directory lists {n} entries but only {} distinct names: a name is in the archive twice (which one is meant?)",
+                    zip.len()
+                ),
+            ));
+        }
+    }
     // Check the whole table of contents before writing anything.
     let (mut declared, mut compressed) = (0u64, 0u64);
+    let mut names = std::collections::HashSet::new();
     for i in 0..zip.len() {
         let e = zip
             .by_index_raw(i)
@@ -117,6 +146,12 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
         }
         if safe_relative(&name).is_none() || e.enclosed_name().is_none() {
             return Err(bad(fmu, format!("entry \"{name}\" points outside the extraction folder (absolute path or \"..\")")));
+        }
+        if !names.insert(name.trim_end_matches('/').to_string()) {
+            return Err(bad(
+                fmu,
+                format!("entry \"{name}\" is in the archive twice (which one is meant?)"),
+            ));
         }
         if e.is_symlink() {
             return Err(bad(fmu, format!("entry \"{name}\" is a symbolic link")));

@@ -92,6 +92,19 @@ impl Fmu {
         })?;
         let md =
             model_description::from_xml(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let ambiguous = model_description::ambiguities(&md);
+        if !ambiguous.is_empty() {
+            return Err(format!(
+                "{}: modelDescription.xml is ambiguous: {}",
+                path.display(),
+                ambiguous.join("; ")
+            ));
+        }
+        // What breaks the standard without making the FMU ambiguous: other tools load such
+        // FMUs, so the harness warns and goes on.
+        for p in model_description::problems(&md) {
+            log::warn!(target: "heli", "{}: modelDescription.xml: {p}", path.display());
+        }
         let Some(cs) = &md.co_simulation else {
             return Err(format!(
                 "{}: \"{}\" is not a co-simulation FMU (its modelDescription.xml has no <CoSimulation> element)",

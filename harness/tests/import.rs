@@ -750,3 +750,40 @@ fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
     let e = Fmu::open(fmu.path()).err().unwrap();
     assert!(e.contains("fmi2GetVersion returned NULL"), "{e}");
 }
+
+#[test]
+fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
+    // Two entries of the same name: made as a.txt and b.txt, then renamed in the bytes.
+    let fmu = rewritten(
+        keep,
+        &[("resources/a.txt", b"one"), ("resources/b.txt", b"two")],
+    );
+    let bytes = std::fs::read(fmu.path()).unwrap();
+    let mut twice = bytes.clone();
+    let (from, to) = (b"resources/b.txt", b"resources/a.txt");
+    let mut i = 0;
+    while let Some(p) = twice[i..].windows(from.len()).position(|w| w == from) {
+        twice[i + p..i + p + from.len()].copy_from_slice(to);
+        i += p + from.len();
+    }
+    std::fs::write(fmu.path(), &twice).unwrap();
+    let e = Fmu::open(fmu.path()).err().unwrap();
+    assert!(e.contains("twice") || e.contains("Duplicate"), "{e}");
+    // A variable name used twice.
+    let dup = rewritten(
+        |n, b| {
+            if n == "modelDescription.xml" {
+                let t = String::from_utf8(b).unwrap();
+                keep(n, t.replace("name=\"c\"", "name=\"k\"").into_bytes())
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    let e = Fmu::open(dup.path()).err().unwrap();
+    assert!(
+        e.contains("modelDescription.xml is ambiguous: variable name \"k\" is not unique"),
+        "{e}"
+    );
+}

@@ -3,16 +3,26 @@
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
 
+/// The breaches that leave a description ambiguous, so that an importer would have to pick one
+/// meaning: a variable name used twice.
+pub fn ambiguities(md: &ModelDescription) -> Vec<String> {
+    let mut names = HashSet::new();
+    md.model_variables
+        .iter()
+        .filter(|v| !names.insert(v.name.as_str()))
+        .map(|v| format!("variable name \"{}\" is not unique", v.name))
+        .collect()
+}
+
 /// Every breach of the standard's consistency rules, as sentences; empty when there is none.
 ///
 /// Checks unique names, unique value references per type, allowed causality/variability/initial
 /// combinations, start values where required or forbidden, declared units, and that
 /// ModelStructure lists each output once and exactly the initial unknowns.
 pub fn problems(md: &ModelDescription) -> Vec<String> {
-    let mut out = Vec::new();
+    let mut out = ambiguities(md);
     // Maps rather than searches: descriptions from other tools have tens of thousands of
     // variables, many of them aliases.
-    let mut names = HashSet::new();
     let mut refs: HashMap<(VariableType, u32), &ScalarVariable> = HashMap::new();
     let units: HashSet<&str> = md
         .unit_definitions
@@ -20,8 +30,12 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
         .map(|u| u.name.as_str())
         .collect();
     for v in &md.model_variables {
-        if !names.insert(v.name.as_str()) {
-            out.push(format!("variable name \"{}\" is not unique", v.name));
+        if v.variability == Variability::Continuous && v.kind != VariableType::Real {
+            out.push(format!(
+                "\"{}\" is {} and continuous; only Real variables can be continuous",
+                v.name,
+                v.kind.element()
+            ));
         }
         let key = (v.kind, v.value_reference);
         if let Some(other) = refs.get(&key) {

@@ -10,7 +10,7 @@ mod read;
 mod types;
 mod write;
 
-pub use check::problems;
+pub use check::{ambiguities, problems};
 pub use read::{from_xml, ReadError};
 pub use types::*;
 pub use write::{format_f64, to_xml};

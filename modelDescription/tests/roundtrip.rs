@@ -346,3 +346,28 @@ fn a_description_nested_without_bound_is_refused_not_a_stack_overflow() {
     assert!(e.message.contains("nested deeper than 64 levels"), "{e}");
     assert_eq!((e.line, e.element.as_str()), (2, "a"), "{e}");
 }
+
+#[test]
+fn a_name_used_twice_is_ambiguous_and_a_continuous_integer_is_a_problem() {
+    let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n<ModelVariables>\n\
+        <ScalarVariable name=\"x\" valueReference=\"1\" causality=\"parameter\" variability=\"fixed\"><Real start=\"1\"/></ScalarVariable>\n\
+        <ScalarVariable name=\"x\" valueReference=\"2\" causality=\"parameter\" variability=\"fixed\"><Real start=\"2\"/></ScalarVariable>\n\
+        <ScalarVariable name=\"n\" valueReference=\"1\" causality=\"local\" variability=\"continuous\"><Integer/></ScalarVariable>\n\
+        </ModelVariables>\n<ModelStructure/>\n</fmiModelDescription>\n";
+    let md = from_xml(xml).unwrap();
+    assert_eq!(
+        model_description::ambiguities(&md),
+        ["variable name \"x\" is not unique"]
+    );
+    let p = problems(&md);
+    assert!(
+        p.contains(&"variable name \"x\" is not unique".to_string()),
+        "{p:?}"
+    );
+    assert!(
+        p.contains(
+            &"\"n\" is Integer and continuous; only Real variables can be continuous".to_string()
+        ),
+        "{p:?}"
+    );
+}
