@@ -38,6 +38,10 @@ pub enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Stop the run if it has not ended after this many seconds of wall time (an FMU that
+        /// hangs).
+        #[arg(long, value_name = "SECONDS")]
+        timeout: Option<f64>,
     },
     /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
     /// under resources/), which fmpy.ssp, ecospy and `heli run` can run.

@@ -5,6 +5,7 @@ mod args;
 mod commands;
 mod dist;
 mod run;
+mod supervise;
 
 use args::{Cli, Command};
 use clap::Parser;
@@ -21,7 +22,15 @@ fn main() -> ExitCode {
             out,
             quiet,
             json,
-        } => run::run(&scenario, &out, quiet, json),
+            timeout,
+        } => {
+            if std::env::var_os(supervise::CHILD).is_some() {
+                supervise::install_crash_reports();
+                run::run(&scenario, &out, quiet, json)
+            } else {
+                return finish(supervise::run_supervised(&out, timeout));
+            }
+        }
         Command::Check {
             result,
             reference,
@@ -32,8 +41,12 @@ fn main() -> ExitCode {
         } => commands::check(&result, &reference, abs, rel, band, &vars),
         Command::Ssp { scenario, out } => commands::export_ssp(&scenario, &out),
     };
+    finish(result.map(|()| ExitCode::SUCCESS))
+}
+
+fn finish(result: anyhow::Result<ExitCode>) -> ExitCode {
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("heli: {e:#}");
             ExitCode::FAILURE

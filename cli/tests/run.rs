@@ -204,3 +204,137 @@ fn every_fmu_that_needs_its_tool_is_named_and_verbose_turns_the_fmus_logging_on(
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("[first] info: fmi2DoStep"), "{err}");
 }
+
+/// Gain.fmu with its binary replaced by a C stub whose fmi2DoStep runs `do_step` (every other
+/// function a master calls succeeds), at `to`.
+fn stub_fmu(dir: &Path, to: &Path, do_step: &str) {
+    use std::io::{Read, Write};
+    let c = dir.join("stub.c");
+    let mut src = String::from(
+        "#include <stddef.h>\n#include <stdint.h>\n\
+         const char* fmi2GetVersion(void) { return \"2.0\"; }\n\
+         void* fmi2Instantiate(void) { return (void*)(intptr_t)1; }\n\
+         void fmi2FreeInstance(void* c) { (void)c; }\n",
+    );
+    for f in [
+        "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode",
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2GetReal",
+        "fmi2SetReal",
+        "fmi2GetInteger",
+        "fmi2SetInteger",
+        "fmi2GetBoolean",
+        "fmi2SetBoolean",
+    ] {
+        src += &format!("int {f}(void) {{ return 0; }}\n");
+    }
+    src += &format!("int fmi2DoStep(void) {{ {do_step} return 0; }}\n");
+    std::fs::write(&c, src).unwrap();
+    let so = dir.join("stub.so");
+    let built = Command::new("cc")
+        .args(["-shared", "-fPIC", "-O0", "-o"])
+        .arg(&so)
+        .arg(&c)
+        .status()
+        .unwrap();
+    assert!(built.success());
+    let lib = std::fs::read(&so).unwrap();
+    let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
+    let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    for i in 0..src.len() {
+        let mut e = src.by_index(i).unwrap();
+        let name = e.name().to_string();
+        let mut bytes = Vec::new();
+        e.read_to_end(&mut bytes).unwrap();
+        if name == "binaries/linux64/Gain.so" {
+            bytes = lib.clone();
+        }
+        w.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        w.write_all(&bytes).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+/// heli run on a one-FMU scenario of `fmu`, with TMPDIR set to `tmp`; the child process.
+fn run_in(tmp: &Path, fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
+    let s = tmp.parent().unwrap().join("s.toml");
+    std::fs::write(
+        &s,
+        format!(
+            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\n",
+            fmu.display()
+        ),
+    )
+    .unwrap();
+    Command::new(env!("CARGO_BIN_EXE_heli"))
+        .args(["run", "--quiet", "--out", out.to_str().unwrap()])
+        .args(extra)
+        .arg(&s)
+        .env("TMPDIR", tmp)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn finished(child: std::process::Child) -> (i32, String) {
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn an_fmu_that_crashes_is_named_with_its_call_and_leaves_no_temporary_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let fmu = dir.path().join("crash.fmu");
+    stub_fmu(dir.path(), &fmu, "volatile int *p = NULL; *p = 1;");
+    let (code, err) = finished(run_in(&tmp, &fmu, &dir.path().join("out"), &[]));
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("heli: memory fault (SIGSEGV) during fmi2DoStep of FMU instance \"g\"")
+            && err.contains("the run died of signal 11"),
+        "{err}"
+    );
+    assert_eq!(files(&tmp), Vec::<String>::new(), "temporary folders left");
+}
+
+#[test]
+fn an_fmu_that_hangs_is_stopped_by_the_timeout_and_a_stop_signal_cleans_up_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let fmu = dir.path().join("hang.fmu");
+    stub_fmu(dir.path(), &fmu, "for (;;) {}");
+    let out = dir.path().join("out");
+    let started = std::time::Instant::now();
+    let (code, err) = finished(run_in(&tmp, &fmu, &out, &["--timeout", "0.5"]));
+    assert_ne!(code, 0);
+    assert!(started.elapsed().as_secs_f64() < 10.0);
+    assert!(
+        err.contains("heli: stopped during fmi2DoStep of FMU instance \"g\"")
+            && err.contains("did not end within --timeout 0.5 s"),
+        "{err}"
+    );
+    assert_eq!(files(&tmp), Vec::<String>::new(), "temporary folders left");
+    // SIGTERM to heli itself while the FMU hangs.
+    let child = run_in(&tmp, &fmu, &out, &[]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let (code, err) = finished(child);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("stopped by SIGTERM before the run ended"),
+        "{err}"
+    );
+    assert_eq!(files(&tmp), Vec::<String>::new(), "temporary folders left");
+}

@@ -11,6 +11,8 @@ pub mod api;
 pub mod calls;
 pub mod description;
 pub mod docs;
+#[cfg(feature = "testing")]
+pub mod fuzz;
 pub mod instance;
 pub mod logging;
 pub mod model;

@@ -47,6 +47,14 @@ pub fn callbacks() -> fmi2CallbackFunctions {
     }
 }
 
+/// Drops the lines logged so far under `instance_name` (a long test keeps memory flat).
+pub fn forget_lines(instance_name: &str) {
+    LINES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|(t, _, _)| t != instance_name);
+}
+
 /// Every line logged so far under `instance_name`.
 pub fn lines_of(instance_name: &str) -> Vec<String> {
     LINES

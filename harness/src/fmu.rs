@@ -36,6 +36,57 @@ required!(
     fmi2GetVersion,
 );
 
+/// The FMI call in progress, so that a supervisor can say which FMU and which call died. It is
+/// read from a signal handler, so it is kept in plain atomics: where the instance name and the
+/// function name are, and how long. Only the thread that runs the system writes it.
+pub mod in_progress {
+    use std::sync::atomic::{AtomicPtr, AtomicUsize, Ordering::Relaxed};
+
+    static INSTANCE: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
+    static INSTANCE_LEN: AtomicUsize = AtomicUsize::new(0);
+    static FUNCTION: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
+    static FUNCTION_LEN: AtomicUsize = AtomicUsize::new(0);
+
+    /// Marks `function` of `instance` as the call in progress.
+    #[inline]
+    pub fn mark(instance: &str, function: &'static str) {
+        INSTANCE_LEN.store(0, Relaxed);
+        INSTANCE.store(instance.as_ptr() as *mut u8, Relaxed);
+        FUNCTION.store(function.as_ptr() as *mut u8, Relaxed);
+        FUNCTION_LEN.store(function.len(), Relaxed);
+        INSTANCE_LEN.store(instance.len(), Relaxed);
+    }
+
+    /// No call is in progress.
+    #[inline]
+    pub fn clear() {
+        FUNCTION.store(std::ptr::null_mut(), Relaxed);
+        INSTANCE.store(std::ptr::null_mut(), Relaxed);
+    }
+
+    /// The bytes of the instance name and the function of the call in progress (empty if
+    /// none).
+    ///
+    /// # Safety
+    /// The instance whose call was marked is still alive (true while that call runs, and in a
+    /// signal handler on the thread that made it).
+    pub unsafe fn current() -> (&'static [u8], &'static [u8]) {
+        let (i, il) = (INSTANCE.load(Relaxed), INSTANCE_LEN.load(Relaxed));
+        let (f, fl) = (FUNCTION.load(Relaxed), FUNCTION_LEN.load(Relaxed));
+        if i.is_null() || f.is_null() {
+            return (&[], &[]);
+        }
+        // SAFETY: the pointers and lengths were stored from live strings (the caller's
+        // contract for the instance name; function names are 'static).
+        unsafe {
+            (
+                std::slice::from_raw_parts(i, il),
+                std::slice::from_raw_parts(f, fl),
+            )
+        }
+    }
+}
+
 /// The largest modelDescription.xml read (tools write a few MB for large models).
 const MAX_DESCRIPTION: u64 = 256 << 20;
 
@@ -211,6 +262,7 @@ impl Fmu {
         let uri = file_uri(&resources);
         let (n, g, r) = (cstr(name), cstr(&self.md.guid), cstr(&uri));
         let b = &self.inner.binding;
+        in_progress::mark(name, "fmi2Instantiate");
         let c = unsafe {
             b.fmi2Instantiate(
                 n.as_ptr(),
@@ -222,6 +274,7 @@ impl Fmu {
                 logging_on as i32,
             )
         };
+        in_progress::clear();
         if c.is_null() {
             return Err(format!(
                 "{}: fmi2Instantiate of \"{name}\" returned NULL{}",
@@ -298,6 +351,19 @@ const STATUS: [&str; 6] = [
 ];
 
 impl Instance {
+    /// Calls `function` through `f`, marked as the call in progress, and checks its status.
+    #[inline]
+    fn call(
+        &self,
+        function: &'static str,
+        f: impl FnOnce(&Fmi2Binding) -> fmi2Status,
+    ) -> Result<(), CallError> {
+        in_progress::mark(&self.name, function);
+        let status = f(self.b());
+        in_progress::clear();
+        self.check(function, status)
+    }
+
     #[inline]
     fn check(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
         if status == fmi2Status_fmi2OK {
@@ -342,6 +408,7 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), CallError> {
+        in_progress::mark(&self.name, "fmi2SetupExperiment");
         let s = unsafe {
             self.b().fmi2SetupExperiment(
                 self.component,
@@ -352,30 +419,31 @@ impl Instance {
                 stop.unwrap_or(0.0),
             )
         };
+        in_progress::clear();
         self.check("fmi2SetupExperiment", s)
     }
 
     pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
-        self.check("fmi2EnterInitializationMode", unsafe {
-            self.b().fmi2EnterInitializationMode(self.component)
+        self.call("fmi2EnterInitializationMode", |b| unsafe {
+            b.fmi2EnterInitializationMode(self.component)
         })
     }
 
     pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
-        self.check("fmi2ExitInitializationMode", unsafe {
-            self.b().fmi2ExitInitializationMode(self.component)
+        self.call("fmi2ExitInitializationMode", |b| unsafe {
+            b.fmi2ExitInitializationMode(self.component)
         })
     }
 
     pub fn terminate(&self) -> Result<(), CallError> {
-        self.check("fmi2Terminate", unsafe {
-            self.b().fmi2Terminate(self.component)
+        self.call("fmi2Terminate", |b| unsafe {
+            b.fmi2Terminate(self.component)
         })
     }
 
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
-        self.check("fmi2DoStep", unsafe {
-            self.b().fmi2DoStep(self.component, t, h, 1)
+        self.call("fmi2DoStep", |b| unsafe {
+            b.fmi2DoStep(self.component, t, h, 1)
         })
     }
 
@@ -406,44 +474,38 @@ impl Instance {
     }
 
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
-        self.check("fmi2GetReal", unsafe {
-            self.b()
-                .fmi2GetReal(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        self.call("fmi2GetReal", |b| unsafe {
+            b.fmi2GetReal(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
-        self.check("fmi2SetReal", unsafe {
-            self.b()
-                .fmi2SetReal(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        self.call("fmi2SetReal", |b| unsafe {
+            b.fmi2SetReal(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
     pub fn get_integer(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
-        self.check("fmi2GetInteger", unsafe {
-            self.b()
-                .fmi2GetInteger(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        self.call("fmi2GetInteger", |b| unsafe {
+            b.fmi2GetInteger(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
-        self.check("fmi2SetInteger", unsafe {
-            self.b()
-                .fmi2SetInteger(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        self.call("fmi2SetInteger", |b| unsafe {
+            b.fmi2SetInteger(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
     pub fn get_boolean(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
-        self.check("fmi2GetBoolean", unsafe {
-            self.b()
-                .fmi2GetBoolean(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        self.call("fmi2GetBoolean", |b| unsafe {
+            b.fmi2GetBoolean(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     pub fn set_boolean(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
-        self.check("fmi2SetBoolean", unsafe {
-            self.b()
-                .fmi2SetBoolean(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        self.call("fmi2SetBoolean", |b| unsafe {
+            b.fmi2SetBoolean(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
@@ -503,9 +565,8 @@ impl Instance {
             Given::Boolean(b) => self.set_boolean(&vr, &[*b as i32]),
             Given::Text(t) => {
                 let c = cstr(t);
-                self.check("fmi2SetString", unsafe {
-                    self.b()
-                        .fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
+                self.call("fmi2SetString", |b| unsafe {
+                    b.fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
                 })
             }
         }
@@ -518,7 +579,9 @@ impl Instance {
 
     fn release(&mut self) {
         if !self.freed {
+            in_progress::mark(&self.name, "fmi2FreeInstance");
             unsafe { self.b().fmi2FreeInstance(self.component) };
+            in_progress::clear();
             self.freed = true;
         }
     }

@@ -1,0 +1,215 @@
+//! `heli run` in a child process: an FMU that crashes (a segfault, an abort) or hangs takes
+//! only the child with it. The parent gives the child a private temporary folder (TMPDIR), so
+//! that every extraction lands there; it removes that folder and any half-written result
+//! whatever happens, says which FMU and which call died, and enforces `--timeout`. SIGINT,
+//! SIGTERM and SIGHUP stop the child and clean up too.
+
+use anyhow::{anyhow, Context, Result};
+use std::path::Path;
+use std::process::{Child, Command, ExitCode, ExitStatus};
+use std::sync::atomic::{AtomicI32, Ordering};
+use std::time::{Duration, Instant};
+
+/// Set in the child's environment: run in this process, with the crash handlers.
+pub const CHILD: &str = "HELI_SUPERVISED_CHILD";
+
+/// The signal that asked the parent to stop, or 0.
+static STOP: AtomicI32 = AtomicI32::new(0);
+
+extern "C" fn stop_requested(signal: libc::c_int) {
+    STOP.store(signal, Ordering::SeqCst);
+}
+
+/// Installs `handler` for `signals` (SA_RESETHAND when `once`).
+fn on_signals(signals: &[libc::c_int], handler: extern "C" fn(libc::c_int), once: bool) {
+    for &s in signals {
+        // SAFETY: a zeroed sigaction with a handler and an empty mask is a valid argument; the
+        // handlers only do async-signal-safe work (atomic stores, write, _exit, raise).
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = handler as usize;
+            libc::sigemptyset(&mut action.sa_mask);
+            action.sa_flags = if once { libc::SA_RESETHAND } else { 0 };
+            libc::sigaction(s, &action, std::ptr::null_mut());
+        }
+    }
+}
+
+/// Runs this program again with the same arguments as a supervised child; returns its exit
+/// code, or reports how it died.
+pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
+    let folder = tempfile::Builder::new()
+        .prefix("heli-run-")
+        .tempdir()
+        .context("cannot create a temporary folder for the run")?;
+    on_signals(
+        &[libc::SIGINT, libc::SIGTERM, libc::SIGHUP],
+        stop_requested,
+        false,
+    );
+    let exe = std::env::current_exe().context("cannot find the heli program to run the child")?;
+    let mut child = Command::new(exe)
+        .args(std::env::args_os().skip(1))
+        .env(CHILD, "1")
+        .env("TMPDIR", folder.path())
+        .spawn()
+        .context("cannot start the child process of the run")?;
+    let started = Instant::now();
+    let outcome = wait(&mut child, started, timeout);
+    // Whatever happened: nothing of the run stays in temporary folders, and no result file is
+    // left half written.
+    remove_partial_writes(out);
+    drop(folder);
+    match outcome? {
+        Ended::Exited(status) => Ok(ExitCode::from(status.code().unwrap_or(1) as u8)),
+        Ended::Signaled(signal) => Err(anyhow!(
+            "the run died of signal {signal} ({}); an FMU crashed (its call is named above); \
+             the temporary folders of the run are removed",
+            signal_name(signal)
+        )),
+        Ended::TimedOut(limit) => Err(anyhow!(
+            "the run did not end within --timeout {limit} s and was stopped (the call it was in is \
+             named above); the temporary folders of the run are removed"
+        )),
+        Ended::Stopped(signal) => Err(anyhow!(
+            "stopped by {} before the run ended; the temporary folders of the run are removed",
+            signal_name(signal)
+        )),
+    }
+}
+
+enum Ended {
+    Exited(ExitStatus),
+    Signaled(i32),
+    TimedOut(f64),
+    Stopped(i32),
+}
+
+fn wait(child: &mut Child, started: Instant, timeout: Option<f64>) -> Result<Ended> {
+    use std::os::unix::process::ExitStatusExt;
+    loop {
+        let stop = STOP.load(Ordering::SeqCst);
+        if let Some(status) = child
+            .try_wait()
+            .context("cannot wait for the run's child")?
+        {
+            return Ok(match status.signal() {
+                // A terminal's Ctrl-C reaches the child too.
+                Some(_) if stop != 0 => Ended::Stopped(stop),
+                Some(s) => Ended::Signaled(s),
+                None => Ended::Exited(status),
+            });
+        }
+        let late = timeout.filter(|&t| started.elapsed().as_secs_f64() > t);
+        if stop != 0 || late.is_some() {
+            end(child);
+            return Ok(match late {
+                Some(t) if stop == 0 => Ended::TimedOut(t),
+                _ => Ended::Stopped(stop),
+            });
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// SIGTERM (the child then names the call it was in), then SIGKILL after a second.
+fn end(child: &mut Child) {
+    // SAFETY: kill with a child's pid and a signal number has no memory effects.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let asked = Instant::now();
+    while asked.elapsed() < Duration::from_secs(1) {
+        if let Ok(Some(_)) = child.try_wait() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// Temporary files of results that were being written when the child died.
+fn remove_partial_writes(out: &Path) {
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with(".heli-") && name.ends_with(".part") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGSEGV => "SIGSEGV, a memory fault",
+        libc::SIGBUS => "SIGBUS, a bus error",
+        libc::SIGFPE => "SIGFPE, an arithmetic fault",
+        libc::SIGILL => "SIGILL, an illegal instruction",
+        libc::SIGABRT => "SIGABRT, an abort",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGINT => "SIGINT",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    }
+}
+
+/// In the child: on a crash, write which call of which FMU was in progress, then die of the
+/// same signal; on SIGTERM (the parent's timeout or stop), say where it was and exit.
+pub fn install_crash_reports() {
+    on_signals(
+        &[
+            libc::SIGSEGV,
+            libc::SIGBUS,
+            libc::SIGFPE,
+            libc::SIGILL,
+            libc::SIGABRT,
+        ],
+        crashed,
+        true,
+    );
+    on_signals(&[libc::SIGTERM], stopped, true);
+}
+
+/// Writes "heli: <what> during <function> of FMU instance \"<name>\"\n" to stderr with
+/// write(2) only.
+fn report(what: &[u8]) {
+    // SAFETY: current() is read on the thread that made the call (the contract).
+    let (instance, function) = unsafe { harness::fmu::in_progress::current() };
+    let mut parts: Vec<&[u8]> = vec![b"heli: ", what];
+    if function.is_empty() {
+        parts.push(b" outside any FMI call");
+    } else {
+        parts.extend([
+            b" during ".as_slice(),
+            function,
+            b" of FMU instance \"".as_slice(),
+            instance,
+            b"\"".as_slice(),
+        ]);
+    }
+    parts.push(b"\n");
+    for p in parts {
+        // SAFETY: write(2) is async-signal-safe; the buffers are valid for their lengths.
+        unsafe { libc::write(2, p.as_ptr() as *const libc::c_void, p.len()) };
+    }
+}
+
+extern "C" fn crashed(signal: libc::c_int) {
+    report(match signal {
+        libc::SIGSEGV => b"memory fault (SIGSEGV)",
+        libc::SIGBUS => b"bus error (SIGBUS)",
+        libc::SIGFPE => b"arithmetic fault (SIGFPE)",
+        libc::SIGILL => b"illegal instruction (SIGILL)",
+        _ => b"abort (SIGABRT)",
+    });
+    // SAFETY: the handler was reset (SA_RESETHAND): the signal now takes its default action.
+    unsafe { libc::raise(signal) };
+}
+
+extern "C" fn stopped(_: libc::c_int) {
+    report(b"stopped");
+    // SAFETY: _exit is async-signal-safe and ends the process at once.
+    unsafe { libc::_exit(1) };
+}
