@@ -92,6 +92,8 @@ fn write_results(
         .map(|v| {
             if v.var.kind == VariableType::Boolean {
                 "flag".into()
+            } else if v.var.kind == VariableType::String {
+                "text".into()
             } else {
                 v.var.unit.clone().unwrap_or_default()
             }

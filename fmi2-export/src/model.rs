@@ -94,15 +94,13 @@ impl<M> Variable<M> {
         )
     }
 
-    /// A continuous input.
+    /// An input: continuous, or discrete for an Integer or a Boolean.
     pub const fn input(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
-        Self::new(
-            name,
-            value_reference,
-            Causality::Input,
-            Variability::Continuous,
-            access,
-        )
+        let variability = match access {
+            Access::Real { .. } => Variability::Continuous,
+            _ => Variability::Discrete,
+        };
+        Self::new(name, value_reference, Causality::Input, variability, access)
     }
 
     /// An output computed from the states only (no direct feedthrough; see

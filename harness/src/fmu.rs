@@ -509,6 +509,23 @@ impl Instance {
         })
     }
 
+    /// Reads a String variable; a NULL from the FMU is an error naming it.
+    pub fn get_string(&self, v: &ScalarVariable) -> Result<String, CallError> {
+        let vr = [v.value_reference];
+        let mut p: fmi2String = std::ptr::null();
+        self.call("fmi2GetString", |b| unsafe {
+            b.fmi2GetString(self.component, vr.as_ptr(), 1, &mut p)
+        })?;
+        if p.is_null() {
+            return Err(CallError::Failed(format!(
+                "{}: fmi2GetString returned NULL for \"{}\"",
+                self.name, v.name
+            )));
+        }
+        // SAFETY: non-null, and a NUL-terminated string valid until the next call (FMI 2.0).
+        Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+
     /// Reads one variable of any numeric type as f64 (Booleans as 0 or 1).
     pub fn get(&self, v: &ScalarVariable) -> Result<f64, CallError> {
         let vr = [v.value_reference];

@@ -9,8 +9,9 @@
 use crate::fmu::{CallError, Fmu, Instance};
 use crate::plan::{self, Link, Named, Op, Plan, Resolved, VarRef, BATCH};
 pub use crate::results::{End, Run};
-use crate::scenario::Scenario;
+use crate::scenario::{Given, Scenario};
 use crate::signal::Source;
+use model_description::VariableType;
 
 /// An FMU instance of the system.
 pub struct Member {
@@ -28,6 +29,11 @@ pub struct System {
     plan: Vec<Op>,
     /// Value buffer: one slot per connected output.
     buffer: Vec<f64>,
+    /// The String values of the buffer's slots.
+    texts: Vec<String>,
+    /// The String values of one recorded row, and which recorded columns are Strings.
+    record_texts: Vec<String>,
+    text_columns: Vec<usize>,
     /// The connected output of each slot, for messages.
     slot_names: Vec<String>,
     /// The values of one batched get or set call.
@@ -121,6 +127,14 @@ impl System {
             inputs,
             plan,
             buffer: vec![0.0; slots],
+            texts: vec![String::new(); slots],
+            record_texts: vec![String::new(); recorded.len()],
+            text_columns: recorded
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.var.kind == VariableType::String)
+                .map(|(i, _)| i)
+                .collect(),
             slot_names,
             scratch: vec![0.0; BATCH],
             iterate,
@@ -139,6 +153,27 @@ impl System {
                     s.inputs[i].to
                 )));
             }
+            let fits = match to.var.kind {
+                VariableType::Boolean => x == 0.0 || x == 1.0,
+                VariableType::Integer | VariableType::Enumeration => {
+                    x.fract() == 0.0 && x >= i32::MIN as f64 && x <= i32::MAX as f64
+                }
+                _ => true,
+            };
+            if !fits && x.is_finite() {
+                return Err(CallError::Failed(format!(
+                    "input {} (-> {}) is {x}, but {} is {}: it takes {}",
+                    i + 1,
+                    s.inputs[i].to,
+                    s.inputs[i].to,
+                    to.var.kind.element(),
+                    if to.var.kind == VariableType::Boolean {
+                        "0 (false) or 1 (true)"
+                    } else {
+                        "whole numbers in the Int32 range"
+                    }
+                )));
+            }
             self.members[to.member].instance.set(&to.var, x)?;
         }
         let finite = (!s.allow_non_finite).then_some(&self.slot_names[..]);
@@ -147,6 +182,7 @@ impl System {
                 &self.members,
                 &self.plan,
                 &mut self.buffer,
+                &mut self.texts,
                 &mut self.scratch,
                 finite,
             );
@@ -157,6 +193,7 @@ impl System {
                 &self.members,
                 &self.plan,
                 &mut self.buffer,
+                &mut self.texts,
                 &mut self.scratch,
                 finite,
             )
@@ -181,16 +218,22 @@ impl System {
         )))
     }
 
-    fn record(&mut self, out: &mut Vec<f64>) -> Result<(), CallError> {
+    /// Appends the recorded values to `out`, and the recorded String values to `texts`.
+    fn record(&mut self, out: &mut Vec<f64>, texts: &mut Vec<String>) -> Result<(), CallError> {
         let start = out.len();
         out.resize(start + self.recorded.len(), 0.0);
         run_ops(
             &self.members,
             &self.record_ops,
             &mut out[start..],
+            &mut self.record_texts,
             &mut self.scratch,
             None,
-        )
+        )?;
+        for &i in &self.text_columns {
+            texts.push(std::mem::take(&mut self.record_texts[i]));
+        }
+        Ok(())
     }
 
     /// Runs the scenario; `progress` is called with the fraction done.
@@ -220,6 +263,8 @@ impl System {
                 .map(|v| plan::full_name(&named(&self.members), v))
                 .collect(),
             rows: Vec::new(),
+            text_columns: self.text_columns.clone(),
+            texts: Vec::new(),
             end: End::Complete,
         };
         run.end = match self.steps(s, &mut run, &mut progress) {
@@ -288,7 +333,7 @@ impl System {
     fn record_row(&mut self, t: f64, s: &Scenario, run: &mut Run) -> Result<(), String> {
         let start = run.rows.len();
         run.rows.push(t);
-        self.record(&mut run.rows)
+        self.record(&mut run.rows, &mut run.texts)
             .map_err(|e| format!("at t = {t}: {e}"))?;
         if !s.allow_non_finite {
             if let Some(i) = run.rows[start + 1..].iter().position(|v| !v.is_finite()) {
@@ -325,12 +370,14 @@ fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
     ))
 }
 
-/// Runs `ops` through `buffer`. With `finite`, the names of the buffer's slots: a value read
-/// that is not finite stops there, before it is passed on.
+/// Runs `ops` through `buffer` (and `texts`, the String values of the same slots). With
+/// `finite`, the names of the buffer's slots: a value read that is not finite stops there,
+/// before it is passed on.
 fn run_ops(
     members: &[Member],
     ops: &[Op],
     buffer: &mut [f64],
+    texts: &mut [String],
     scratch: &mut [f64],
     finite: Option<&[String]>,
 ) -> Result<(), CallError> {
@@ -352,6 +399,15 @@ fn run_ops(
                     *v = buffer[*s];
                 }
                 members[*member].instance.set_real(vrs, vals)?;
+            }
+            Op::GetOne { source, slot } if source.var.kind == VariableType::String => {
+                texts[*slot] = members[source.member].instance.get_string(&source.var)?;
+            }
+            Op::SetOne { target, slot } if target.var.kind == VariableType::String => {
+                let text = Given::Text(texts[*slot].clone());
+                members[target.member]
+                    .instance
+                    .set_given(&target.var, &text)?
             }
             Op::GetOne { source, slot } => {
                 buffer[*slot] = members[source.member].instance.get(&source.var)?;

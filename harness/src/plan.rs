@@ -139,6 +139,12 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
                 inp.to
             ));
         }
+        if to.var.kind == VariableType::String {
+            return Err(format!(
+                "{what}: \"{}\" is a String input, and signals are numbers; connect a String output to it, or give it a start value",
+                inp.to
+            ));
+        }
         inputs.push(to);
     }
     let recorded = if s.record.is_empty() {
@@ -150,9 +156,7 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
                     .model_variables
                     .iter()
                     .enumerate()
-                    .filter(|(_, v)| {
-                        v.causality == Causality::Output && v.kind != VariableType::String
-                    })
+                    .filter(|(_, v)| v.causality == Causality::Output)
                     .map(move |(i, v)| VarRef {
                         member: m,
                         var: v.clone(),
@@ -191,7 +195,7 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
     })
 }
 
-/// An output may drive an input of the same type and unit (String connections excepted).
+/// An output may drive an input of the same type and unit.
 fn validate_connection(
     what: &str,
     from_name: &str,
@@ -224,9 +228,6 @@ fn validate_connection(
             from.var.unit.as_deref().unwrap_or("none"),
             to.var.unit.as_deref().unwrap_or("none")
         ));
-    }
-    if from.var.kind == VariableType::String {
-        return Err(format!("{what}: String connections are not supported"));
     }
     Ok(())
 }

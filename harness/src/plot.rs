@@ -10,7 +10,8 @@ const COLORS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
 /// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
 pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> Result<(), String> {
     let mut panels: Vec<(String, Vec<usize>)> = Vec::new();
-    for (i, u) in units.iter().enumerate() {
+    // String columns ("text") have no curve.
+    for (i, u) in units.iter().enumerate().filter(|(_, u)| *u != "text") {
         match panels.iter_mut().find(|(pu, _)| pu == u) {
             Some((_, cols)) => cols.push(i),
             None => panels.push((u.clone(), vec![i])),

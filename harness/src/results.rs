@@ -11,6 +11,10 @@ use std::path::Path;
 pub struct Run {
     pub columns: Vec<String>,
     pub rows: Vec<f64>,
+    /// The columns that are String variables (their numbers in `rows` are 0), and their values:
+    /// per row, one per such column.
+    pub text_columns: Vec<usize>,
+    pub texts: Vec<String>,
     pub end: End,
 }
 
@@ -98,8 +102,13 @@ pub fn write_csv(run: &Run, path: &Path) -> Result<(), String> {
             .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
             .collect();
         writeln!(w, "{}", header.join(","))?;
-        for row in run.rows.chunks(run.width()) {
-            let line: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+        let per_row = run.text_columns.len();
+        for (r, row) in run.rows.chunks(run.width()).enumerate() {
+            let mut line: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+            for (k, &c) in run.text_columns.iter().enumerate() {
+                let text = &run.texts[r * per_row + k];
+                line[c + 1] = format!("\"{}\"", text.replace('"', "\"\""));
+            }
             writeln!(w, "{}", line.join(","))?;
         }
         Ok(())
@@ -165,29 +174,43 @@ pub fn read_csv(path: &Path) -> Result<Table, String> {
             headers.first()
         ));
     }
-    let mut t = Table {
-        columns: headers[1..].to_vec(),
-        time: Vec::new(),
-        values: vec![Vec::new(); headers.len() - 1],
+    let number = |f: &str| match f {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        f => f.parse::<f64>().ok(),
     };
-    for (n, row) in r.records().enumerate() {
-        let row = row.map_err(|e| format!("{p}: {e}"))?;
-        for (i, field) in row.iter().enumerate() {
-            let x: f64 = match field {
-                "true" => 1.0,
-                "false" => 0.0,
-                f => f.parse().map_err(|_| {
-                    format!(
-                        "{p} line {}: \"{f}\" in column \"{}\" is not a number",
-                        n + 2,
-                        headers[i]
-                    )
-                })?,
-            };
-            if i == 0 {
-                t.time.push(x);
-            } else {
-                t.values[i - 1].push(x);
+    let rows: Vec<csv::StringRecord> = r
+        .records()
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{p}: {e}"))?;
+    // A column whose first value is not a number is text (a String variable): left out.
+    let numeric: Vec<bool> = (0..headers.len())
+        .map(|i| {
+            i == 0
+                || rows
+                    .first()
+                    .and_then(|r| r.get(i))
+                    .is_none_or(|f| number(f).is_some())
+        })
+        .collect();
+    let kept: Vec<usize> = (1..headers.len()).filter(|&i| numeric[i]).collect();
+    let mut t = Table {
+        columns: kept.iter().map(|&i| headers[i].clone()).collect(),
+        time: Vec::new(),
+        values: vec![Vec::new(); kept.len()],
+    };
+    for (n, row) in rows.iter().enumerate() {
+        for (i, field) in row.iter().enumerate().filter(|(i, _)| numeric[*i]) {
+            let x = number(field).ok_or_else(|| {
+                format!(
+                    "{p} line {}: \"{field}\" in column \"{}\" is not a number",
+                    n + 2,
+                    headers[i]
+                )
+            })?;
+            match kept.iter().position(|&k| k == i) {
+                None => t.time.push(x),
+                Some(k) => t.values[k].push(x),
             }
         }
     }

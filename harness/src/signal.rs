@@ -103,7 +103,11 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
         let row = row.map_err(|e| format!("{where_}: {e}"))?;
         let num = |i: usize, name: &str| -> Result<f64, String> {
             row.get(i)
-                .and_then(|s| s.parse::<f64>().ok())
+                .and_then(|s| match s {
+                    "true" => Some(1.0),
+                    "false" => Some(0.0),
+                    s => s.parse::<f64>().ok(),
+                })
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| {
                     format!(
@@ -214,6 +218,11 @@ mod tests {
     fn tables_are_read_and_checked() {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("t.csv");
+        std::fs::write(&f, "time,on\n0,false\n1,true\n").unwrap();
+        assert_eq!(
+            read_table(&f, "time", "on").unwrap(),
+            (vec![0.0, 1.0], vec![0.0, 1.0])
+        );
         std::fs::write(&f, "time, u\n0, 1\n2, 3\n").unwrap();
         assert_eq!(
             read_table(&f, "time", "u").unwrap(),

@@ -787,3 +787,146 @@ fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
         "{e}"
     );
 }
+
+#[test]
+fn strings_travel_as_parameters_connections_and_records() {
+    // A C FMU with a String output "label", a String input "text" and an output "echo" of it.
+    let dir = tempfile::tempdir().unwrap();
+    let c = dir.path().join("text.c");
+    let mut src = String::from(
+        "#include <stddef.h>\n#include <stdint.h>\n#include <string.h>\n\
+         static char text[256] = \"\";\n\
+         const char* fmi2GetVersion(void) { return \"2.0\"; }\n\
+         void* fmi2Instantiate(void) { return (void*)(intptr_t)1; }\n\
+         void fmi2FreeInstance(void* c) { (void)c; }\n\
+         int fmi2GetString(void* c, const unsigned* vr, size_t n, const char** v) {\n\
+           for (size_t i = 0; i < n; i++) v[i] = vr[i] == 1 ? \"hello, \\\"world\\\"\" : text;\n\
+           return 0; }\n\
+         int fmi2SetString(void* c, const unsigned* vr, size_t n, const char** v) {\n\
+           if (n > 0) { strncpy(text, v[0], 255); } return 0; }\n",
+    );
+    for f in [
+        "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode",
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2GetReal",
+        "fmi2SetReal",
+        "fmi2GetInteger",
+        "fmi2SetInteger",
+        "fmi2GetBoolean",
+        "fmi2SetBoolean",
+        "fmi2DoStep",
+    ] {
+        src += &format!("int {f}(void) {{ return 0; }}\n");
+    }
+    std::fs::write(&c, src).unwrap();
+    let so = dir.path().join("text.so");
+    let built = std::process::Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(&c)
+        .status()
+        .unwrap();
+    assert!(built.success());
+    let xml = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+        <fmiModelDescription fmiVersion=\"2.0\" modelName=\"Text\" guid=\"{t}\">\n\
+        <CoSimulation modelIdentifier=\"Text\" canHandleVariableCommunicationStepSize=\"true\"/>\n\
+        <ModelVariables>\n\
+        <ScalarVariable name=\"label\" valueReference=\"1\" causality=\"output\" variability=\"discrete\"><String/></ScalarVariable>\n\
+        <ScalarVariable name=\"text\" valueReference=\"2\" causality=\"input\" variability=\"discrete\"><String start=\"\"/></ScalarVariable>\n\
+        <ScalarVariable name=\"echo\" valueReference=\"2\" causality=\"output\" variability=\"discrete\"><String/></ScalarVariable>\n\
+        </ModelVariables>\n\
+        <ModelStructure><Outputs><Unknown index=\"1\" dependencies=\"\"/><Unknown index=\"3\" dependencies=\"2\"/></Outputs></ModelStructure>\n\
+        </fmiModelDescription>\n";
+    let fmu = dir.path().join("Text.fmu");
+    let mut w = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    w.start_file("modelDescription.xml", opts).unwrap();
+    w.write_all(xml.as_bytes()).unwrap();
+    w.start_file("binaries/linux64/Text.so", opts).unwrap();
+    w.write_all(&std::fs::read(&so).unwrap()).unwrap();
+    w.finish().unwrap();
+    let body = format!(
+        "{HEAD}record = [\"a.label\", \"b.echo\"]\n\
+         [[fmu]]\nname = \"a\"\npath = \"{0}\"\n\
+         [[fmu]]\nname = \"b\"\npath = \"{0}\"\nparameters = {{ text = \"a start value\" }}\n\
+         [[connection]]\nfrom = \"a.label\"\nto = \"b.text\"\n",
+        fmu.display()
+    );
+    let s = scenario(dir.path(), &body).unwrap();
+    let r = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    assert_eq!(r.end, End::Complete);
+    assert_eq!(r.text_columns, [0, 1]);
+    assert_eq!(r.texts.len(), 2 * 11);
+    assert!(
+        r.texts.iter().all(|t| t == "hello, \"world\""),
+        "{:?}",
+        r.texts
+    );
+    let csv = dir.path().join("r.csv");
+    harness::results::write_csv(&r, &csv).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().nth(1).unwrap(),
+        "0.0,\"hello, \"\"world\"\"\",\"hello, \"\"world\"\"\""
+    );
+    // Read back, the text columns are left out of the comparison.
+    let t = harness::results::read_csv(&csv).unwrap();
+    assert!(t.columns.is_empty() && t.time.len() == 11);
+    // A String input cannot be driven by a (numeric) signal.
+    let e = scenario(
+        dir.path(),
+        &format!(
+            "{HEAD}[[fmu]]\nname = \"b\"\npath = \"{}\"\n[[input]]\nto = \"b.text\"\nsignal = {{ kind = \"constant\", value = 1.0 }}\n",
+            fmu.display()
+        ),
+    )
+    .and_then(|s| System::build(&s, false).map(|_| ()))
+    .unwrap_err();
+    assert!(
+        e.contains("is a String input, and signals are numbers"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_boolean_input_takes_a_table_of_true_and_false_and_refuses_other_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("hold.csv"),
+        "time,hold\n0,false\n0.5,true\n",
+    )
+    .unwrap();
+    let body = |signal: &str| {
+        format!(
+            "{HEAD}record = [\"g.x\"]\n[[fmu]]\nname = \"g\"\npath = \"GAIN\"\n\
+             [[input]]\nto = \"g.u\"\nsignal = {{ kind = \"constant\", value = 1.0 }}\n\
+             [[input]]\nto = \"g.hold\"\nsignal = {signal}\n"
+        )
+    };
+    let s = scenario(
+        dir.path(),
+        &body("{ kind = \"table\", path = \"hold.csv\", column = \"hold\", interpolation = \"hold\" }"),
+    )
+    .unwrap();
+    let r = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    assert_eq!(r.end, End::Complete);
+    let x = r.column("g.x").unwrap();
+    assert!(
+        (x[5] - 0.5).abs() < 1e-12 && x[10] == x[5],
+        "x holds from t = 0.5: {x:?}"
+    );
+    let s = scenario(dir.path(), &body("{ kind = \"constant\", value = 0.5 }")).unwrap();
+    // Refused at the first exchange, in initialization mode.
+    let e = System::build(&s, false)
+        .unwrap()
+        .run(&s, |_| {})
+        .unwrap_err();
+    assert!(
+        e.contains(
+            "input 2 (-> g.hold) is 0.5, but g.hold is Boolean: it takes 0 (false) or 1 (true)"
+        ),
+        "{e}"
+    );
+}

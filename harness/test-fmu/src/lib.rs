@@ -13,6 +13,8 @@ pub struct Gain {
     pub discard_at: f64,
     pub error_at: f64,
     pub terminate_at: f64,
+    /// While true, x holds still.
+    pub hold: bool,
 }
 
 impl Default for Gain {
@@ -25,6 +27,7 @@ impl Default for Gain {
             discard_at: 1e300,
             error_at: 1e300,
             terminate_at: 1e300,
+            hold: false,
         }
     }
 }
@@ -34,6 +37,7 @@ type V = Variable<Gain>;
 #[rustfmt::skip]
 static VARS: &[V] = &[
     V::input("u", 1, field!(u)).unit("V"),
+    V::input("hold", 4, field!(bool: hold)),
     V::output("y", 2, Access::real(|m| m.k * m.u + m.c)).unit("V").depends_on(&["u"]),
     V::output("x", 3, Access::real(|m| m.x)).unit("V.s"),
     V::parameter("k", 10, field!(k)),
@@ -86,7 +90,9 @@ impl Model for Gain {
                 why: format!("asked to terminate at t = {}", self.terminate_at),
             });
         }
-        self.x += self.u * h;
+        if !self.hold {
+            self.x += self.u * h;
+        }
         Ok(())
     }
     fn save_internal(&self, out: &mut Vec<f64>) {
