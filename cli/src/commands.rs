@@ -8,7 +8,7 @@ use std::path::Path;
 const EXIT_VIOLATION: i32 = 1;
 
 pub fn dist(out: &Path) -> Result<()> {
-    for f in crate::dist::dist(out).map_err(anyhow::Error::msg)? {
+    for f in crate::dist::dist(out)? {
         println!("{}", f.display());
     }
     Ok(())
@@ -51,9 +51,9 @@ pub fn check(
             method(a.parse().map_err(|_| bad())?, r.parse().map_err(|_| bad())?),
         ));
     }
-    let res = results::read_csv(result).map_err(anyhow::Error::msg)?;
-    let refr = results::read_csv(reference).map_err(anyhow::Error::msg)?;
-    match check::compare(&res, &refr, method(abs, rel), &per).map_err(anyhow::Error::msg)? {
+    let res = results::read_csv(result)?;
+    let refr = results::read_csv(reference)?;
+    match check::compare(&res, &refr, method(abs, rel), &per)? {
         None => {
             println!(
                 "{}: all {} variables of {} agree",
@@ -71,10 +71,9 @@ pub fn check(
 }
 
 pub fn export_ssp(path: &Path, out: &Path) -> Result<()> {
-    let s = scenario::Scenario::load(path).map_err(anyhow::Error::msg)?;
-    let system =
-        master::System::build(&s, harness::fmu_log::verbose()).map_err(anyhow::Error::msg)?;
-    ssp::export(&s, path, &system, out).map_err(anyhow::Error::msg)?;
+    let s = scenario::Scenario::load(path)?;
+    let system = master::System::build(&s, harness::fmu_log::verbose())?;
+    ssp::export(&s, path, &system, out)?;
     println!("{}", out.display());
     Ok(())
 }

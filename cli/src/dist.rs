@@ -23,7 +23,7 @@ pub const FMUS: &[FmuCrate] = &[
 ];
 
 /// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`.
-pub fn dist(out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn dist(out: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("cli/ has a parent: the workspace");

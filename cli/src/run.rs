@@ -15,26 +15,22 @@ use std::time::Instant;
 pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
     // An SSP is extracted to a folder that lives until the run is over.
     let (s, _ssp) = if path.extension().is_some_and(|e| e == "ssp") {
-        let loaded = ssp::load(path).map_err(anyhow::Error::msg)?;
+        let loaded = ssp::load(path)?;
         (loaded.scenario.clone(), Some(loaded))
     } else {
-        (
-            scenario::Scenario::load(path).map_err(anyhow::Error::msg)?,
-            None,
-        )
+        (scenario::Scenario::load(path)?, None)
     };
     let name = path
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
-    let mut system =
-        master::System::build(&s, harness::fmu_log::verbose()).map_err(anyhow::Error::msg)?;
+    let mut system = master::System::build(&s, harness::fmu_log::verbose())?;
     let started = Instant::now();
     let mut progress = Progress::new(!quiet && std::io::stderr().is_terminal(), started);
     let result = system.run(&s, |fraction| progress.show(fraction));
     progress.finish();
     let run_time = started.elapsed().as_secs_f64();
-    let r = result.map_err(anyhow::Error::msg)?;
+    let r = result?;
     // A run that did not reach its end is written under names that say so, and leaves the
     // complete results of an earlier run as they were.
     let stem = if r.end.is_complete() {
@@ -85,7 +81,7 @@ fn write_results(
     stem: &str,
 ) -> Result<summary::Summary> {
     let csv = out.join(format!("{stem}.csv"));
-    results::write_csv(r, &csv).map_err(anyhow::Error::msg)?;
+    results::write_csv(r, &csv)?;
     let units: Vec<String> = system
         .recorded
         .iter()
@@ -100,17 +96,16 @@ fn write_results(
         })
         .collect();
     let svg = out.join(format!("{stem}.svg"));
-    plot::write_svg(r, &units, &format!("{stem}: {}", s.description), &svg)
-        .map_err(anyhow::Error::msg)?;
+    plot::write_svg(r, &units, &format!("{stem}: {}", s.description), &svg)?;
     if let Some(lab) = &s.lab_record {
         let path = if r.end.is_complete() {
             out.join(&lab.path)
         } else {
             out.join(lab.path.with_extension("partial.csv"))
         };
-        results::write_lab_record(r, lab, &path).map_err(anyhow::Error::msg)?;
+        results::write_lab_record(r, lab, &path)?;
     }
-    let sum = summary::summarize(r, &s.summary).map_err(anyhow::Error::msg)?;
+    let sum = summary::summarize(r, &s.summary)?;
     let mut text = sum.text();
     if !r.end.is_complete() {
         text = format!(
@@ -120,8 +115,7 @@ fn write_results(
     }
     results::write_atomically(&out.join(format!("{stem}.summary.txt")), |w| {
         w.write_all(text.as_bytes())
-    })
-    .map_err(anyhow::Error::msg)?;
+    })?;
     Ok(sum)
 }
 

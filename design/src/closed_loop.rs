@@ -3,6 +3,8 @@
 //! with HeliController's own model (its LTI system and exact zero-order hold) and HeliPlant's.
 #![allow(non_snake_case)]
 
+use anyhow::anyhow;
+
 use crate::lead::Lead;
 use heli_controller::lead::{Design, COMPENSATOR_OUTPUTS, COMPENSATOR_STATES, SENSOR_INPUTS};
 use heli_controller::HeliController;
@@ -17,11 +19,12 @@ pub use heli_controller::defaults::{SIGN_PHI, SIGN_PSI};
 
 /// HeliController's design with the double lead `phi` (2.9) and the lead `psi` (2.8), no
 /// reference filter.
-pub fn controller_design(p: &Params, phi: &Lead, psi: &Lead) -> Result<Design, String> {
+pub fn controller_design(p: &Params, phi: &Lead, psi: &Lead) -> anyhow::Result<Design> {
     if phi.order != 2 || psi.order != 1 {
-        return Err(format!(
+        return Err(anyhow!(
             "HeliController has a double lead on phi and a lead on psi, not orders {} and {}",
-            phi.order, psi.order
+            phi.order,
+            psi.order
         ));
     }
     Ok(Design {
@@ -107,15 +110,14 @@ pub fn nonlinear_closed_loop(
     phi0: f64,
     t_end: f64,
     h: f64,
-) -> Result<NonlinearRun, String> {
+) -> anyhow::Result<NonlinearRun> {
     use fmi2_export::Model;
     let mut plant = HeliPlant::default();
     plant.p = *p;
     plant.phistart_H = phi0;
-    plant.update().map_err(|e| e.0)?;
+    plant.update()?;
     plant.start();
-    let mut controller =
-        HeliController::with_design(*design, plant.eq.U_R, plant.eq.U_S).map_err(|e| e.0)?;
+    let mut controller = HeliController::with_design(*design, plant.eq.U_R, plant.eq.U_S)?;
     let mut run = NonlinearRun {
         converged: false,
         reached_a_stop: false,
@@ -144,8 +146,8 @@ pub fn nonlinear_closed_loop(
         plant.U_S = U_S;
         plant
             .advance(t, h, None, &mut |_| {})
-            .map_err(|e| format!("{e:?}"))?;
-        controller.advance(h).map_err(|e| format!("{e:?}"))?;
+            .map_err(|e| anyhow!("{e:?}"))?;
+        controller.advance(h).map_err(|e| anyhow!("{e:?}"))?;
         run.reached_a_stop |= plant.contacts() != [Contact::Free; 2];
         let x = plant.state();
         if x[PHI_H].abs() > 0.2f64.to_radians() {

@@ -31,8 +31,8 @@ fn rank(m: &DMatrix<f64>) -> usize {
 }
 
 /// The analysis for parameters `p`.
-pub fn analyse(p: &Params) -> Result<LinearAnalysis, String> {
-    let eq = physics::equilibrium(p)?;
+pub fn analyse(p: &Params) -> anyhow::Result<LinearAnalysis> {
+    let eq = physics::equilibrium(p).map_err(anyhow::Error::msg)?;
     let lin = physics::linear_model(p, &eq);
     let A = DMatrix::from_fn(6, 6, |i, j| lin.A[i][j]);
     let B = DMatrix::from_fn(6, 2, |i, j| lin.B[i][j]);

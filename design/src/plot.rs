@@ -1,5 +1,7 @@
 //! SVG plots of the design: Bode diagrams (Task 6.1/6.2/7), Nyquist (Task 8.1), step responses.
 
+use anyhow::anyhow;
+
 use crate::freq;
 use crate::report::Report;
 use crate::tf::Zpk;
@@ -17,7 +19,7 @@ fn lines(
     log_x: bool,
     legend: SeriesLabelPosition,
     series: &[Series],
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let all = series.iter().flat_map(|s| s.1.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in all {
@@ -30,8 +32,8 @@ fn lines(
     }
     let pad = 0.05 * (y1 - y0).max(1e-9);
     let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| e.to_string();
+    root.fill(&WHITE).map_err(anyhow::Error::from)?;
+    let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow!(e.to_string());
     let mut b = ChartBuilder::on(&root);
     b.caption(title, ("sans-serif", 20))
         .margin(15)
@@ -76,13 +78,13 @@ fn lines(
     } else {
         draw!(b.build_cartesian_2d(x0..x1, y).map_err(err)?);
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(anyhow::Error::from)
 }
 
 /// Writes bode_psi_magnitude.svg, bode_psi_phase.svg, nyquist_phi.svg, steps.svg and
 /// compensator_steps.svg into `dir`.
-pub fn write_plots(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+pub fn write_plots(r: &Report, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
     let (g11, g22) = &r.plants;
     let grid = freq::log_grid(1e-2, 1e2, 400);
     let gr_psi = r.chosen.psi.lead.zpk();

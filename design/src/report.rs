@@ -1,6 +1,8 @@
 //! The design report: every figure Tasks 4-8 ask for, the chosen design and its verdicts.
 #![allow(non_snake_case)]
 
+use anyhow::anyhow;
+
 use crate::closed_loop::{self, NonlinearRun, SIGN_PHI, SIGN_PSI};
 use crate::freq::{self, Margins, Nyquist, StepFigures};
 use crate::lead::Lead;
@@ -183,7 +185,7 @@ fn pair_report(
     g22: &Zpk,
     phi: Lead,
     psi: Lead,
-) -> Result<PairReport, String> {
+) -> anyhow::Result<PairReport> {
     let design = closed_loop::controller_design(p, &phi, &psi)?;
     let poles = closed_loop::coupled_poles(&a.A, &a.B, &a.C, &design);
     let abscissa = closed_loop::spectral_abscissa(&poles);
@@ -205,19 +207,19 @@ fn pair_report(
 }
 
 /// Runs the whole workflow for the parameters `p` (Helipar.m's by default).
-pub fn design(p: &Params) -> Result<Report, String> {
+pub fn design(p: &Params) -> anyhow::Result<Report> {
     let a = linear::analyse(p)?;
     let reduced = |i: usize| {
         a.reduced[i][i]
             .as_ref()
             .map(|r| r.reduced.clone())
-            .ok_or_else(|| format!("G{0}{0} cannot be reduced to third order", i + 1))
+            .ok_or_else(|| anyhow!("G{0}{0} cannot be reduced to third order", i + 1))
     };
     let (g11, g22) = (reduced(0)?, reduced(1)?);
     let (psi_tried, psi_ok) = search::search(&g22, SIGN_PSI, 1, &search::psi_grid(), &PSI_SPEC);
     let (phi_tried, phi_ok) = search::search(&g11, SIGN_PHI, 2, &search::phi_grid(), &PHI_SPEC);
     if psi_ok.is_empty() || phi_ok.is_empty() {
-        return Err(format!(
+        return Err(anyhow!(
             "no design meets the specifications ({} for psi, {} for phi)",
             psi_ok.len(),
             phi_ok.len()
@@ -261,8 +263,9 @@ pub fn design(p: &Params) -> Result<Report, String> {
             break;
         }
     }
-    let (f, s) = chosen
-        .ok_or("no SISO-feasible pair is stable on both the coupled and the nonlinear loop")?;
+    let (f, s) = chosen.ok_or_else(|| {
+        anyhow!("no SISO-feasible pair is stable on both the coupled and the nonlinear loop")
+    })?;
     Ok(Report {
         linear: linear_report(&a),
         g11_nyquist: freq::nyquist(&g11.scaled(SIGN_PHI)),
@@ -372,27 +375,12 @@ impl Report {
             out,
             "Task 4.1/5: linear model (section 2.1) at the equilibrium"
         );
-        let _ = writeln!(out, "  A (rows):");
-        for r in &l.A {
-            let _ = writeln!(
-                out,
-                "    {}",
-                r.iter()
-                    .map(|v| format!("{v:12.5}"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
-        }
-        let _ = writeln!(out, "  B (rows):");
-        for r in &l.B {
-            let _ = writeln!(
-                out,
-                "    {}",
-                r.iter()
-                    .map(|v| format!("{v:12.5}"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
+        for (name, m) in [("A", &l.A[..]), ("B", &l.B[..])] {
+            let _ = writeln!(out, "  {name} (rows):");
+            for r in m {
+                let row: Vec<String> = r.iter().map(|v| format!("{v:12.5}")).collect();
+                let _ = writeln!(out, "    {}", row.join(" "));
+            }
         }
         let _ = writeln!(
             out,

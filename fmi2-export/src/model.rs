@@ -259,6 +259,8 @@ pub struct ModelInfo {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelError(pub String);
 
+impl std::error::Error for ModelError {}
+
 impl std::fmt::Display for ModelError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.0)

@@ -1,5 +1,6 @@
 //! Opening a `.fmu` safely: every entry must stay inside the extraction folder, no links, and
 //! the archive must not unpack to an absurd size.
+use anyhow::anyhow;
 
 use std::fs;
 use std::io::{self, Read};
@@ -65,8 +66,8 @@ impl Extracted {
     }
 }
 
-fn bad(fmu: &Path, why: String) -> String {
-    format!("{}: {why}", fmu.display())
+fn bad(fmu: &Path, why: String) -> anyhow::Error {
+    anyhow!("{}: {why}", fmu.display())
 }
 
 /// The path below a folder that `name` (a '/'-separated relative path, as in an archive)
@@ -104,7 +105,7 @@ fn directory_entries(fmu: &Path) -> Option<u64> {
 }
 
 /// Extracts `fmu` into a new private folder after checking every entry, within `budget`.
-pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
+pub fn extract(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Extracted> {
     let limits = budget.limits;
     let file = fs::File::open(fmu).map_err(|e| bad(fmu, format!("cannot open: {e}")))?;
     let mut zip =
@@ -195,7 +196,7 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
     let dir = tempfile::Builder::new()
         .prefix("heli-fmu-")
         .tempdir()
-        .map_err(|e| format!("cannot create a temporary folder: {e}"))?;
+        .map_err(|e| anyhow!("cannot create a temporary folder: {e}"))?;
     for i in 0..zip.len() {
         let mut e = zip
             .by_index(i)
@@ -204,15 +205,15 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> Result<Extracted, String> {
         let target = dir.path().join(&rel);
         if e.is_dir() {
             fs::create_dir_all(&target)
-                .map_err(|err| format!("cannot create {}: {err}", target.display()))?;
+                .map_err(|err| anyhow!("cannot create {}: {err}", target.display()))?;
             continue;
         }
         if let Some(parent) = target.parent() {
             fs::create_dir_all(parent)
-                .map_err(|err| format!("cannot create {}: {err}", parent.display()))?;
+                .map_err(|err| anyhow!("cannot create {}: {err}", parent.display()))?;
         }
         let mut out = fs::File::create(&target)
-            .map_err(|err| format!("cannot write {}: {err}", target.display()))?;
+            .map_err(|err| anyhow!("cannot write {}: {err}", target.display()))?;
         // Sizes in the table can lie: inflate no more than the entry declares.
         let size = e.size();
         let copied = io::copy(&mut (&mut e).take(size + 1), &mut out)

@@ -1,4 +1,5 @@
 //! `heli check`: a result against a reference CSV, by tolerance or by the cross-check band.
+use anyhow::anyhow;
 
 use crate::results::Table;
 
@@ -55,7 +56,7 @@ fn read_as(rows: Option<(f64, f64)>) -> String {
 
 /// The result must span the reference: its first and last rows within half an output
 /// interval of the reference's.
-fn check_span(result: &Table, reference: &Table) -> Result<(), String> {
+fn check_span(result: &Table, reference: &Table) -> anyhow::Result<()> {
     let (rt, t) = (&reference.time, &result.time);
     let interval = |t: &[f64], at_end: bool| -> f64 {
         if t.len() < 2 {
@@ -71,7 +72,7 @@ fn check_span(result: &Table, reference: &Table) -> Result<(), String> {
     let slack = |at_end| 0.5 * interval(t, at_end).max(interval(rt, at_end)) + 1e-9 * span;
     let (first, last) = (t[0], t[t.len() - 1]);
     if first > rt[0] + slack(false) || last < rt[rt.len() - 1] - slack(true) {
-        return Err(format!(
+        return Err(anyhow!(
             "the result covers t = {first} to {last} ({} rows), but the reference runs from t = {} to {}: \
              the result is incomplete",
             t.len(),
@@ -104,14 +105,14 @@ pub fn compare(
     reference: &Table,
     method: Method,
     per_variable: &[(String, Method)],
-) -> Result<Option<Violation>, String> {
+) -> anyhow::Result<Option<Violation>> {
     if result.time.is_empty() || reference.time.is_empty() {
-        return Err("a table has no rows".into());
+        return Err(anyhow!("a table has no rows"));
     }
     check_span(result, reference)?;
     for (i, name) in reference.columns.iter().enumerate() {
         let Some(got) = result.column(name) else {
-            return Err(format!("the result has no column \"{name}\""));
+            return Err(anyhow!("the result has no column \"{name}\""));
         };
         let m = per_variable
             .iter()
@@ -211,11 +212,15 @@ mod tests {
         for method in [TOL, BAND] {
             // One row, and the first quarter: the values agree, the span does not.
             for n in [1, 26] {
-                let e = compare(&table(&t[..n], &flat[..n]), &reference, method, &[]).unwrap_err();
+                let e = compare(&table(&t[..n], &flat[..n]), &reference, method, &[])
+                    .unwrap_err()
+                    .to_string();
                 assert!(e.contains("the result is incomplete"), "{e}");
             }
             // Starting late.
-            let e = compare(&table(&t[5..], &flat[5..]), &reference, method, &[]).unwrap_err();
+            let e = compare(&table(&t[5..], &flat[5..]), &reference, method, &[])
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("the result covers t = 0.5 to 10"), "{e}");
             assert_eq!(compare(&reference, &reference, method, &[]).unwrap(), None);
         }

@@ -1,5 +1,6 @@
 //! Importing an FMI 2.0 co-simulation FMU: extract it safely, read and check its
 //! modelDescription.xml, load its linux64 binary, instantiate it, and check every status.
+use anyhow::anyhow;
 
 use crate::archive::{self, Extracted};
 use crate::fmu_log;
@@ -115,19 +116,19 @@ struct Loaded {
 impl Fmu {
     /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
     /// binary and its functions.
-    pub fn open(path: &Path) -> Result<Fmu, String> {
+    pub fn open(path: &Path) -> anyhow::Result<Fmu> {
         Fmu::open_within(path, &mut archive::Budget::default())
     }
 
     /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
-    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> Result<Fmu, String> {
+    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
         // The log is where the warnings below go.
         fmu_log::install();
         let extracted = archive::extract(path, budget)?;
         let xml_path = extracted.path().join("modelDescription.xml");
         if let Ok(meta) = std::fs::metadata(&xml_path) {
             if meta.len() > MAX_DESCRIPTION {
-                return Err(format!(
+                return Err(anyhow!(
                     "{}: modelDescription.xml has {} bytes, more than the {MAX_DESCRIPTION} this importer reads",
                     path.display(),
                     meta.len()
@@ -135,17 +136,17 @@ impl Fmu {
             }
         }
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::InvalidData => format!(
+            std::io::ErrorKind::InvalidData => anyhow!(
                 "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
                 path.display()
             ),
-            _ => format!("{}: no readable modelDescription.xml: {e}", path.display()),
+            _ => anyhow!("{}: no readable modelDescription.xml: {e}", path.display()),
         })?;
         let md =
-            model_description::from_xml(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+            model_description::from_xml(&xml).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         let ambiguous = model_description::ambiguities(&md);
         if !ambiguous.is_empty() {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: modelDescription.xml is ambiguous: {}",
                 path.display(),
                 ambiguous.join("; ")
@@ -157,7 +158,7 @@ impl Fmu {
             log::warn!(target: "heli", "{}: modelDescription.xml: {p}", path.display());
         }
         let Some(cs) = &md.co_simulation else {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: \"{}\" is not a co-simulation FMU (its modelDescription.xml has no <CoSimulation> element)",
                 path.display(),
                 md.model_name
@@ -171,7 +172,7 @@ impl Fmu {
             );
         }
         if !is_identifier(&cs.model_identifier) {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: modelIdentifier \"{}\" is not a plain identifier (letters, digits and '_', \
                  not starting with a digit): FMI 2.0 makes it the name of the binary, which \
                  must be inside the archive",
@@ -192,7 +193,7 @@ impl Fmu {
                         .collect()
                 })
                 .unwrap_or_default();
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: no binary binaries/linux64/{}.so (platforms in the archive: {})",
                 path.display(),
                 cs.model_identifier,
@@ -205,14 +206,14 @@ impl Fmu {
         }
         // SAFETY: loading an FMU's library runs its initializers; that is what importing means.
         let binding = unsafe { Fmi2Binding::new(&binary) }
-            .map_err(|e| format!("{}: cannot load {}: {e}", path.display(), binary.display()))?;
+            .map_err(|e| anyhow!("{}: cannot load {}: {e}", path.display(), binary.display()))?;
         let absent: Vec<&str> = REQUIRED
             .iter()
             .filter(|(_, lacks)| lacks(&binding))
             .map(|(name, _)| *name)
             .collect();
         if !absent.is_empty() {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: the binary does not export {}",
                 path.display(),
                 absent.join(", ")
@@ -221,7 +222,7 @@ impl Fmu {
         // SAFETY: the function exists (checked above) and takes no arguments.
         let version = unsafe { binding.fmi2GetVersion() };
         if version.is_null() {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: fmi2GetVersion returned NULL instead of \"2.0\"",
                 path.display()
             ));
@@ -231,7 +232,7 @@ impl Fmu {
             .to_string_lossy()
             .into_owned();
         if !version.starts_with("2.") {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: fmi2GetVersion says \"{version}\", not 2.0",
                 path.display()
             ));
@@ -249,7 +250,7 @@ impl Fmu {
     }
 
     /// Instantiates the FMU as `name`, with the harness's logger and the resource location URI.
-    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, String> {
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> anyhow::Result<Instance> {
         fmu_log::install();
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
@@ -276,7 +277,7 @@ impl Fmu {
         };
         in_progress::clear();
         if c.is_null() {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: fmi2Instantiate of \"{name}\" returned NULL{}",
                 self.path.display(),
                 fmu_log::last_lines(name)
@@ -325,6 +326,8 @@ impl fmt::Display for CallError {
         }
     }
 }
+
+impl std::error::Error for CallError {}
 
 impl From<CallError> for String {
     fn from(e: CallError) -> String {

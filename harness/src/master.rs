@@ -5,6 +5,7 @@
 //! once, so an output with direct feedthrough (the controller's voltages) is computed from
 //! inputs that are already those of t_k (the plant's angles at t_k); then every FMU steps from
 //! t_k to t_k+1 with its inputs held.
+use anyhow::anyhow;
 
 use crate::fmu::{CallError, Fmu, Instance};
 use crate::plan::{self, Link, Named, Op, Plan, Resolved, VarRef, BATCH};
@@ -61,12 +62,12 @@ fn named(members: &[Member]) -> Vec<Named<'_>> {
 impl System {
     /// Opens the FMUs of `s`, resolves and checks its names and plans the exchange from their
     /// descriptions, and only then instantiates them.
-    pub fn build(s: &Scenario, logging_on: bool) -> Result<System, String> {
+    pub fn build(s: &Scenario, logging_on: bool) -> anyhow::Result<System> {
         let mut fmus = Vec::new();
         let mut budget = crate::archive::Budget::default();
         for spec in &s.fmus {
             let fmu = Fmu::open_within(&s.resolve(&spec.path), &mut budget)
-                .map_err(|e| format!("[[fmu]] \"{}\": {e}", spec.name))?;
+                .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
             check_step_size(s, &spec.name, &fmu)?;
             fmus.push(fmu);
         }
@@ -96,7 +97,7 @@ impl System {
         let rows = n / every + 1 + usize::from(n % every != 0);
         let bytes = rows as f64 * (recorded.len() + 1) as f64 * 8.0;
         if bytes > MAX_RECORDING as f64 {
-            return Err(format!(
+            return Err(anyhow!(
                 "recording {rows} rows of {} values takes {:.1} GB, more than the {:.1} GB allowed; \
                  record fewer variables or a longer output_interval",
                 recorded.len() + 1,
@@ -109,7 +110,7 @@ impl System {
             let what = format!("input {} (-> {})", i + 1, inp.to);
             inputs.push((
                 to,
-                Source::new(&inp.signal, &s.dir).map_err(|e| format!("{what}: {e}"))?,
+                Source::new(&inp.signal, &s.dir).map_err(|e| anyhow!("{what}: {e}"))?,
             ));
         }
         let mut members = Vec::new();
@@ -176,28 +177,12 @@ impl System {
             }
             self.members[to.member].instance.set(&to.var, x)?;
         }
-        let finite = (!s.allow_non_finite).then_some(&self.slot_names[..]);
         if !self.iterate {
-            return run_ops(
-                &self.members,
-                &self.plan,
-                &mut self.buffer,
-                &mut self.texts,
-                &mut self.scratch,
-                finite,
-            );
+            return self.pass_on(s);
         }
         for _ in 0..s.max_iterations {
             let before = self.buffer.clone();
-            run_ops(
-                &self.members,
-                &self.plan,
-                &mut self.buffer,
-                &mut self.texts,
-                &mut self.scratch,
-                finite,
-            )
-            .map_err(|e| match e {
+            self.pass_on(s).map_err(|e| match e {
                 CallError::Failed(m) => {
                     CallError::Failed(format!("iterating the algebraic loop: {m}"))
                 }
@@ -216,6 +201,20 @@ impl System {
             "the algebraic loop did not converge at t = {t} within {} iterations (tolerance {})",
             s.max_iterations, s.iteration_tolerance
         )))
+    }
+
+    /// One pass of the exchange plan: the connected outputs read, each passed on.
+    #[inline]
+    fn pass_on(&mut self, s: &Scenario) -> Result<(), CallError> {
+        let finite = (!s.allow_non_finite).then_some(&self.slot_names[..]);
+        run_ops(
+            &self.members,
+            &self.plan,
+            &mut self.buffer,
+            &mut self.texts,
+            &mut self.scratch,
+            finite,
+        )
     }
 
     /// Appends the recorded values to `out`, and the recorded String values to `texts`.
@@ -237,7 +236,7 @@ impl System {
     }
 
     /// Runs the scenario; `progress` is called with the fraction done.
-    pub fn run(&mut self, s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Run, String> {
+    pub fn run(&mut self, s: &Scenario, mut progress: impl FnMut(f64)) -> anyhow::Result<Run> {
         let stop = Some(s.stop);
         for (spec, m) in s.fmus.iter().zip(&self.members) {
             m.instance.setup_experiment(s.tolerance, s.start, stop)?;
@@ -245,7 +244,7 @@ impl System {
                 let v = m.fmu.variable(name).expect("checked in build");
                 let given = value.for_type(v.kind)?;
                 m.instance.set_given(v, &given).map_err(|e| {
-                    format!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
+                    anyhow!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
                 })?;
             }
         }
@@ -269,7 +268,7 @@ impl System {
         };
         run.end = match self.steps(s, &mut run, &mut progress) {
             Ok(end) => end,
-            Err(why) => End::Failed(why),
+            Err(why) => End::Failed(why.to_string()),
         };
         if run.end.is_complete() {
             for m in &self.members {
@@ -289,13 +288,13 @@ impl System {
         s: &Scenario,
         run: &mut Run,
         progress: &mut impl FnMut(f64),
-    ) -> Result<End, String> {
+    ) -> anyhow::Result<End> {
         let n = s.steps();
         let every = s.record_every();
         for k in 0..=n {
             let t = s.time(k);
             self.exchange(t, s)
-                .map_err(|e| format!("at t = {t}: {e}"))?;
+                .map_err(|e| anyhow!("at t = {t}: {e}"))?;
             if k % every == 0 || k == n {
                 self.record_row(t, s, run)?;
             }
@@ -318,7 +317,7 @@ impl System {
                         }
                         return Ok(End::Terminated(message));
                     }
-                    Err(e) => return Err(format!("at t = {t}: {e}")),
+                    Err(e) => return Err(anyhow!("at t = {t}: {e}")),
                 }
             }
             if k % 256 == 0 {
@@ -330,15 +329,15 @@ impl System {
 
     /// Records the row of time `t`; a non-finite value is an error unless the scenario allows
     /// them.
-    fn record_row(&mut self, t: f64, s: &Scenario, run: &mut Run) -> Result<(), String> {
+    fn record_row(&mut self, t: f64, s: &Scenario, run: &mut Run) -> anyhow::Result<()> {
         let start = run.rows.len();
         run.rows.push(t);
         self.record(&mut run.rows, &mut run.texts)
-            .map_err(|e| format!("at t = {t}: {e}"))?;
+            .map_err(|e| anyhow!("at t = {t}: {e}"))?;
         if !s.allow_non_finite {
             if let Some(i) = run.rows[start + 1..].iter().position(|v| !v.is_finite()) {
                 run.rows.truncate(start);
-                return Err(format!(
+                return Err(anyhow!(
                     "{} = {} at t = {t} (set allow_non_finite = true in the scenario to record such values)",
                     run.columns[i],
                     run.rows.get(start + 1 + i).copied().unwrap_or(f64::NAN)
@@ -351,7 +350,7 @@ impl System {
 
 /// An FMU that cannot handle a variable communication step size must get the scenario's
 /// step every time, the last one included.
-fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
+fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> anyhow::Result<()> {
     let variable_ok = fmu
         .md
         .co_simulation
@@ -361,7 +360,7 @@ fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> Result<(), String> {
     if variable_ok || (last - s.step).abs() <= 1e-9 * s.step {
         return Ok(());
     }
-    Err(format!(
+    Err(anyhow!(
         "[[fmu]] \"{name}\": the FMU cannot handle a variable communication step size \
          (canHandleVariableCommunicationStepSize is false), but stop - start = {} is not a \
          multiple of step = {}: the last step would be {last}; make it a multiple",

@@ -1,5 +1,6 @@
 //! Packing FMUs made with `fmi2-export`: build their crates with cargo, then zip each crate's
 //! modelDescription.xml, documentation and shared library into `<out>/<modelIdentifier>.fmu`.
+use anyhow::anyhow;
 
 use std::fs;
 use std::io::Write;
@@ -17,20 +18,20 @@ pub struct FmuCrate {
     pub model_identifier: &'static str,
 }
 
-fn run(cmd: &mut Command) -> Result<(), String> {
+fn run(cmd: &mut Command) -> anyhow::Result<()> {
     let status = cmd
         .status()
-        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
+        .map_err(|e| anyhow!("cannot run {cmd:?}: {e}"))?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!("{cmd:?} failed with {status}"))
+        Err(anyhow!("{cmd:?} failed with {status}"))
     }
 }
 
 /// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
 /// each; returns their paths.
-pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut build = Command::new(&cargo);
     build
@@ -47,47 +48,47 @@ pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> Result<Vec<
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let release = target.join("release");
-    fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
     for f in fmus {
         let staging = out.join(format!(".{}", f.model_identifier));
         let _ = fs::remove_dir_all(&staging);
         run(Command::new(release.join(f.describe)).arg(&staging))?;
         let bin = staging.join("binaries").join("linux64");
-        fs::create_dir_all(&bin).map_err(|e| e.to_string())?;
+        fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
         fs::copy(
             release.join(f.library),
             bin.join(format!("{}.so", f.model_identifier)),
         )
-        .map_err(|e| format!("cannot copy {}: {e}", f.library))?;
+        .map_err(|e| anyhow!("cannot copy {}: {e}", f.library))?;
         let fmu = out.join(format!("{}.fmu", f.model_identifier));
         zip_folder(&staging, &fmu)?;
-        fs::remove_dir_all(&staging).map_err(|e| e.to_string())?;
+        fs::remove_dir_all(&staging).map_err(anyhow::Error::from)?;
         written.push(fmu);
     }
     Ok(written)
 }
 /// Packs the files below `dir` into the zip archive `to`, with '/' separators, sorted.
-pub fn zip_folder(dir: &Path, to: &Path) -> Result<(), String> {
+pub fn zip_folder(dir: &Path, to: &Path) -> anyhow::Result<()> {
     let mut files = Vec::new();
     collect(dir, dir, &mut files)?;
     files.sort();
-    let file = fs::File::create(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    let file = fs::File::create(to).map_err(|e| anyhow!("cannot create {}: {e}", to.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
     for (name, path) in files {
-        zip.start_file(name, options).map_err(|e| e.to_string())?;
-        let bytes = fs::read(&path).map_err(|e| e.to_string())?;
-        zip.write_all(&bytes).map_err(|e| e.to_string())?;
+        zip.start_file(name, options).map_err(anyhow::Error::from)?;
+        let bytes = fs::read(&path).map_err(anyhow::Error::from)?;
+        zip.write_all(&bytes).map_err(anyhow::Error::from)?;
     }
-    zip.finish().map_err(|e| e.to_string())?;
+    zip.finish().map_err(anyhow::Error::from)?;
     Ok(())
 }
 
-fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, PathBuf)>) -> Result<(), String> {
-    for entry in fs::read_dir(dir).map_err(|e| e.to_string())? {
-        let path = entry.map_err(|e| e.to_string())?.path();
+fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, PathBuf)>) -> anyhow::Result<()> {
+    for entry in fs::read_dir(dir).map_err(anyhow::Error::from)? {
+        let path = entry.map_err(anyhow::Error::from)?.path();
         if path.is_dir() {
             collect(root, &path, out)?;
         } else {

@@ -3,6 +3,7 @@
 //! allowed (validate), and in which order the values of a communication point are exchanged
 //! (plan). Nothing here loads an FMU, so the rules and the orders are unit-tested on
 //! descriptions.
+use anyhow::anyhow;
 
 use crate::scenario::{split_name, LoopPolicy, Scenario};
 use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
@@ -86,10 +87,10 @@ pub fn full_name(members: &[Named], v: &VarRef) -> String {
 }
 
 /// The variable that "instance.variable" names.
-pub fn lookup(members: &[Named], full: &str) -> Result<VarRef, String> {
+pub fn lookup(members: &[Named], full: &str) -> anyhow::Result<VarRef> {
     let (inst, var) = split_name(full)?;
     let m = members.iter().position(|m| m.name == inst).ok_or_else(|| {
-        format!(
+        anyhow!(
             "\"{full}\": there is no instance \"{inst}\" (the instances are {})",
             members
                 .iter()
@@ -101,7 +102,7 @@ pub fn lookup(members: &[Named], full: &str) -> Result<VarRef, String> {
     let md = members[m].md;
     let v = md
         .variable(var)
-        .ok_or_else(|| format!("\"{full}\": {} has no variable \"{var}\"", md.model_name))?;
+        .ok_or_else(|| anyhow!("\"{full}\": {} has no variable \"{var}\"", md.model_name))?;
     Ok(VarRef {
         member: m,
         var: v.clone(),
@@ -110,37 +111,38 @@ pub fn lookup(members: &[Named], full: &str) -> Result<VarRef, String> {
 }
 
 /// Resolves and validates the connections, external inputs, records and parameters of `s`.
-pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
+pub fn resolve(s: &Scenario, members: &[Named]) -> anyhow::Result<Resolved> {
     let mut driven: HashMap<String, String> = HashMap::new();
     let mut links = Vec::new();
     for (i, c) in s.connections.iter().enumerate() {
         let what = format!("connection {} ({} -> {})", i + 1, c.from, c.to);
-        let from = lookup(members, &c.from).map_err(|e| format!("{what}: {e}"))?;
-        let to = lookup(members, &c.to).map_err(|e| format!("{what}: {e}"))?;
+        let from = lookup(members, &c.from).map_err(|e| anyhow!("{what}: {e}"))?;
+        let to = lookup(members, &c.to).map_err(|e| anyhow!("{what}: {e}"))?;
         validate_connection(&what, &c.from, &from, &c.to, &to)?;
         if let Some(other) = driven.insert(c.to.clone(), what.clone()) {
-            return Err(format!("{what}: \"{}\" is already driven by {other}", c.to));
+            return Err(anyhow!("{what}: \"{}\" is already driven by {other}", c.to));
         }
         links.push(Link { from, to });
     }
     let mut inputs = Vec::new();
     for (i, inp) in s.inputs.iter().enumerate() {
         let what = format!("input {} (-> {})", i + 1, inp.to);
-        let to = lookup(members, &inp.to).map_err(|e| format!("{what}: {e}"))?;
+        let to = lookup(members, &inp.to).map_err(|e| anyhow!("{what}: {e}"))?;
         if to.var.causality != Causality::Input {
-            return Err(format!(
+            return Err(anyhow!(
                 "{what}: \"{}\" has causality {}, not input",
-                inp.to, to.var.causality
+                inp.to,
+                to.var.causality
             ));
         }
         if let Some(other) = driven.insert(inp.to.clone(), what.clone()) {
-            return Err(format!(
+            return Err(anyhow!(
                 "{what}: \"{}\" is already driven by {other}",
                 inp.to
             ));
         }
         if to.var.kind == VariableType::String {
-            return Err(format!(
+            return Err(anyhow!(
                 "{what}: \"{}\" is a String input, and signals are numbers; connect a String output to it, or give it a start value",
                 inp.to
             ));
@@ -167,23 +169,25 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> Result<Resolved, String> {
     } else {
         s.record
             .iter()
-            .map(|r| lookup(members, r).map_err(|e| format!("record: {e}")))
+            .map(|r| lookup(members, r).map_err(|e| anyhow!("record: {e}")))
             .collect::<Result<Vec<_>, _>>()?
     };
     // Parameters are checked here so that a typo is named before anything runs.
     for (spec, m) in s.fmus.iter().zip(members) {
         for name in spec.parameters.keys() {
             let v = m.md.variable(name).ok_or_else(|| {
-                format!(
+                anyhow!(
                     "[[fmu]] \"{}\": {} has no variable \"{name}\"",
-                    spec.name, m.md.model_name
+                    spec.name,
+                    m.md.model_name
                 )
             })?;
             validate_start_value(&spec.name, name, v)?;
             spec.parameters[name].for_type(v.kind).map_err(|e| {
-                format!(
+                anyhow!(
                     "[[fmu]] \"{}\": {name} = {}: {e}",
-                    spec.name, spec.parameters[name]
+                    spec.name,
+                    spec.parameters[name]
                 )
             })?;
         }
@@ -202,28 +206,28 @@ fn validate_connection(
     from: &VarRef,
     to_name: &str,
     to: &VarRef,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     if from.var.causality != Causality::Output {
-        return Err(format!(
+        return Err(anyhow!(
             "{what}: \"{from_name}\" has causality {}, not output",
             from.var.causality
         ));
     }
     if to.var.causality != Causality::Input {
-        return Err(format!(
+        return Err(anyhow!(
             "{what}: \"{to_name}\" has causality {}, not input",
             to.var.causality
         ));
     }
     if from.var.kind != to.var.kind {
-        return Err(format!(
+        return Err(anyhow!(
             "{what}: types differ ({} -> {})",
             from.var.kind.element(),
             to.var.kind.element()
         ));
     }
     if from.var.unit != to.var.unit {
-        return Err(format!(
+        return Err(anyhow!(
             "{what}: units differ ({} -> {})",
             from.var.unit.as_deref().unwrap_or("none"),
             to.var.unit.as_deref().unwrap_or("none")
@@ -233,23 +237,24 @@ fn validate_connection(
 }
 
 /// A scenario may set what the standard lets be set before initialization.
-fn validate_start_value(instance: &str, name: &str, v: &ScalarVariable) -> Result<(), String> {
+fn validate_start_value(instance: &str, name: &str, v: &ScalarVariable) -> anyhow::Result<()> {
     if v.settable_before_initialization() {
         return Ok(());
     }
     if v.variability == model_description::Variability::Constant {
-        return Err(format!(
+        return Err(anyhow!(
             "[[fmu]] \"{instance}\": \"{name}\" is a constant: its value is the FMU's and cannot be set"
         ));
     }
     let initial = v
         .effective_initial()
         .map_or("none".to_string(), |i| i.to_string());
-    Err(format!(
+    Err(anyhow!(
         "[[fmu]] \"{instance}\": \"{name}\" (causality {}, variability {}, initial {initial}) \
          cannot be set before initialization; only inputs and variables with \
          initial exact or approx (parameters, start values of states) can",
-        v.causality, v.variability
+        v.causality,
+        v.variability
     ))
 }
 
@@ -328,7 +333,7 @@ fn feedthrough(members: &[Named], out: &VarRef) -> Vec<u32> {
 /// The exchange of one communication point: the connected outputs in dependency order, each
 /// passed on to its inputs at once; an algebraic loop is an error naming it, unless `policy`
 /// says to iterate.
-pub fn exchange(members: &[Named], links: &[Link], policy: LoopPolicy) -> Result<Plan, String> {
+pub fn exchange(members: &[Named], links: &[Link], policy: LoopPolicy) -> anyhow::Result<Plan> {
     // Nodes: the distinct connected outputs.
     let mut nodes: Vec<VarRef> = Vec::new();
     for l in links {
@@ -378,7 +383,7 @@ pub fn exchange(members: &[Named], links: &[Link], policy: LoopPolicy) -> Result
         let cycle = describe_cycle(members, &nodes, &edges, links, &in_loop);
         match policy {
             LoopPolicy::Error => {
-                return Err(format!(
+                return Err(anyhow!(
                     "algebraic loop through direct feedthrough: {cycle} (set algebraic_loops = \"iterate\" in the scenario to solve it by fixed-point iteration)"
                 ))
             }
@@ -500,7 +505,7 @@ mod tests {
     }
 
     /// The plan of two members a and b.
-    fn plan_of(a: &ModelDescription, b: &ModelDescription, body: &str) -> Result<Plan, String> {
+    fn plan_of(a: &ModelDescription, b: &ModelDescription, body: &str) -> anyhow::Result<Plan> {
         let members = [Named { name: "a", md: a }, Named { name: "b", md: b }];
         let s = scenario(body);
         let r = resolve(&s, &members)?;
@@ -563,7 +568,7 @@ mod tests {
     fn an_algebraic_loop_is_named_or_iterated_when_the_scenario_asks() {
         let (a, b) = (gain(true, false), gain(true, false));
         let body = connections(&[("a.y", "b.u"), ("b.y", "a.u")]);
-        let e = plan_of(&a, &b, &body).unwrap_err();
+        let e = plan_of(&a, &b, &body).unwrap_err().to_string();
         assert!(e.contains("a.y -> b.u -> b.y -> a.u -> a.y"), "{e}");
         assert!(e.contains("algebraic_loops = \"iterate\""), "{e}");
         let p = plan_of(
@@ -581,6 +586,7 @@ mod tests {
         let body = connections(&[("a.y", "b.u"), ("b.y", "a.u")]);
         assert!(plan_of(&a, &b, &body)
             .unwrap_err()
+            .to_string()
             .contains("algebraic loop"));
     }
 
@@ -613,7 +619,7 @@ mod tests {
             ),
         ];
         for (body, expected) in cases {
-            let e = plan_of(&g, &g, &body).unwrap_err();
+            let e = plan_of(&g, &g, &body).unwrap_err().to_string();
             assert!(e.contains(expected), "{body}: {e}");
         }
     }
@@ -627,11 +633,12 @@ mod tests {
         s.fmus[0].parameters = ok;
         assert!(resolve(&s, &members).is_ok());
         s.fmus[0].parameters = toml::from_str("k2 = 2.0").unwrap();
-        let e = resolve(&s, &members).unwrap_err();
+        let e = resolve(&s, &members).unwrap_err().to_string();
         assert!(e.contains("\"k2\" (causality calculatedParameter"), "{e}");
         s.fmus[0].parameters = toml::from_str("q = 2.0").unwrap();
         assert!(resolve(&s, &members)
             .unwrap_err()
+            .to_string()
             .contains("has no variable \"q\""));
     }
 
@@ -672,7 +679,7 @@ mod tests {
         for (set, expected) in cases {
             let mut s = scenario("");
             s.fmus[0].parameters = toml::from_str(set).unwrap();
-            let e = resolve(&s, &members).unwrap_err();
+            let e = resolve(&s, &members).unwrap_err().to_string();
             assert!(e.contains(expected), "{set}: {e}");
             assert!(!e.contains("Number(") && !e.contains("Float("), "{e}");
         }

@@ -1,6 +1,7 @@
 //! An SVG of the recorded signals: one panel per unit, time on the x axis.
 
 use crate::results::Run;
+use anyhow::anyhow;
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
@@ -8,7 +9,7 @@ use std::path::Path;
 const COLORS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
 
 /// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
-pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> Result<(), String> {
+pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyhow::Result<()> {
     let mut panels: Vec<(String, Vec<usize>)> = Vec::new();
     // String columns ("text") have no curve.
     for (i, u) in units.iter().enumerate().filter(|(_, u)| *u != "text") {
@@ -28,16 +29,16 @@ fn draw(
     panels: &[(String, Vec<usize>)],
     title: &str,
     svg: &mut String,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let t = run.times();
     let root =
         SVGBackend::with_string(svg, (1000, 300 * panels.len().max(1) as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(anyhow::Error::from)?;
     let root = root
         .titled(title, ("sans-serif", 20))
-        .map_err(|e| e.to_string())?;
+        .map_err(anyhow::Error::from)?;
     let areas = root.split_evenly((panels.len().max(1), 1));
-    let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| e.to_string();
+    let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow!(e.to_string());
     for ((unit, cols), area) in panels.iter().zip(areas) {
         let series: Vec<Vec<f64>> = cols
             .iter()
@@ -85,5 +86,5 @@ fn draw(
             .draw()
             .map_err(err)?;
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(anyhow::Error::from)
 }

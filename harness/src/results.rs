@@ -1,5 +1,6 @@
 //! Writing results: CSV with a quoted header, "time" first and columns `instance.variable`
 //! (the format of the FMI cross-check, read by fmpy.util.read_csv), and the lab's heli_record.csv.
+use anyhow::anyhow;
 
 use crate::scenario::LabRecord;
 use std::io::Write;
@@ -71,20 +72,20 @@ impl Run {
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
     let mut temp = tempfile::Builder::new();
     temp.prefix(".heli-").suffix(".part");
     #[cfg(unix)]
     temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
     let mut file = temp
         .tempfile_in(dir)
-        .map_err(|e| format!("cannot write in {}: {e}", dir.display()))?;
-    let err = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+        .map_err(|e| anyhow!("cannot write in {}: {e}", dir.display()))?;
+    let err = |e: std::io::Error| anyhow!("cannot write {}: {e}", path.display());
     {
         let mut w = std::io::BufWriter::new(file.as_file_mut());
         write(&mut w).map_err(err)?;
@@ -95,7 +96,7 @@ pub fn write_atomically(
 }
 
 /// Writes `run` as CSV; numbers in their shortest exact form.
-pub fn write_csv(run: &Run, path: &Path) -> Result<(), String> {
+pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
     write_atomically(path, |w| {
         let header: Vec<String> = std::iter::once("time")
             .chain(run.columns.iter().map(String::as_str))
@@ -117,10 +118,10 @@ pub fn write_csv(run: &Run, path: &Path) -> Result<(), String> {
 
 /// Writes the lab's heli_record.csv: a header line, then PHI_desired, PHI_actual, PSI_desired,
 /// PSI_actual per recorded point, as Heli_data_log.m reads it (csvread(file, 1, 0)).
-pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> Result<(), String> {
+pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> anyhow::Result<()> {
     let col = |name: &str| {
         run.column(name)
-            .ok_or_else(|| format!("lab_record: \"{name}\" is not recorded (add it to record)"))
+            .ok_or_else(|| anyhow!("lab_record: \"{name}\" is not recorded (add it to record)"))
     };
     let cols = [
         col(&spec.phi_desired)?,
@@ -156,20 +157,20 @@ impl Table {
 }
 
 /// Reads a result CSV whose first column is time.
-pub fn read_csv(path: &Path) -> Result<Table, String> {
+pub fn read_csv(path: &Path) -> anyhow::Result<Table> {
     let p = path.display();
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
-        .map_err(|e| format!("{p}: {e}"))?;
+        .map_err(|e| anyhow!("{p}: {e}"))?;
     let headers: Vec<String> = r
         .headers()
-        .map_err(|e| format!("{p}: {e}"))?
+        .map_err(|e| anyhow!("{p}: {e}"))?
         .iter()
         .map(str::to_string)
         .collect();
     if headers.first().map(String::as_str) != Some("time") {
-        return Err(format!(
+        return Err(anyhow!(
             "{p}: the first column must be \"time\", not {:?}",
             headers.first()
         ));
@@ -182,7 +183,7 @@ pub fn read_csv(path: &Path) -> Result<Table, String> {
     let rows: Vec<csv::StringRecord> = r
         .records()
         .collect::<Result<_, _>>()
-        .map_err(|e| format!("{p}: {e}"))?;
+        .map_err(|e| anyhow!("{p}: {e}"))?;
     // A column whose first value is not a number is text (a String variable): left out.
     let numeric: Vec<bool> = (0..headers.len())
         .map(|i| {
@@ -202,7 +203,7 @@ pub fn read_csv(path: &Path) -> Result<Table, String> {
     for (n, row) in rows.iter().enumerate() {
         for (i, field) in row.iter().enumerate().filter(|(i, _)| numeric[*i]) {
             let x = number(field).ok_or_else(|| {
-                format!(
+                anyhow!(
                     "{p} line {}: \"{field}\" in column \"{}\" is not a number",
                     n + 2,
                     headers[i]
@@ -230,7 +231,8 @@ mod tests {
             w.write_all(b"half of a")?;
             Err(std::io::Error::other("the disk is full"))
         })
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("r.csv") && e.contains("the disk is full"), "{e}");
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "complete");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);

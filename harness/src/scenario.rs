@@ -1,5 +1,6 @@
 //! Scenario files (TOML): which FMUs, their parameters, connections, external input signals,
 //! timing, what to record and what to summarize.
+use anyhow::anyhow;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -38,7 +39,7 @@ impl std::fmt::Display for Value {
 impl Value {
     /// The value for a variable of type `kind`, or why it cannot be: a Real takes a number, an
     /// Integer a whole number in the Int32 range, a Boolean true or false, a String a string.
-    pub fn for_type(&self, kind: model_description::VariableType) -> Result<Given, String> {
+    pub fn for_type(&self, kind: model_description::VariableType) -> anyhow::Result<Given> {
         use model_description::VariableType as T;
         let given = match (kind, self) {
             (T::Real, Value::Float(x)) => Some(Given::Real(*x)),
@@ -67,7 +68,7 @@ impl Value {
             } else {
                 "a"
             };
-            format!("{a} {name} variable takes {wanted}, not {self}")
+            anyhow!("{a} {name} variable takes {wanted}, not {self}")
         })
     }
 }
@@ -264,29 +265,30 @@ fn iteration_tolerance() -> f64 {
 
 impl Scenario {
     /// Reads and checks a scenario file.
-    pub fn load(path: &Path) -> Result<Scenario, String> {
+    pub fn load(path: &Path) -> anyhow::Result<Scenario> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            .map_err(|e| anyhow!("{}: cannot read: {e}", path.display()))?;
         let mut s: Scenario =
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         s.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        s.check().map_err(|e| format!("{}: {e}", path.display()))?;
+        s.check().map_err(|e| anyhow!("{}: {e}", path.display()))?;
         Ok(s)
     }
 
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> anyhow::Result<()> {
         if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(format!("step = {} must be a finite number > 0", self.step));
+            return Err(anyhow!("step = {} must be a finite number > 0", self.step));
         }
         if !(self.stop.is_finite() && self.stop > self.start) {
-            return Err(format!(
+            return Err(anyhow!(
                 "stop = {} must be after start = {}",
-                self.stop, self.start
+                self.stop,
+                self.start
             ));
         }
         let ratio = self.output_interval.unwrap_or(self.step) / self.step;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 0.5 {
-            return Err(format!(
+            return Err(anyhow!(
                 "output_interval = {} must be a whole multiple of step = {}",
                 self.output_interval.unwrap_or(0.0),
                 self.step
@@ -295,21 +297,21 @@ impl Scenario {
         let mut names = std::collections::HashSet::new();
         for f in &self.fmus {
             if f.name.is_empty() || f.name.contains('.') {
-                return Err(format!(
+                return Err(anyhow!(
                     "[[fmu]] name \"{}\" must be non-empty and without '.'",
                     f.name
                 ));
             }
             if !names.insert(&f.name) {
-                return Err(format!("[[fmu]] name \"{}\" is used twice", f.name));
+                return Err(anyhow!("[[fmu]] name \"{}\" is used twice", f.name));
             }
         }
         if self.fmus.is_empty() {
-            return Err("the scenario names no [[fmu]]".into());
+            return Err(anyhow!("the scenario names no [[fmu]]"));
         }
         let steps = (self.stop - self.start) / self.step;
         if steps.is_nan() || steps > MAX_STEPS {
-            return Err(format!(
+            return Err(anyhow!(
                 "(stop - start) / step = ({} - {}) / {} = {steps:e} communication steps, more than {MAX_STEPS:e}",
                 self.stop, self.start, self.step
             ));
@@ -317,7 +319,7 @@ impl Scenario {
         if let Some(lab) = &self.lab_record {
             let text = lab.path.to_string_lossy();
             if crate::archive::safe_relative(&text).is_none() {
-                return Err(format!(
+                return Err(anyhow!(
                     "[lab_record] path = \"{text}\" must be a relative path inside the output folder (no root, no \"..\")"
                 ));
             }
@@ -364,8 +366,8 @@ impl Scenario {
 }
 
 /// Splits "instance.variable" at the first '.'.
-pub fn split_name(full: &str) -> Result<(&str, &str), String> {
+pub fn split_name(full: &str) -> anyhow::Result<(&str, &str)> {
     full.split_once('.')
         .filter(|(a, b)| !a.is_empty() && !b.is_empty())
-        .ok_or_else(|| format!("\"{full}\" is not of the form instance.variable"))
+        .ok_or_else(|| anyhow!("\"{full}\" is not of the form instance.variable"))
 }

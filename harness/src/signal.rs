@@ -1,4 +1,5 @@
 //! External input signals of a scenario, evaluated at communication points.
+use anyhow::anyhow;
 
 use crate::scenario::{Interpolation, Signal};
 use std::path::Path;
@@ -13,10 +14,10 @@ pub struct Source {
 
 impl Source {
     /// The signal of a scenario; a table is read from its CSV file (relative to `dir`).
-    pub fn new(signal: &Signal, dir: &Path) -> Result<Source, String> {
+    pub fn new(signal: &Signal, dir: &Path) -> anyhow::Result<Source> {
         let rows = match signal {
             Signal::Ramp { start, end, .. } if end < start => {
-                return Err(format!("ramp end = {end} is before its start = {start}"))
+                return Err(anyhow!("ramp end = {end} is before its start = {start}"))
             }
             Signal::Table {
                 path, time, column, ..
@@ -82,16 +83,16 @@ impl Source {
 }
 
 /// Reads columns `time` and `column` of a CSV file with a header row.
-pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+pub fn read_table(file: &Path, time: &str, column: &str) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let where_ = file.display();
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(file)
-        .map_err(|e| format!("{where_}: {e}"))?;
-    let headers = r.headers().map_err(|e| format!("{where_}: {e}"))?.clone();
+        .map_err(|e| anyhow!("{where_}: {e}"))?;
+    let headers = r.headers().map_err(|e| anyhow!("{where_}: {e}"))?.clone();
     let find = |name: &str| {
         headers.iter().position(|h| h == name).ok_or_else(|| {
-            format!(
+            anyhow!(
                 "{where_}: no column \"{name}\" (the columns are {})",
                 headers.iter().collect::<Vec<_>>().join(", ")
             )
@@ -100,8 +101,8 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
     let (it, iv) = (find(time)?, find(column)?);
     let (mut times, mut values) = (Vec::new(), Vec::new());
     for (n, row) in r.records().enumerate() {
-        let row = row.map_err(|e| format!("{where_}: {e}"))?;
-        let num = |i: usize, name: &str| -> Result<f64, String> {
+        let row = row.map_err(|e| anyhow!("{where_}: {e}"))?;
+        let num = |i: usize, name: &str| -> anyhow::Result<f64> {
             row.get(i)
                 .and_then(|s| match s {
                     "true" => Some(1.0),
@@ -110,7 +111,7 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
                 })
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| {
-                    format!(
+                    anyhow!(
                         "{where_} line {}: column \"{name}\" is not a finite number",
                         n + 2
                     )
@@ -119,7 +120,7 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
         let t = num(it, time)?;
         if let Some(&last) = times.last() {
             if t < last {
-                return Err(format!(
+                return Err(anyhow!(
                     "{where_} line {}: time {t} goes back from {last}",
                     n + 2
                 ));
@@ -129,7 +130,7 @@ pub fn read_table(file: &Path, time: &str, column: &str) -> Result<(Vec<f64>, Ve
         values.push(num(iv, column)?);
     }
     if times.is_empty() {
-        return Err(format!("{where_}: the table has no rows"));
+        return Err(anyhow!("{where_}: the table has no rows"));
     }
     Ok((times, values))
 }
@@ -211,6 +212,7 @@ mod tests {
             .unwrap();
         assert!(Source::new(&backwards, here)
             .unwrap_err()
+            .to_string()
             .contains("ramp end = 1 is before its start = 2"));
     }
 
@@ -230,14 +232,17 @@ mod tests {
         );
         assert!(read_table(&f, "time", "v")
             .unwrap_err()
+            .to_string()
             .contains("no column \"v\" (the columns are time, u)"));
         std::fs::write(&f, "time,u\n2,1\n1,3\n").unwrap();
         assert!(read_table(&f, "time", "u")
             .unwrap_err()
+            .to_string()
             .contains("line 3: time 1 goes back from 2"));
         std::fs::write(&f, "time,u\n0,x\n").unwrap();
         assert!(read_table(&f, "time", "u")
             .unwrap_err()
+            .to_string()
             .contains("line 2: column \"u\" is not a finite number"));
     }
 }

@@ -4,6 +4,7 @@
 //! SSP 1.0 has no place for the harness's timing, external signals, records and summary; they
 //! travel in an annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs and
 //! connections), which other tools ignore and `heli run` reads back.
+use anyhow::anyhow;
 
 use crate::archive::{self, Budget, Extracted};
 use crate::master::System;
@@ -53,11 +54,11 @@ fn type_element(kind: VariableType) -> &'static str {
 }
 
 /// The scenario's TOML without what the SSD itself says (FMUs, connections).
-fn annotation_toml(text: &str) -> Result<String, String> {
-    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+fn annotation_toml(text: &str) -> anyhow::Result<String> {
+    let mut table: toml::Table = toml::from_str(text).map_err(anyhow::Error::from)?;
     table.remove("fmu");
     table.remove("connection");
-    toml::to_string(&table).map_err(|e| e.to_string())
+    toml::to_string(&table).map_err(anyhow::Error::from)
 }
 
 /// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`.
@@ -66,7 +67,7 @@ pub fn export(
     scenario_file: &Path,
     system: &System,
     to: &Path,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let name = scenario_file
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
@@ -205,7 +206,7 @@ pub fn export(
         true,
     );
     let text = std::fs::read_to_string(scenario_file)
-        .map_err(|e| format!("{}: {e}", scenario_file.display()))?;
+        .map_err(|e| anyhow!("{}: {e}", scenario_file.display()))?;
     start(&mut w, "ssd:Annotations", &[], false);
     start(&mut w, "ssc:Annotation", &[("type", ANNOTATION)], false);
     start(
@@ -233,19 +234,19 @@ pub fn export(
     temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
     let file = temp
         .tempfile_in(folder)
-        .map_err(|e| format!("cannot write in {}: {e}", folder.display()))?;
+        .map_err(|e| anyhow!("cannot write in {}: {e}", folder.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {
-        zip.start_file(name, opts).map_err(|e| e.to_string())?;
-        zip.write_all(bytes).map_err(|e| e.to_string())
+    let mut put = |name: &str, bytes: &[u8]| -> anyhow::Result<()> {
+        zip.start_file(name, opts).map_err(anyhow::Error::from)?;
+        zip.write_all(bytes).map_err(anyhow::Error::from)
     };
     put("SystemStructure.ssd", &ssd)?;
     for (file, path) in &sources {
         put(
             &format!("resources/{file}"),
-            &std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?,
+            &std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?,
         )?;
     }
     // A table that drives several inputs goes in once.
@@ -254,14 +255,14 @@ pub fn export(
         if let crate::scenario::Signal::Table { path, .. } = &inp.signal {
             if tables.insert(path.clone()) {
                 let bytes = std::fs::read(s.resolve(path))
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
                 put(&path.to_string_lossy(), &bytes)?;
             }
         }
     }
-    let file = zip.finish().map_err(|e| e.to_string())?;
+    let file = zip.finish().map_err(anyhow::Error::from)?;
     file.persist(to)
-        .map_err(|e| format!("cannot write {}: {}", to.display(), e.error))?;
+        .map_err(|e| anyhow!("cannot write {}: {}", to.display(), e.error))?;
     Ok(())
 }
 
@@ -279,11 +280,11 @@ fn local(name: &[u8]) -> String {
 /// Reads an SSP package: its components, connections and parameter set, and the harness's
 /// annotation for timing, signals, records and summary (without it: DefaultExperiment's
 /// start and stop, 1000 steps, every output recorded).
-pub fn load(path: &Path) -> Result<Loaded, String> {
+pub fn load(path: &Path) -> anyhow::Result<Loaded> {
     let extracted = archive::extract(path, &mut Budget::default())?;
     let ssd_path = extracted.path().join("SystemStructure.ssd");
     let text = std::fs::read_to_string(&ssd_path)
-        .map_err(|e| format!("{}: no SystemStructure.ssd: {e}", path.display()))?;
+        .map_err(|e| anyhow!("{}: no SystemStructure.ssd: {e}", path.display()))?;
     let mut r = quick_xml::Reader::from_str(&text);
     r.config_mut().trim_text(true);
     let (mut components, mut connections, mut parameters) = (Vec::new(), Vec::new(), Vec::new());
@@ -295,7 +296,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     loop {
         let ev = r
             .read_event()
-            .map_err(|e| format!("{}: SystemStructure.ssd: {e}", path.display()))?;
+            .map_err(|e| anyhow!("{}: SystemStructure.ssd: {e}", path.display()))?;
         let (e, is_start) = match &ev {
             Event::Start(e) => (e.clone(), true),
             Event::Empty(e) => (e.clone(), false),
@@ -339,10 +340,10 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
             }
             kind @ ("Real" | "Integer" | "Boolean" | "String") if parameter.is_some() => {
                 let v = attr("value").ok_or_else(|| {
-                    format!("{}: parameter {:?} has no value", path.display(), parameter)
+                    anyhow!("{}: parameter {:?} has no value", path.display(), parameter)
                 })?;
                 let bad = || {
-                    format!(
+                    anyhow!(
                         "{}: parameter {:?} = \"{v}\" is not a {kind} value",
                         path.display(),
                         parameter
@@ -372,7 +373,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     }
     let mut scenario: toml::Table = match toml_text {
         Some(text) => toml::from_str(&text)
-            .map_err(|e| format!("{}: the scenario annotation: {e}", path.display()))?,
+            .map_err(|e| anyhow!("{}: the scenario annotation: {e}", path.display()))?,
         None => {
             let stop = stop_time.unwrap_or(1.0);
             toml::Table::from_iter([
@@ -411,7 +412,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     let mut links = Vec::new();
     for (a, ac, b, bc) in &connections {
         let (Some(a), Some(ac), Some(b), Some(bc)) = (a, ac, b, bc) else {
-            return Err(format!(
+            return Err(anyhow!(
                 "{}: connections to the system's own connectors are not supported",
                 path.display()
             ));
@@ -425,16 +426,16 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     if !links.is_empty() {
         scenario.insert("connection".into(), toml::Value::Array(links));
     }
-    let toml_body = toml::to_string(&scenario).map_err(|e| e.to_string())?;
+    let toml_body = toml::to_string(&scenario).map_err(anyhow::Error::from)?;
     let scenario_path = extracted.path().join("scenario.toml");
-    std::fs::write(&scenario_path, toml_body).map_err(|e| e.to_string())?;
+    std::fs::write(&scenario_path, toml_body).map_err(anyhow::Error::from)?;
     let scenario = Scenario::load(&scenario_path)
-        .map_err(|e| format!("{} (as read from the SSP): {e}", path.display()))?;
+        .map_err(|e| anyhow!("{} (as read from the SSP): {e}", path.display()))?;
     // Everything the package names is inside it.
-    let inside = |what: &str, p: &Path| -> Result<(), String> {
+    let inside = |what: &str, p: &Path| -> anyhow::Result<()> {
         match archive::safe_relative(&p.to_string_lossy()) {
             Some(_) => Ok(()),
-            None => Err(format!(
+            None => Err(anyhow!(
                 "{}: {what} \"{}\" is outside the package (an absolute path or \"..\")",
                 path.display(),
                 p.display()

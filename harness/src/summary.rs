@@ -1,5 +1,6 @@
 //! The summary of a run: per axis rise time, overshoot, settling time (2 %) and steady-state
 //! error; per limited signal its peak and the time beyond the limit; per flag the time it is true.
+use anyhow::anyhow;
 
 use crate::results::Run;
 use crate::scenario::SummarySpec;
@@ -38,9 +39,9 @@ pub struct Summary {
     pub flags: Vec<(String, f64)>,
 }
 
-fn col(run: &Run, name: &str) -> Result<Vec<f64>, String> {
+fn col(run: &Run, name: &str) -> anyhow::Result<Vec<f64>> {
     run.column(name)
-        .ok_or_else(|| format!("summary: \"{name}\" is not recorded (add it to record)"))
+        .ok_or_else(|| anyhow!("summary: \"{name}\" is not recorded (add it to record)"))
 }
 
 /// Time spent where `pred` holds, by the recorded intervals.
@@ -55,7 +56,7 @@ fn time_where(t: &[f64], y: &[f64], pred: impl Fn(f64) -> bool) -> f64 {
 }
 
 /// Computes the summary of `run`.
-pub fn summarize(run: &Run, spec: &SummarySpec) -> Result<Summary, String> {
+pub fn summarize(run: &Run, spec: &SummarySpec) -> anyhow::Result<Summary> {
     let t = run.times();
     let mut s = Summary::default();
     for a in &spec.axis {

@@ -29,6 +29,10 @@ fn gain_fmu() -> PathBuf {
 }
 
 fn scenario(dir: &Path, body: &str) -> Result<Scenario, String> {
+    scenario_of(dir, body).map_err(|e| e.to_string())
+}
+
+fn scenario_of(dir: &Path, body: &str) -> anyhow::Result<Scenario> {
     let text = body.replace("GAIN", &gain_fmu().display().to_string());
     let path = dir.join("s.toml");
     std::fs::write(&path, text).unwrap();
@@ -38,8 +42,8 @@ fn scenario(dir: &Path, body: &str) -> Result<Scenario, String> {
 fn run(body: &str) -> Result<harness::master::Run, String> {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), body)?;
-    let mut sys = System::build(&s, false)?;
-    sys.run(&s, |_| {})
+    let mut sys = System::build(&s, false).map_err(|e| e.to_string())?;
+    sys.run(&s, |_| {}).map_err(|e| e.to_string())
 }
 
 const HEAD: &str = "stop = 1.0\nstep = 0.1\n";
@@ -104,7 +108,9 @@ const LOOP: &str = "[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = { k = 0
 
 #[test]
 fn an_algebraic_loop_is_named() {
-    let e = run(&format!("{HEAD}{LOOP}")).expect_err("refused");
+    let e = run(&format!("{HEAD}{LOOP}"))
+        .expect_err("refused")
+        .to_string();
     assert!(
         e.contains("algebraic loop")
             && (e.contains("a.y -> b.u -> b.y -> a.u -> a.y")
@@ -256,26 +262,30 @@ fn connections_are_checked() {
             "has causality parameter, not input",
         ),
     ] {
-        let e = run(&format!("{HEAD}{two}[[connection]]\n{conn}\n")).expect_err("refused");
+        let e = run(&format!("{HEAD}{two}[[connection]]\n{conn}\n"))
+            .expect_err("refused")
+            .to_string();
         assert!(
             e.contains("connection 1") && e.contains(needle),
             "{needle}: {e}"
         );
     }
-    let e = run(&format!("{HEAD}{two}[[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n[[input]]\nto = \"b.u\"\nsignal = {{ kind = \"constant\", value = 1 }}\n")).err().unwrap();
+    let e = run(&format!("{HEAD}{two}[[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n[[input]]\nto = \"b.u\"\nsignal = {{ kind = \"constant\", value = 1 }}\n")).err().unwrap().to_string();
     assert!(e.contains("already driven by connection 1"), "{e}");
     let e = run(&format!(
         "{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ kk = 1.0 }}\n"
     ))
     .err()
-    .unwrap();
+    .unwrap()
+    .to_string();
     assert!(e.contains("has no variable \"kk\""), "{e}");
     // x is an output with initial calculated: the FMU computes it, nobody sets it.
     let e = run(&format!(
         "{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ x = 1.0 }}\n"
     ))
     .err()
-    .unwrap();
+    .unwrap()
+    .to_string();
     assert!(
         e.contains("\"x\" (causality output, variability continuous, initial calculated) cannot be set before initialization"),
         "{e}"
@@ -283,7 +293,8 @@ fn connections_are_checked() {
     let dir = tempfile::tempdir().unwrap();
     let e = scenario(dir.path(), "stop = 1.0\nstep = 0.1\nbogus = 3\n")
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(e.contains("bogus"), "{e}");
 }
 
@@ -345,7 +356,7 @@ fn an_fmu_with_a_fixed_step_gets_it_to_the_end() {
         )
     };
     assert_eq!(run(&body(1.0)).unwrap().times().len(), 11);
-    let e = run(&body(1.05)).expect_err("refused");
+    let e = run(&body(1.05)).expect_err("refused").to_string();
     assert!(
         e.contains("[[fmu]] \"g\"")
             && e.contains("cannot handle a variable communication step size")
@@ -360,11 +371,13 @@ fn broken_archives_are_refused_with_a_reason() {
     assert!(Fmu::open(slip.path())
         .err()
         .unwrap()
+        .to_string()
         .contains("points outside the extraction folder"));
     let abs = rewritten(keep, &[("/tmp/evil.txt", b"x")]);
     assert!(Fmu::open(abs.path())
         .err()
         .unwrap()
+        .to_string()
         .contains("points outside"));
     let no_bin = rewritten(
         |n, b| {
@@ -376,7 +389,7 @@ fn broken_archives_are_refused_with_a_reason() {
         },
         &[],
     );
-    let e = Fmu::open(no_bin.path()).err().unwrap();
+    let e = Fmu::open(no_bin.path()).err().unwrap().to_string();
     assert!(e.contains("no binary binaries/linux64/Gain.so"), "{e}");
     // A modelIdentifier that would name a binary outside the archive.
     for id in ["../../../../tmp/x", "/usr/lib/x", "a.b", "9lives", ""] {
@@ -398,7 +411,7 @@ fn broken_archives_are_refused_with_a_reason() {
             },
             &[],
         );
-        let e = Fmu::open(sneaky.path()).err().unwrap();
+        let e = Fmu::open(sneaky.path()).err().unwrap().to_string();
         assert!(e.contains("is not a plain identifier"), "{id}: {e}");
     }
     // A library without the FMI functions (libm, which every process has loaded already).
@@ -413,7 +426,7 @@ fn broken_archives_are_refused_with_a_reason() {
         },
         &[],
     );
-    let e = Fmu::open(not_an_fmu.path()).err().unwrap();
+    let e = Fmu::open(not_an_fmu.path()).err().unwrap().to_string();
     assert!(
         e.contains("the binary does not export fmi2Instantiate, fmi2FreeInstance,")
             && e.ends_with("fmi2DoStep, fmi2GetVersion"),
@@ -429,7 +442,7 @@ fn broken_archives_are_refused_with_a_reason() {
         },
         &[],
     );
-    let e = Fmu::open(bad_xml.path()).err().unwrap();
+    let e = Fmu::open(bad_xml.path()).err().unwrap().to_string();
     assert!(e.contains("modelDescription.xml line"), "{e}");
     // Latin-1 (an umlaut as the single byte 0xFC): the standard requires UTF-8.
     let latin1 = rewritten(
@@ -452,7 +465,7 @@ fn broken_archives_are_refused_with_a_reason() {
         },
         &[],
     );
-    let e = Fmu::open(latin1.path()).err().unwrap();
+    let e = Fmu::open(latin1.path()).err().unwrap().to_string();
     assert!(
         e.contains("is not UTF-8 text (FMI 2.0 requires UTF-8)"),
         "{e}"
@@ -479,7 +492,11 @@ fn broken_archives_are_refused_with_a_reason() {
         &[],
     );
     let fmu = Fmu::open(guid.path()).unwrap();
-    let e = fmu.instantiate("wrong-guid", false).err().unwrap();
+    let e = fmu
+        .instantiate("wrong-guid", false)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(
         e.contains("returned NULL") && e.contains("does not match the GUID of this binary"),
         "{e}"
@@ -497,6 +514,7 @@ fn broken_archives_are_refused_with_a_reason() {
     assert!(Fmu::open(link.path())
         .err()
         .unwrap()
+        .to_string()
         .contains("symbolic link"));
     // A bomb: 20 MB of zeros, over a 1 MB limit and far over the ratio.
     let zeros = vec![0u8; 20 << 20];
@@ -509,17 +527,20 @@ fn broken_archives_are_refused_with_a_reason() {
         }),
     )
     .err()
-    .unwrap();
+    .unwrap()
+    .to_string();
     assert!(e.contains("zip bomb") || e.contains("unpacks to"), "{e}");
     let e = archive::extract(bomb.path(), &mut Budget::default())
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(e.contains("zip bomb"), "{e}");
     let not_zip = tempfile::NamedTempFile::new().unwrap();
     std::fs::write(not_zip.path(), b"hello").unwrap();
     assert!(Fmu::open(not_zip.path())
         .err()
         .unwrap()
+        .to_string()
         .contains("not a zip archive"));
 }
 
@@ -541,7 +562,10 @@ fn many_small_entries_that_add_up_to_a_bomb_are_refused_from_the_table_of_conten
     let extra: Vec<(&str, &[u8])> = names.iter().map(|n| (n.as_str(), &zeros[..])).collect();
     let bomb = rewritten(keep, &extra);
     let mut budget = Budget::default();
-    let e = archive::extract(bomb.path(), &mut budget).err().unwrap();
+    let e = archive::extract(bomb.path(), &mut budget)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("zip bomb") && e.contains("3003 entries"), "{e}");
     assert_eq!(budget.written(), 0, "refused from the table of contents");
 }
@@ -573,7 +597,10 @@ fn an_entry_that_inflates_beyond_its_declared_size_is_cut_there() {
     assert_eq!(patched, 2);
     std::fs::write(fmu.path(), &bytes).unwrap();
     let mut budget = Budget::default();
-    let e = archive::extract(fmu.path(), &mut budget).err().unwrap();
+    let e = archive::extract(fmu.path(), &mut budget)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(
         e.contains("inflates to more than the 1000 bytes it declares") || e.contains("liar.bin"),
         "{e}"
@@ -596,7 +623,7 @@ fn the_archives_of_one_run_share_one_budget() {
     let e = loop {
         match archive::extract(&gain_fmu(), &mut budget) {
             Ok(_) => n += 1,
-            Err(e) => break e,
+            Err(e) => break e.to_string(),
         }
         assert!(n < 100);
     };
@@ -618,12 +645,15 @@ fn a_scenario_too_large_to_run_or_record_is_refused_before_it_runs_with_the_numb
             "communication steps, more than 1e10",
         ),
     ] {
-        let e = scenario(dir.path(), &format!("{head}{fmu}")).err().unwrap();
+        let e = scenario(dir.path(), &format!("{head}{fmu}"))
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains(expected), "{head}: {e}");
     }
     // 10^9 rows of three values would take 24 GB.
     let s = scenario(dir.path(), &format!("stop = 1e3\nstep = 1e-6\n{fmu}")).unwrap();
-    let e = System::build(&s, false).err().unwrap();
+    let e = System::build(&s, false).err().unwrap().to_string();
     assert!(
         e.contains("recording 1000000001 rows of 3 values takes 24.0 GB"),
         "{e}"
@@ -641,8 +671,7 @@ fn the_lab_record_stays_in_the_output_folder() {
                  psi_desired = \"a.y\"\npsi_actual = \"a.y\"\n[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"
             ),
         )
-        .err()
-        .unwrap();
+        .err().unwrap().to_string();
         assert!(
             e.contains("must be a relative path inside the output folder"),
             "{bad}: {e}"
@@ -685,7 +714,7 @@ fn an_ssp_names_nothing_outside_itself() {
         w.write_all(&bytes).unwrap();
     }
     w.finish().unwrap();
-    let e = harness::ssp::load(&evil).err().unwrap();
+    let e = harness::ssp::load(&evil).err().unwrap().to_string();
     assert!(
         e.contains("component \"a\" source") && e.contains("is outside the package"),
         "{e}"
@@ -696,7 +725,7 @@ fn an_ssp_names_nothing_outside_itself() {
 #[test]
 fn a_backslash_entry_is_named_as_such() {
     let fmu = rewritten(keep, &[("resources\\data.txt", b"x")]);
-    let e = Fmu::open(fmu.path()).err().unwrap();
+    let e = Fmu::open(fmu.path()).err().unwrap().to_string();
     assert!(
         e.contains("entry \"resources\\data.txt\" separates its folders with '\\'; ZIP archives (and FMI 2.0) use '/'"),
         "{e}"
@@ -747,7 +776,7 @@ fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
         },
         &[],
     );
-    let e = Fmu::open(fmu.path()).err().unwrap();
+    let e = Fmu::open(fmu.path()).err().unwrap().to_string();
     assert!(e.contains("fmi2GetVersion returned NULL"), "{e}");
 }
 
@@ -767,7 +796,7 @@ fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
         i += p + from.len();
     }
     std::fs::write(fmu.path(), &twice).unwrap();
-    let e = Fmu::open(fmu.path()).err().unwrap();
+    let e = Fmu::open(fmu.path()).err().unwrap().to_string();
     assert!(e.contains("twice") || e.contains("Duplicate"), "{e}");
     // A variable name used twice.
     let dup = rewritten(
@@ -781,7 +810,7 @@ fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
         },
         &[],
     );
-    let e = Fmu::open(dup.path()).err().unwrap();
+    let e = Fmu::open(dup.path()).err().unwrap().to_string();
     assert!(
         e.contains("modelDescription.xml is ambiguous: variable name \"k\" is not unique"),
         "{e}"
@@ -882,8 +911,8 @@ fn strings_travel_as_parameters_connections_and_records() {
             fmu.display()
         ),
     )
-    .and_then(|s| System::build(&s, false).map(|_| ()))
-    .unwrap_err();
+    .and_then(|s| System::build(&s, false).map(|_| ()).map_err(|e| e.to_string()))
+    .unwrap_err().to_string();
     assert!(
         e.contains("is a String input, and signals are numbers"),
         "{e}"
@@ -922,7 +951,8 @@ fn a_boolean_input_takes_a_table_of_true_and_false_and_refuses_other_numbers() {
     let e = System::build(&s, false)
         .unwrap()
         .run(&s, |_| {})
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains(
             "input 2 (-> g.hold) is 0.5, but g.hold is Boolean: it takes 0 (false) or 1 (true)"
