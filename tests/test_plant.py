@@ -24,7 +24,8 @@ def test_exports_only_fmi2_functions(plant_unzipped):
     out = subprocess.run(['nm', '-D', '--defined-only', so], capture_output=True, text=True, check=True).stdout
     names = [line.split()[-1] for line in out.splitlines() if line.strip()]
     assert names and all(n.startswith('fmi2') for n in names), names
-    assert len(names) == 34
+    # All of fmi2Functions.h: the common, co-simulation and Model Exchange functions.
+    assert len(names) == 44 and 'fmi2EnterEventMode' in names and 'fmi2GetDerivatives' in names
 
 
 def test_equilibrium_is_the_manuals(plant):

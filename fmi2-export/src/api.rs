@@ -64,6 +64,17 @@ unsafe fn with<M: Model>(
     allowed: Allowed,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
+    unsafe { with_args(c, function, allowed, String::new, body) }
+}
+
+/// [`with`], logging the call with `args()` (only evaluated when logCalls is on).
+unsafe fn with_args<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    allowed: Allowed,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
+) -> fmi2Status {
     if c.is_null() {
         return ERROR; // no instance, so no logger to say why
     }
@@ -86,7 +97,7 @@ unsafe fn with<M: Model>(
             return status;
         }
         if inst.sink.is_on(CALLS) {
-            inst.log(CALLS, OK, function);
+            inst.log(CALLS, OK, &format!("{function}({})", args()));
         }
         let outcome = body(inst);
         status(inst, function, outcome)
@@ -239,14 +250,26 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
+    let args = || {
+        format!(
+            "toleranceDefined = {tolerance_defined}, tolerance = {tolerance}, startTime = {start_time}, \
+             stopTimeDefined = {stop_time_defined}, stopTime = {stop_time}"
+        )
+    };
     unsafe {
-        with::<M>(c, "fmi2SetupExperiment", state::SETUP_EXPERIMENT, |inst| {
-            inst.setup_experiment(
-                (tolerance_defined != 0).then_some(tolerance),
-                start_time,
-                (stop_time_defined != 0).then_some(stop_time),
-            )
-        })
+        with_args::<M>(
+            c,
+            "fmi2SetupExperiment",
+            state::SETUP_EXPERIMENT,
+            args,
+            |inst| {
+                inst.setup_experiment(
+                    (tolerance_defined != 0).then_some(tolerance),
+                    start_time,
+                    (stop_time_defined != 0).then_some(stop_time),
+                )
+            },
+        )
     }
 }
 
@@ -288,9 +311,11 @@ unsafe fn get<M: Model, T: FmiType>(
     n: usize,
     out: *mut T::C,
 ) -> fmi2Status {
+    // SAFETY (of the slices here and below): vr[] and value[] have n elements each (the
+    // standard's contract); NULL with n > 0 is refused.
+    let args = || format!("vr = {:?}", unsafe { slice(vr, n) }.unwrap_or(&[]));
     unsafe {
-        with::<M>(c, function, state::GET_VALUES, |inst| {
-            // SAFETY: vr[] and value[] have n elements each (the standard's contract).
+        with_args::<M>(c, function, state::GET_VALUES, args, |inst| {
             let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
             let values = slice_mut(out, n).ok_or_else(|| null("value[]"))?;
             inst.get_values::<T>(vrs, values)
@@ -306,9 +331,17 @@ unsafe fn set<M: Model, T: FmiType>(
     n: usize,
     input: *const T::C,
 ) -> fmi2Status {
+    let args = || {
+        // SAFETY: as in `get`.
+        let (vrs, values) = unsafe { (slice(vr, n), slice(input, n)) };
+        format!(
+            "vr = {:?}, value = {:?}",
+            vrs.unwrap_or(&[]),
+            values.unwrap_or(&[])
+        )
+    };
     unsafe {
-        with::<M>(c, function, state::SET_VALUES, |inst| {
-            // SAFETY: vr[] and value[] have n elements each (the standard's contract).
+        with_args::<M>(c, function, state::SET_VALUES, args, |inst| {
             let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
             let values = slice(input, n).ok_or_else(|| null("value[]"))?;
             inst.set_values::<T>(vrs, values)
@@ -520,7 +553,12 @@ pub unsafe fn do_step<M: Model>(
     h: fmi2Real,
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2DoStep", state::DO_STEP, |inst| inst.do_step(t, h)) }
+    let args = || format!("currentCommunicationPoint = {t}, communicationStepSize = {h}");
+    unsafe {
+        with_args::<M>(c, "fmi2DoStep", state::DO_STEP, args, |inst| {
+            inst.do_step(t, h)
+        })
+    }
 }
 
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
@@ -603,4 +641,20 @@ pub unsafe fn get_string_status<M: Model>(
     value: *mut fmi2String,
 ) -> fmi2Status {
     unsafe { status_query::<M, _>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
+}
+
+/// A Model Exchange function of an FMU that offers Co-Simulation only: some loaders bind every
+/// function of fmi2Functions.h, so they exist, and each says so.
+pub unsafe fn model_exchange_only<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, function, state::ANY_BUT_FATAL, |_| {
+            Err(Refusal::Error(format!(
+                "{} offers Co-Simulation only; {function} is a Model Exchange function",
+                M::INFO.identifier
+            )))
+        })
+    }
 }

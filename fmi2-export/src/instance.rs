@@ -39,17 +39,19 @@ impl LogSink {
         if !self.categories_on[category] {
             return;
         }
-        let text = c_string(message);
-        // SAFETY: the logger was checked non-null at instantiation; the message is passed as
-        // the argument of "%s", so a '%' in it is never read as a format directive.
+        // The message is the format itself, every '%' doubled, with no variadic arguments: a
+        // logger that formats (printf) and one that cannot read varargs (ctypes, JNA,
+        // P/Invoke callbacks) then show the same text.
+        let format = c_string(&message.replace('%', "%%"));
+        // SAFETY: the logger was checked non-null at instantiation; the format has no
+        // directive that reads an argument.
         unsafe {
             (self.logger)(
                 self.env,
                 self.name.as_ptr(),
                 status,
                 self.category_names[category].as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
+                format.as_ptr(),
             );
         }
     }

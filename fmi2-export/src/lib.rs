@@ -29,7 +29,8 @@ pub use model::*;
 #[doc(hidden)]
 pub use fmi_sys;
 
-/// Exports the FMI 2.0 common and co-simulation functions for the model type `$model`.
+/// Exports every function of `fmi2Functions.h` for the model type `$model`: the common and
+/// co-simulation ones, and the Model Exchange ones, which refuse (the layer makes CS FMUs).
 ///
 /// Use it once per cdylib. Each function is checked at compile time against the pointer type
 /// that bindgen made from the official `fmi2Functions.h` (`fmi2DoStepTYPE`, ...), so the ABI
@@ -315,6 +316,77 @@ macro_rules! export_fmi2 {
                 unsafe { api::get_string_status::<M>(c, k, v) }
             }
 
+            // The Model Exchange functions: this layer exports Co-Simulation FMUs, but some
+            // loaders bind every function of the header.
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2EnterEventMode") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                _info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2NewDiscreteStates") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2EnterContinuousTimeMode") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                _no_prior: fmi2Boolean,
+                _enter_event_mode: *mut fmi2Boolean,
+                _terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2CompletedIntegratorStep") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2SetTime") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                _x: *const fmi2Real,
+                _nx: usize,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2SetContinuousStates") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                _dx: *mut fmi2Real,
+                _nx: usize,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2GetDerivatives") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                _z: *mut fmi2Real,
+                _ni: usize,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2GetEventIndicators") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                _x: *mut fmi2Real,
+                _nx: usize,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2GetContinuousStates") }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                _x: *mut fmi2Real,
+                _nx: usize,
+            ) -> fmi2Status {
+                unsafe { api::model_exchange_only::<M>(c, "fmi2GetNominalsOfContinuousStates") }
+            }
+
             // Each export has exactly the type that bindgen made from fmi2Functions.h.
             const _: [(); 0] = {
                 let _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
@@ -351,6 +423,17 @@ macro_rules! export_fmi2 {
                 let _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
                 let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
                 let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+                let _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+                let _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+                let _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+                let _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+                let _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+                let _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+                let _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+                let _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+                let _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+                let _: fmi2GetNominalsOfContinuousStatesTYPE =
+                    Some(fmi2GetNominalsOfContinuousStates);
                 []
             };
         }

@@ -52,7 +52,7 @@ pub const CATEGORIES: [Category; 6] = [
     },
     Category {
         name: "logCalls",
-        description: "Every call of the FMI API with its arguments",
+        description: "Every call of the FMI API: its name, and for fmi2SetupExperiment, fmi2DoStep and fmi2Set*/fmi2Get* its arguments",
         on_by_default: false,
     },
 ];

@@ -8,7 +8,7 @@ use model_description::VariableType;
 /// One FMI value type: its C type, and how a variable of the table is read and written.
 pub trait FmiType {
     /// The C type of the values (fmi2Real, fmi2Integer, ...).
-    type C: Copy;
+    type C: Copy + std::fmt::Debug;
     const TYPE: VariableType;
     /// The value of a variable looked up as this type.
     fn get<M>(access: &Access<M>, model: &M) -> Self::C;
