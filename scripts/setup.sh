@@ -3,6 +3,10 @@
 # - Debian's libtbb12: the C++ engine in the ecospy wheel (a second SSP master in the tests).
 # - ensure_venv: the pinned Python environment of tests/requirements.txt in .venv (fmpy, scipy,
 #   python-control, ecospy, pytest), for the tests only.
+# - ensure_tools: zig and cargo-zigbuild (pinned, from PyPI, in ~/.cache/heli-fmu/tools: outside
+#   the work tree, since zig names its library folder relative to the working directory when it
+#   lies below it, which bindgen's include paths then miss), on PATH: heli dist links the
+#   linux64 binaries against glibc 2.17 with them.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -30,3 +34,17 @@ ensure_venv() {
         cp "$ROOT/tests/requirements.txt" "$stamp"
     fi
 }
+
+TOOLS="${XDG_CACHE_HOME:-$HOME/.cache}/heli-fmu/tools"
+ensure_tools() {
+    local want="ziglang==0.15.2 cargo-zigbuild==0.20.1"
+    if [ "$(cat "$TOOLS/.pinned" 2>/dev/null)" != "$want" ]; then
+        echo "setup: installing $want in $TOOLS" >&2
+        python3 -m venv "$TOOLS"
+        # shellcheck disable=SC2086
+        "$TOOLS/bin/pip" install -q --disable-pip-version-check $want
+        echo "$want" > "$TOOLS/.pinned"
+    fi
+    export PATH="$TOOLS/bin:$PATH"
+}
+

@@ -2,6 +2,7 @@
 # Runs every check and test: formatting, clippy, the Rust tests, packaging of the FMUs, and the
 # Python tests that load the FMUs in fmpy.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+ensure_tools
 ensure_venv
 cd "$ROOT"
 cargo fmt --all --check

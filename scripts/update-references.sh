@@ -3,6 +3,7 @@
 # deliberate change of behaviour, and say why in the commit; the tests compare every scenario
 # with its reference (heli check).
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+ensure_tools
 cd "$ROOT"
 cargo run --release -q -p heli -- dist >/dev/null
 tmp=$(mktemp -d)

@@ -4,6 +4,7 @@
 # any memcheck error or definitely lost byte.
 #   bash scripts/valgrind.sh [CALLS]
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+ensure_tools
 cd "$ROOT"
 if ! command -v valgrind >/dev/null 2>&1; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind >/dev/null

@@ -18,14 +18,22 @@ def test_validates_with_no_problems(plant_fmu):
     assert validate_fmu(plant_fmu) == []
 
 
-def test_exports_only_fmi2_functions(plant_unzipped):
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+def test_the_linux64_binary_exports_only_fmi2_functions_and_needs_glibc_2_17_at_most(
+        plant_unzipped, controller_unzipped, which):
+    import re
     import subprocess
-    so = f'{plant_unzipped}/binaries/linux64/HeliPlant.so'
+    folder = plant_unzipped if which == 'HeliPlant' else controller_unzipped
+    so = f'{folder}/binaries/linux64/{which}.so'
     out = subprocess.run(['nm', '-D', '--defined-only', so], capture_output=True, text=True, check=True).stdout
     names = [line.split()[-1] for line in out.splitlines() if line.strip()]
     assert names and all(n.startswith('fmi2') for n in names), names
     # All of fmi2Functions.h: the common, co-simulation and Model Exchange functions.
     assert len(names) == 44 and 'fmi2EnterEventMode' in names and 'fmi2GetDerivatives' in names
+    # Built against glibc 2.17 (heli dist links with zig): it loads on RHEL 7 and later.
+    dynamic = subprocess.run(['objdump', '-T', so], capture_output=True, text=True, check=True).stdout
+    versions = {tuple(int(x) for x in v.split('.')) for v in re.findall(r'GLIBC_([0-9.]+)', dynamic)}
+    assert versions and max(versions) <= (2, 17), sorted(versions)
 
 
 def test_equilibrium_is_the_manuals(plant):

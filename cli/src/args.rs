@@ -19,11 +19,16 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Build the FMU crates in release mode and pack them into <out>/<modelIdentifier>.fmu.
+    /// Build the FMU crates in release mode and pack them into <out>/<modelIdentifier>.fmu,
+    /// the linux64 binaries against glibc 2.17 (with cargo-zigbuild).
     Dist {
         /// Where the .fmu files go.
         #[arg(long, default_value = "dist")]
         out: PathBuf,
+        /// Build the binaries with this machine's toolchain only (fast; they need this
+        /// machine's glibc).
+        #[arg(long)]
+        host_only: bool,
     },
     /// Run a scenario (TOML): write the CSV, the SVG plot and the summary.
     Run {

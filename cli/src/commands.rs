@@ -7,8 +7,8 @@ use std::path::Path;
 /// A check that found a violation exits with this code after naming it.
 const EXIT_VIOLATION: i32 = 1;
 
-pub fn dist(out: &Path) -> Result<()> {
-    for f in crate::dist::dist(out)? {
+pub fn dist(out: &Path, host_only: bool) -> Result<()> {
+    for f in crate::dist::dist(out, host_only)? {
         println!("{}", f.display());
     }
     Ok(())

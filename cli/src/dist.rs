@@ -1,6 +1,6 @@
 //! `heli dist`: builds this repository's FMUs and packs each into `<out>/<modelIdentifier>.fmu`.
 
-use harness::pack::{self, FmuCrate};
+use harness::pack::{self, FmuCrate, Linux64};
 use std::path::{Path, PathBuf};
 
 /// The FMUs this repository ships: each a thin cdylib crate under `fmus/` over its model crate
@@ -22,10 +22,16 @@ pub const FMUS: &[FmuCrate] = &[
     },
 ];
 
-/// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`.
-pub fn dist(out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`: the linux64 binaries
+/// against glibc 2.17, or with `host_only` with this machine's toolchain.
+pub fn dist(out: &Path, host_only: bool) -> anyhow::Result<Vec<PathBuf>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("cli/ has a parent: the workspace");
-    pack::build_and_pack(root, FMUS, out)
+    let linux64 = if host_only {
+        Linux64::Host
+    } else {
+        Linux64::Glibc217
+    };
+    pack::build_and_pack(root, FMUS, out, linux64)
 }

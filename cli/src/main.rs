@@ -15,7 +15,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     harness::fmu_log::set_verbose(cli.verbose);
     let result = match cli.command {
-        Command::Dist { out } => commands::dist(&out),
+        Command::Dist { out, host_only } => commands::dist(&out, host_only),
         Command::Design { json, plots } => commands::design(json, &plots),
         Command::Run {
             scenario,

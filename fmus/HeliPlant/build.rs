@@ -1,5 +1,15 @@
-// Export only the fmi2* functions: hide every symbol that comes from a dependency's archive
-// (fmi-sys defines a #[no_mangle] logger helper that would otherwise be exported too).
+// Export only the fmi2* functions: rustc's own version script exports every #[no_mangle] item of
+// the dependencies too (fmi-sys's logger helper callback_log); a second version script names it
+// local. (GNU ld's --exclude-libs does the same, but zig's linker rejects it.)
+use std::path::PathBuf;
+
 fn main() {
-    println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let script = out.join("hide.map");
+    std::fs::write(&script, "{ global: fmi2*; local: callback_log; *; };\n")
+        .expect("writes the version script");
+    println!(
+        "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
+        script.display()
+    );
 }

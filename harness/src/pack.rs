@@ -29,25 +29,71 @@ fn run(cmd: &mut Command) -> anyhow::Result<()> {
     }
 }
 
+/// How the linux64 binaries are built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Linux64 {
+    /// With this machine's toolchain and glibc.
+    Host,
+    /// Against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later), linked by
+    /// zig through cargo-zigbuild.
+    Glibc217,
+}
+
+/// The Rust target that cargo-zigbuild links against glibc 2.17.
+pub const GLIBC_217_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
 /// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
 /// each; returns their paths.
-pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn build_and_pack(
+    root: &Path,
+    fmus: &[FmuCrate],
+    out: &Path,
+    linux64: Linux64,
+) -> anyhow::Result<Vec<PathBuf>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let packages = |cmd: &mut Command, libraries: bool, describes: bool| {
+        for f in fmus {
+            if libraries {
+                cmd.args(["-p", f.package]);
+            }
+            if describes && (f.describe_package != f.package || !libraries) {
+                cmd.args(["-p", f.describe_package]);
+            }
+        }
+    };
     let mut build = Command::new(&cargo);
     build
         .current_dir(root)
         .args(["build", "--release", "--quiet"]);
-    for f in fmus {
-        build.args(["-p", f.package]);
-        if f.describe_package != f.package {
-            build.args(["-p", f.describe_package]);
-        }
-    }
+    packages(&mut build, linux64 == Linux64::Host, true);
     run(&mut build)?;
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let release = target.join("release");
+    let libraries = match linux64 {
+        Linux64::Host => release.clone(),
+        Linux64::Glibc217 => {
+            let mut zig = Command::new(&cargo);
+            zig.current_dir(root).args([
+                "zigbuild",
+                "--release",
+                "--quiet",
+                "--target",
+                GLIBC_217_TARGET,
+            ]);
+            packages(&mut zig, true, false);
+            run(&mut zig).map_err(|e| {
+                anyhow!(
+                    "{e}\nheli dist builds the linux64 binaries against glibc 2.17 with \
+                     cargo-zigbuild and ziglang (scripts/setup.sh installs them: \
+                     pip install ziglang==0.15.2 cargo-zigbuild==0.20.1); \
+                     heli dist --host-only builds them with this machine's toolchain"
+                )
+            })?;
+            target.join("x86_64-unknown-linux-gnu").join("release")
+        }
+    };
     fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
     for f in fmus {
@@ -57,7 +103,7 @@ pub fn build_and_pack(root: &Path, fmus: &[FmuCrate], out: &Path) -> anyhow::Res
         let bin = staging.join("binaries").join("linux64");
         fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
         fs::copy(
-            release.join(f.library),
+            libraries.join(f.library),
             bin.join(format!("{}.so", f.model_identifier)),
         )
         .map_err(|e| anyhow!("cannot copy {}: {e}", f.library))?;

@@ -21,7 +21,7 @@ fn gain_fmu() -> PathBuf {
         };
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus");
-        harness::pack::build_and_pack(root, &[gain], &out)
+        harness::pack::build_and_pack(root, &[gain], &out, harness::pack::Linux64::Host)
             .expect("builds Gain.fmu")
             .remove(0)
     })
