@@ -167,13 +167,17 @@ fn every_fmu_that_needs_its_tool_is_named_and_verbose_turns_the_fmus_logging_on(
     gain_with(&tool, |xml| {
         xml.replace("<CoSimulation", "<CoSimulation needsExecutionTool=\"true\"")
     });
+    // Two FMU files (instances of one file share it, and its one warning).
+    let tool2 = dir.path().join("tool2.fmu");
+    std::fs::copy(&tool, &tool2).unwrap();
     let s = dir.path().join("two.toml");
     std::fs::write(
         &s,
         format!(
-            "stop = 0.2\nstep = 0.1\n[[fmu]]\nname = \"first\"\npath = \"{0}\"\n\
-             [[fmu]]\nname = \"second\"\npath = \"{0}\"\n",
-            tool.display()
+            "stop = 0.2\nstep = 0.1\n[[fmu]]\nname = \"first\"\npath = \"{}\"\n\
+             [[fmu]]\nname = \"second\"\npath = \"{}\"\n",
+            tool.display(),
+            tool2.display()
         ),
     )
     .unwrap();

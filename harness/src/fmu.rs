@@ -101,6 +101,7 @@ fn is_identifier(s: &str) -> bool {
 }
 
 /// A loaded FMU: its files, its description and its library, shared by its instances.
+#[derive(Clone)]
 pub struct Fmu {
     pub path: PathBuf,
     pub md: ModelDescription,
@@ -242,6 +243,22 @@ impl Fmu {
             md,
             inner: Arc::new(Loaded { binding, extracted }),
         })
+    }
+
+    /// Whether instances of this FMU may share one loaded library (the standard lets an FMU
+    /// say it cannot be instantiated twice in one process; each instance then gets its own
+    /// extraction and library).
+    pub fn shareable(&self) -> bool {
+        !self
+            .md
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+    }
+
+    /// Whether `other` is this same loaded library.
+    pub fn same_library(&self, other: &Fmu) -> bool {
+        Arc::ptr_eq(&self.inner, &other.inner)
     }
 
     /// The variable called `name`.

@@ -13,6 +13,7 @@ pub use crate::results::{End, Run};
 use crate::scenario::{Given, Scenario};
 use crate::signal::Source;
 use model_description::VariableType;
+use std::path::PathBuf;
 
 /// An FMU instance of the system.
 pub struct Member {
@@ -63,11 +64,24 @@ impl System {
     /// Opens the FMUs of `s`, resolves and checks its names and plans the exchange from their
     /// descriptions, and only then instantiates them.
     pub fn build(s: &Scenario, logging_on: bool) -> anyhow::Result<System> {
-        let mut fmus = Vec::new();
+        let mut fmus: Vec<Fmu> = Vec::new();
         let mut budget = crate::archive::Budget::default();
+        // Instances of one FMU file share its extraction and its library (one copy of the
+        // code for the instruction cache, one extraction on disk), unless the FMU says it can
+        // be instantiated only once per process.
+        let mut opened: Vec<(PathBuf, Fmu)> = Vec::new();
         for spec in &s.fmus {
-            let fmu = Fmu::open_within(&s.resolve(&spec.path), &mut budget)
-                .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
+            let path = s.resolve(&spec.path);
+            let key = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
+            let fmu = match opened.iter().find(|(p, f)| *p == key && f.shareable()) {
+                Some((_, f)) => f.clone(),
+                None => {
+                    let fmu = Fmu::open_within(&path, &mut budget)
+                        .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
+                    opened.push((key, fmu.clone()));
+                    fmu
+                }
+            };
             check_step_size(s, &spec.name, &fmu)?;
             fmus.push(fmu);
         }

@@ -960,3 +960,40 @@ fn a_boolean_input_takes_a_table_of_true_and_false_and_refuses_other_numbers() {
         "{e}"
     );
 }
+
+#[test]
+fn instances_of_one_fmu_file_share_one_library_unless_it_can_be_instantiated_only_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let once = rewritten(
+        |n, b| {
+            if n == "modelDescription.xml" {
+                let t = String::from_utf8(b).unwrap();
+                keep(
+                    n,
+                    t.replace(
+                        "<CoSimulation",
+                        "<CoSimulation canBeInstantiatedOnlyOncePerProcess=\"true\"",
+                    )
+                    .into_bytes(),
+                )
+            } else {
+                keep(n, b)
+            }
+        },
+        &[],
+    );
+    for (path, shared) in [(gain_fmu(), true), (once.path().to_path_buf(), false)] {
+        let s = scenario(
+            dir.path(),
+            &format!(
+                "{HEAD}[[fmu]]\nname = \"a\"\npath = \"{0}\"\n[[fmu]]\nname = \"b\"\npath = \"{0}\"\n\
+                 [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n",
+                path.display()
+            ),
+        )
+        .unwrap();
+        let mut sys = System::build(&s, false).unwrap();
+        assert_eq!(sys.members[0].fmu.same_library(&sys.members[1].fmu), shared);
+        assert_eq!(sys.run(&s, |_| {}).unwrap().end, End::Complete);
+    }
+}
