@@ -8,6 +8,45 @@ use std::path::Path;
 
 const COLORS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
 
+/// The plot's width in pixels, and so the columns a curve can have.
+const PIXEL_COLUMNS: usize = 1000;
+
+/// The points of the curve (t, y) as drawn in `columns` pixel columns: all of them when they
+/// are few; else, per column, the first, the smallest, the largest and the last point, in time
+/// order, so that the drawn curve looks the same (every peak stays) and the SVG stays small
+/// whatever the number of rows.
+pub fn decimated(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
+    if t.len() <= 4 * columns || t.len() < 2 {
+        return t.iter().copied().zip(y.iter().copied()).collect();
+    }
+    let (t0, span) = (t[0], t[t.len() - 1] - t[0]);
+    let column = |x: f64| (((x - t0) / span) * columns as f64).min(columns as f64 - 1.0) as usize;
+    let mut out = Vec::with_capacity(4 * columns);
+    let mut start = 0;
+    while start < t.len() {
+        let c = column(t[start]);
+        let mut end = start;
+        while end < t.len() && column(t[end]) == c {
+            end += 1;
+        }
+        let range = start..end;
+        let by = |a: &usize, b: &usize| y[*a].total_cmp(&y[*b]);
+        let lo = range.clone().min_by(by).expect("non-empty");
+        let hi = range.clone().max_by(by).expect("non-empty");
+        let mut keep = [start, lo, hi, end - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for i in keep {
+            if i != last {
+                out.push((t[i], y[i]));
+                last = i;
+            }
+        }
+        start = end;
+    }
+    out
+}
+
 /// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
 pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyhow::Result<()> {
     let mut panels: Vec<(String, Vec<usize>)> = Vec::new();
@@ -70,7 +109,7 @@ fn draw(
             let color = COLORS[k % COLORS.len()];
             chart
                 .draw_series(LineSeries::new(
-                    t.iter().copied().zip(y.iter().copied()),
+                    decimated(&t, y, PIXEL_COLUMNS),
                     color.stroke_width(2),
                 ))
                 .map_err(err)?
@@ -87,4 +126,27 @@ fn draw(
             .map_err(err)?;
     }
     root.present().map_err(anyhow::Error::from)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_curve_keeps_its_peaks_in_a_few_points_per_pixel_column() {
+        let n = 1_000_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
+        let mut y: Vec<f64> = t.iter().map(|x| x.sin()).collect();
+        y[123_457] = 50.0; // a one-sample spike
+        let d = decimated(&t, &y, 1000);
+        assert!(d.len() <= 4000, "{}", d.len());
+        assert!(d.iter().any(|&(x, v)| v == 50.0 && x == t[123_457]));
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "in time order");
+        assert_eq!(
+            (d[0], *d.last().unwrap()),
+            ((t[0], y[0]), (t[n - 1], y[n - 1]))
+        );
+        // Few points are drawn as they are.
+        assert_eq!(decimated(&t[..100], &y[..100], 1000).len(), 100);
+    }
 }

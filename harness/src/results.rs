@@ -103,14 +103,27 @@ pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
             .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
             .collect();
         writeln!(w, "{}", header.join(","))?;
+        // Written value by value into the buffered writer: no string per value or per row.
         let per_row = run.text_columns.len();
         for (r, row) in run.rows.chunks(run.width()).enumerate() {
-            let mut line: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
-            for (k, &c) in run.text_columns.iter().enumerate() {
-                let text = &run.texts[r * per_row + k];
-                line[c + 1] = format!("\"{}\"", text.replace('"', "\"\""));
+            let mut texts = run
+                .text_columns
+                .iter()
+                .zip(&run.texts[r * per_row..])
+                .peekable();
+            for (i, x) in row.iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                match texts.peek() {
+                    Some((&c, text)) if c + 1 == i => {
+                        write!(w, "\"{}\"", text.replace('"', "\"\""))?;
+                        texts.next();
+                    }
+                    _ => write!(w, "{x:?}")?,
+                }
             }
-            writeln!(w, "{}", line.join(","))?;
+            w.write_all(b"\n")?;
         }
         Ok(())
     })
