@@ -46,5 +46,31 @@ ensure_tools() {
         echo "$want" > "$TOOLS/.pinned"
     fi
     export PATH="$TOOLS/bin:$PATH"
+    # win64: the Rust target, and mingw-w64's dlltool (zig links, rustc's import libraries need it).
+    if ! rustup target list --installed 2>/dev/null | grep -q x86_64-pc-windows-gnu; then
+        echo "setup: rustup target add x86_64-pc-windows-gnu" >&2
+        rustup target add x86_64-pc-windows-gnu >&2
+    fi
+    apt_install x86_64-w64-mingw32-dlltool binutils-mingw-w64-x86-64
+}
+
+# apt_install COMMAND PACKAGE...: installs the packages (as root) unless COMMAND exists.
+apt_install() {
+    local command=$1
+    shift
+    command -v "$command" >/dev/null 2>&1 && return
+    if [ "$(id -u)" -eq 0 ]; then
+        echo "setup: installing $*" >&2
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null
+    else
+        echo "setup: please run: sudo apt-get install $*" >&2
+        exit 1
+    fi
+}
+
+# The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it.
+ensure_test_tools() {
+    apt_install x86_64-w64-mingw32-gcc gcc-mingw-w64-x86-64
+    apt_install wine wine64
 }
 

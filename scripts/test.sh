@@ -4,6 +4,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ensure_tools
 ensure_venv
+ensure_test_tools
 cd "$ROOT"
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings

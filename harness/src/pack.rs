@@ -35,12 +35,15 @@ pub enum Linux64 {
     /// With this machine's toolchain and glibc.
     Host,
     /// Against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later), linked by
-    /// zig through cargo-zigbuild.
+    /// zig through cargo-zigbuild; the win64 binaries are then built too.
     Glibc217,
 }
 
 /// The Rust target that cargo-zigbuild links against glibc 2.17.
 pub const GLIBC_217_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// The Rust target of the win64 binaries (linked by zig; mingw-w64's dlltool is needed).
+pub const WIN64_TARGET: &str = "x86_64-pc-windows-gnu";
 
 /// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
 /// each; returns their paths.
@@ -94,6 +97,23 @@ pub fn build_and_pack(
             target.join("x86_64-unknown-linux-gnu").join("release")
         }
     };
+    // With the cross builds, win64 too.
+    let win64 = if linux64 == Linux64::Glibc217 {
+        let mut zig = Command::new(&cargo);
+        zig.current_dir(root)
+            .args(["zigbuild", "--release", "--quiet", "--target", WIN64_TARGET]);
+        packages(&mut zig, true, false);
+        run(&mut zig).map_err(|e| {
+            anyhow!(
+                "{e}\nheli dist builds the win64 binaries with zig for {WIN64_TARGET} \
+                 (scripts/setup.sh installs the target with rustup and Debian's \
+                 binutils-mingw-w64-x86-64 for dlltool); heli dist --host-only skips them"
+            )
+        })?;
+        Some(target.join(WIN64_TARGET).join("release"))
+    } else {
+        None
+    };
     fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
     for f in fmus {
@@ -107,6 +127,21 @@ pub fn build_and_pack(
             bin.join(format!("{}.so", f.model_identifier)),
         )
         .map_err(|e| anyhow!("cannot copy {}: {e}", f.library))?;
+        if let Some(dir) = &win64 {
+            let dll = f
+                .library
+                .trim_start_matches("lib")
+                .trim_end_matches(".so")
+                .to_string()
+                + ".dll";
+            let bin = staging.join("binaries").join("win64");
+            fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
+            fs::copy(
+                dir.join(&dll),
+                bin.join(format!("{}.dll", f.model_identifier)),
+            )
+            .map_err(|e| anyhow!("cannot copy {dll}: {e}"))?;
+        }
         let fmu = out.join(format!("{}.fmu", f.model_identifier));
         zip_folder(&staging, &fmu)?;
         fs::remove_dir_all(&staging).map_err(anyhow::Error::from)?;
