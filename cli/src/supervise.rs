@@ -57,8 +57,8 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
     let started = Instant::now();
     let outcome = wait(&mut child, started, timeout);
     // Whatever happened: nothing of the run stays in temporary folders, and no result file is
-    // left half written.
-    remove_partial_writes(out);
+    // left half written (only the child's: another run may be writing into `out` too).
+    remove_partial_writes(out, child.id());
     drop(folder);
     match outcome? {
         Ended::Exited(status) => Ok(ExitCode::from(status.code().unwrap_or(1) as u8)),
@@ -127,13 +127,14 @@ fn end(child: &mut Child) {
     let _ = child.wait();
 }
 
-/// Temporary files of results that were being written when the child died.
-fn remove_partial_writes(out: &Path) {
+/// Temporary files of results that the child `pid` was writing when it died.
+fn remove_partial_writes(out: &Path, pid: u32) {
+    let prefix = format!(".heli-{pid}-");
     if let Ok(entries) = std::fs::read_dir(out) {
         for e in entries.flatten() {
             let name = e.file_name();
             let name = name.to_string_lossy();
-            if name.starts_with(".heli-") && name.ends_with(".part") {
+            if name.starts_with(&prefix) && name.ends_with(".part") {
                 let _ = std::fs::remove_file(e.path());
             }
         }

@@ -79,7 +79,9 @@ pub fn write_atomically(
     };
     std::fs::create_dir_all(dir).map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
     let mut temp = tempfile::Builder::new();
-    temp.prefix(".heli-").suffix(".part");
+    // The process id in the name lets a supervisor remove what its child left, and only that.
+    let prefix = format!(".heli-{}-", std::process::id());
+    temp.prefix(&prefix).suffix(".part");
     #[cfg(unix)]
     temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
     let mut file = temp
