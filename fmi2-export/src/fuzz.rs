@@ -266,3 +266,22 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
     forget_lines(&name);
     report
 }
+
+/// [`fuzz`] from each of `seeds`, `calls` calls in all (the number `HELI_FUZZ_CALLS` says, when
+/// it is set), with the reports added up.
+pub fn fuzz_seeds<M: Model>(seeds: &[u64], calls: u64) -> Report {
+    let calls = std::env::var("HELI_FUZZ_CALLS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(calls);
+    let mut total = Report::default();
+    for &seed in seeds {
+        let r = fuzz::<M>(seed, calls / seeds.len() as u64);
+        total.calls += r.calls;
+        total.instances += r.instances;
+        for (t, n) in total.by_status.iter_mut().zip(r.by_status) {
+            *t += n;
+        }
+    }
+    total
+}

@@ -48,6 +48,25 @@ fn run(body: &str) -> Result<harness::master::Run, String> {
 
 const HEAD: &str = "stop = 1.0\nstep = 0.1\n";
 
+/// A shared library compiled from C `source`, in which every function name in `stubs` returns
+/// `status` (the rest of an FMU's functions a test writes itself); its bytes.
+fn c_library(dir: &Path, source: &str, stubs: &[&str], status: i32) -> Vec<u8> {
+    let mut src = String::from(source);
+    for f in stubs {
+        src += &format!("int {f}(void) {{ return {status}; }}\n");
+    }
+    let (c, so) = (dir.join("stub.c"), dir.join("stub.so"));
+    std::fs::write(&c, src).unwrap();
+    let built = std::process::Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(&c)
+        .status()
+        .unwrap();
+    assert!(built.success());
+    std::fs::read(&so).unwrap()
+}
+
 #[test]
 fn feedthrough_orders_the_exchange_whatever_the_file_order() {
     // b is listed first and depends on a through a's direct feedthrough y = k u.
@@ -736,36 +755,26 @@ fn a_backslash_entry_is_named_as_such() {
 fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
     // A binary with every function a master needs, whose fmi2GetVersion returns NULL.
     let dir = tempfile::tempdir().unwrap();
-    let c = dir.path().join("null.c");
-    let mut src =
-        String::from("#include <stddef.h>\nconst char* fmi2GetVersion(void) { return NULL; }\n");
-    for f in [
-        "fmi2Instantiate",
-        "fmi2FreeInstance",
-        "fmi2SetupExperiment",
-        "fmi2EnterInitializationMode",
-        "fmi2ExitInitializationMode",
-        "fmi2Terminate",
-        "fmi2GetReal",
-        "fmi2SetReal",
-        "fmi2GetInteger",
-        "fmi2SetInteger",
-        "fmi2GetBoolean",
-        "fmi2SetBoolean",
-        "fmi2DoStep",
-    ] {
-        src += &format!("int {f}(void) {{ return 3; }}\n");
-    }
-    std::fs::write(&c, src).unwrap();
-    let so = dir.path().join("null.so");
-    let built = std::process::Command::new("cc")
-        .args(["-shared", "-fPIC", "-o"])
-        .arg(&so)
-        .arg(&c)
-        .status()
-        .unwrap();
-    assert!(built.success());
-    let lib = std::fs::read(&so).unwrap();
+    let lib = c_library(
+        dir.path(),
+        "#include <stddef.h>\nconst char* fmi2GetVersion(void) { return NULL; }\n",
+        &[
+            "fmi2Instantiate",
+            "fmi2FreeInstance",
+            "fmi2SetupExperiment",
+            "fmi2EnterInitializationMode",
+            "fmi2ExitInitializationMode",
+            "fmi2Terminate",
+            "fmi2GetReal",
+            "fmi2SetReal",
+            "fmi2GetInteger",
+            "fmi2SetInteger",
+            "fmi2GetBoolean",
+            "fmi2SetBoolean",
+            "fmi2DoStep",
+        ],
+        3,
+    );
     let fmu = rewritten(
         |n, b| {
             if n == "binaries/linux64/Gain.so" {
@@ -821,8 +830,8 @@ fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
 fn strings_travel_as_parameters_connections_and_records() {
     // A C FMU with a String output "label", a String input "text" and an output "echo" of it.
     let dir = tempfile::tempdir().unwrap();
-    let c = dir.path().join("text.c");
-    let mut src = String::from(
+    let lib = c_library(
+        dir.path(),
         "#include <stddef.h>\n#include <stdint.h>\n#include <string.h>\n\
          static char text[256] = \"\";\n\
          const char* fmi2GetVersion(void) { return \"2.0\"; }\n\
@@ -833,31 +842,21 @@ fn strings_travel_as_parameters_connections_and_records() {
            return 0; }\n\
          int fmi2SetString(void* c, const unsigned* vr, size_t n, const char** v) {\n\
            if (n > 0) { strncpy(text, v[0], 255); } return 0; }\n",
+        &[
+            "fmi2SetupExperiment",
+            "fmi2EnterInitializationMode",
+            "fmi2ExitInitializationMode",
+            "fmi2Terminate",
+            "fmi2GetReal",
+            "fmi2SetReal",
+            "fmi2GetInteger",
+            "fmi2SetInteger",
+            "fmi2GetBoolean",
+            "fmi2SetBoolean",
+            "fmi2DoStep",
+        ],
+        0,
     );
-    for f in [
-        "fmi2SetupExperiment",
-        "fmi2EnterInitializationMode",
-        "fmi2ExitInitializationMode",
-        "fmi2Terminate",
-        "fmi2GetReal",
-        "fmi2SetReal",
-        "fmi2GetInteger",
-        "fmi2SetInteger",
-        "fmi2GetBoolean",
-        "fmi2SetBoolean",
-        "fmi2DoStep",
-    ] {
-        src += &format!("int {f}(void) {{ return 0; }}\n");
-    }
-    std::fs::write(&c, src).unwrap();
-    let so = dir.path().join("text.so");
-    let built = std::process::Command::new("cc")
-        .args(["-shared", "-fPIC", "-o"])
-        .arg(&so)
-        .arg(&c)
-        .status()
-        .unwrap();
-    assert!(built.success());
     let xml = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
         <fmiModelDescription fmiVersion=\"2.0\" modelName=\"Text\" guid=\"{t}\">\n\
         <CoSimulation modelIdentifier=\"Text\" canHandleVariableCommunicationStepSize=\"true\"/>\n\
@@ -874,7 +873,7 @@ fn strings_travel_as_parameters_connections_and_records() {
     w.start_file("modelDescription.xml", opts).unwrap();
     w.write_all(xml.as_bytes()).unwrap();
     w.start_file("binaries/linux64/Text.so", opts).unwrap();
-    w.write_all(&std::fs::read(&so).unwrap()).unwrap();
+    w.write_all(&lib).unwrap();
     w.finish().unwrap();
     let body = format!(
         "{HEAD}record = [\"a.label\", \"b.echo\"]\n\

@@ -5,20 +5,7 @@ use heli_plant::HeliPlant;
 
 #[test]
 fn random_call_sequences_keep_every_promise() {
-    let calls = std::env::var("HELI_FUZZ_CALLS")
-        .ok()
-        .and_then(|n| n.parse().ok())
-        .unwrap_or(300_000);
-    let seeds = [1, 2, 3, 0x5eed];
-    let mut total = fmi2_export::fuzz::Report::default();
-    for seed in seeds {
-        let r = fmi2_export::fuzz::fuzz::<HeliPlant>(seed, calls / seeds.len() as u64);
-        total.calls += r.calls;
-        total.instances += r.instances;
-        for (t, n) in total.by_status.iter_mut().zip(r.by_status) {
-            *t += n;
-        }
-    }
+    let total = fmi2_export::fuzz::fuzz_seeds::<HeliPlant>(&[1, 2, 3, 0x5eed], 300_000);
     eprintln!("HeliPlant: {total:?}");
     assert_eq!(
         total.by_status[4], 0,
