@@ -5,8 +5,8 @@
 #   python-control, ecospy, pytest), for the tests only.
 # - ensure_tools: zig and cargo-zigbuild (pinned, from PyPI, in ~/.cache/heli-fmu/tools: outside
 #   the work tree, since zig names its library folder relative to the working directory when it
-#   lies below it, which bindgen's include paths then miss), on PATH: heli dist links the
-#   linux64 binaries against glibc 2.17 with them.
+#   lies below it, which bindgen's include paths then miss), on PATH: heli dist cross-builds
+#   linux64 (against glibc 2.17), win64 and darwin64 with them.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -46,12 +46,17 @@ ensure_tools() {
         echo "$want" > "$TOOLS/.pinned"
     fi
     export PATH="$TOOLS/bin:$PATH"
-    # win64: the Rust target, and mingw-w64's dlltool (zig links, rustc's import libraries need it).
-    if ! rustup target list --installed 2>/dev/null | grep -q x86_64-pc-windows-gnu; then
-        echo "setup: rustup target add x86_64-pc-windows-gnu" >&2
-        rustup target add x86_64-pc-windows-gnu >&2
-    fi
+    # win64 and darwin64: the Rust targets; mingw-w64's dlltool (zig links win64, rustc's import
+    # libraries need it); LLVM's lipo joins darwin64's x86_64 and arm64 libraries.
+    local target
+    for target in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+        if ! rustup target list --installed 2>/dev/null | grep -qx "$target"; then
+            echo "setup: rustup target add $target" >&2
+            rustup target add "$target" >&2
+        fi
+    done
     apt_install x86_64-w64-mingw32-dlltool binutils-mingw-w64-x86-64
+    ls /usr/lib/llvm-*/bin/llvm-lipo >/dev/null 2>&1 || apt_install llvm-lipo llvm
 }
 
 # apt_install COMMAND PACKAGE...: installs the packages (as root) unless COMMAND exists.

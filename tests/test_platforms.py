@@ -1,5 +1,7 @@
 """The binaries for other platforms in the FMUs of `heli dist`: win64 exports exactly the FMI
-functions, and runs Task 3 under Wine (a loader built with mingw-w64) with the linux64 angles."""
+functions, and runs Task 3 under Wine (a loader built with mingw-w64) with the linux64 angles;
+darwin64 is one file for x86_64 and arm64 that exports exactly the FMI functions (built, not run:
+no macOS here)."""
 
 import os
 import shutil
@@ -7,6 +9,9 @@ import subprocess
 import tempfile
 import zipfile
 
+import glob
+
+import fmpy
 import numpy as np
 import pytest
 
@@ -23,6 +28,35 @@ def guid(fmu):
     with zipfile.ZipFile(os.path.join(DIST, fmu)) as z:
         xml = z.read('modelDescription.xml').decode()
     return xml.split('guid="', 1)[1].split('"', 1)[0]
+
+
+def llvm(tool):
+    found = shutil.which(tool) or (sorted(glob.glob(f'/usr/lib/llvm-*/bin/{tool}')) or [None])[-1]
+    assert found, f'{tool} is missing (scripts/setup.sh installs Debian\'s llvm)'
+    return found
+
+
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+def test_the_archive_holds_binaries_for_linux64_win64_and_darwin64(which):
+    fmu = os.path.join(DIST, f'{which}.fmu')
+    assert fmpy.supported_platforms(fmu) == ['darwin64', 'linux64', 'win64']
+    assert fmpy.validation.validate_fmu(fmu) == []
+
+
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+def test_the_darwin64_dylib_is_universal_and_exports_exactly_the_44_fmi2_functions(which, tmp_path):
+    dylib = extract(f'{which}.fmu', f'binaries/darwin64/{which}.dylib', tmp_path)
+    info = subprocess.run([llvm('llvm-lipo'), '-info', dylib], capture_output=True, text=True,
+                          check=True).stdout
+    assert info.split('are:', 1)[1].split() == ['x86_64', 'arm64'], info
+    for arch in ['x86_64', 'arm64']:
+        dump = subprocess.run([llvm('llvm-objdump'), '--macho', f'--arch={arch}', '--exports-trie',
+                               '--dylibs-used', dylib], capture_output=True, text=True, check=True).stdout
+        exports = [line.split()[-1] for line in dump.split('Exports trie:', 1)[1].strip().splitlines()]
+        assert len(exports) == 44 and all(e.startswith('_fmi2') for e in exports), (arch, exports)
+        # Only the system library, and the install name is the file's, not a build folder.
+        used = [line.split()[0] for line in dump.split('Exports trie:', 1)[0].splitlines()[1:] if line.strip()]
+        assert used[0].startswith('@rpath/') and used[1:] == ['/usr/lib/libSystem.B.dylib'], used
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])

@@ -20,7 +20,8 @@ pub struct Cli {
 #[derive(Subcommand)]
 pub enum Command {
     /// Build the FMU crates in release mode and pack them into <out>/<modelIdentifier>.fmu,
-    /// the linux64 binaries against glibc 2.17 (with cargo-zigbuild).
+    /// binaries for linux64 (against glibc 2.17), win64 and darwin64 (x86_64 and arm64), cross-built
+    /// with zig (cargo-zigbuild).
     Dist {
         /// Where the .fmu files go.
         #[arg(long, default_value = "dist")]

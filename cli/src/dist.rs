@@ -1,6 +1,6 @@
 //! `heli dist`: builds this repository's FMUs and packs each into `<out>/<modelIdentifier>.fmu`.
 
-use harness::pack::{self, FmuCrate, Linux64};
+use harness::pack::{self, FmuCrate, Platforms};
 use std::path::{Path, PathBuf};
 
 /// The FMUs this repository ships: each a thin cdylib crate under `fmus/` over its model crate
@@ -8,14 +8,14 @@ use std::path::{Path, PathBuf};
 pub const FMUS: &[FmuCrate] = &[
     FmuCrate {
         package: "heli-plant-fmu",
-        library: "libheli_plant_fmu.so",
+        library: "heli_plant_fmu",
         describe_package: "heli-plant",
         describe: "heli-plant-describe",
         model_identifier: "HeliPlant",
     },
     FmuCrate {
         package: "heli-controller-fmu",
-        library: "libheli_controller_fmu.so",
+        library: "heli_controller_fmu",
         describe_package: "heli-controller",
         describe: "heli-controller-describe",
         model_identifier: "HeliController",
@@ -28,10 +28,10 @@ pub fn dist(out: &Path, host_only: bool) -> anyhow::Result<Vec<PathBuf>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("cli/ has a parent: the workspace");
-    let linux64 = if host_only {
-        Linux64::Host
+    let platforms = if host_only {
+        Platforms::Host
     } else {
-        Linux64::Glibc217
+        Platforms::All
     };
-    pack::build_and_pack(root, FMUS, out, linux64)
+    pack::build_and_pack(root, FMUS, out, platforms)
 }

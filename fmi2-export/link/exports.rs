@@ -62,6 +62,9 @@ pub fn export_only_fmi2_functions() {
         println!("cargo:rustc-cdylib-link-arg={}", def.display());
         return;
     }
+    if std::env::var("CARGO_CFG_TARGET_VENDOR").as_deref() == Ok("apple") {
+        return;
+    }
     let script = out.join("hide.map");
     std::fs::write(&script, "{ global: fmi2*; local: callback_log; *; };\n")
         .expect("writes the version script");

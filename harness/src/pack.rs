@@ -7,8 +7,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// One FMU made with `fmi2-export`: the crate of its shared library, that library's file name,
-/// and the binary that writes its modelDescription.xml and documentation.
+/// One FMU made with `fmi2-export`: the crate of its shared library, that library's name as
+/// cargo writes it (`heli_plant_fmu` for `libheli_plant_fmu.so`, `heli_plant_fmu.dll`), and the
+/// binary that writes its modelDescription.xml and documentation.
 pub struct FmuCrate {
     pub package: &'static str,
     pub library: &'static str,
@@ -29,14 +30,15 @@ fn run(cmd: &mut Command) -> anyhow::Result<()> {
     }
 }
 
-/// How the linux64 binaries are built.
+/// Which binaries `build_and_pack` puts in the FMUs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Linux64 {
-    /// With this machine's toolchain and glibc.
+pub enum Platforms {
+    /// linux64 only, with this machine's toolchain and glibc.
     Host,
-    /// Against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later), linked by
-    /// zig through cargo-zigbuild; the win64 binaries are then built too.
-    Glibc217,
+    /// linux64 against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later),
+    /// win64 and darwin64 (x86_64 and arm64 in one file), all cross-built with zig through
+    /// cargo-zigbuild.
+    All,
 }
 
 /// The Rust target that cargo-zigbuild links against glibc 2.17.
@@ -45,13 +47,21 @@ pub const GLIBC_217_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The Rust target of the win64 binaries (linked by zig; mingw-w64's dlltool is needed).
 pub const WIN64_TARGET: &str = "x86_64-pc-windows-gnu";
 
+/// The Rust targets of darwin64's universal binary (FMI 2 tools on Apple silicon look there too).
+pub const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
+
+const HOW_TO_INSTALL: &str = "scripts/setup.sh (ensure_tools) installs what the cross builds \
+    need: ziglang==0.15.2 and cargo-zigbuild==0.20.1 from PyPI, the rustup targets, Debian's \
+    binutils-mingw-w64-x86-64 and llvm; heli dist --host-only builds linux64 with this \
+    machine's toolchain only";
+
 /// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
 /// each; returns their paths.
 pub fn build_and_pack(
     root: &Path,
     fmus: &[FmuCrate],
     out: &Path,
-    linux64: Linux64,
+    platforms: Platforms,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let packages = |cmd: &mut Command, libraries: bool, describes: bool| {
@@ -68,79 +78,84 @@ pub fn build_and_pack(
     build
         .current_dir(root)
         .args(["build", "--release", "--quiet"]);
-    packages(&mut build, linux64 == Linux64::Host, true);
+    packages(&mut build, platforms == Platforms::Host, true);
     run(&mut build)?;
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let release = target.join("release");
-    let libraries = match linux64 {
-        Linux64::Host => release.clone(),
-        Linux64::Glibc217 => {
-            let mut zig = Command::new(&cargo);
-            zig.current_dir(root).args([
-                "zigbuild",
-                "--release",
-                "--quiet",
-                "--target",
-                GLIBC_217_TARGET,
-            ]);
-            packages(&mut zig, true, false);
-            run(&mut zig).map_err(|e| {
-                anyhow!(
-                    "{e}\nheli dist builds the linux64 binaries against glibc 2.17 with \
-                     cargo-zigbuild and ziglang (scripts/setup.sh installs them: \
-                     pip install ziglang==0.15.2 cargo-zigbuild==0.20.1); \
-                     heli dist --host-only builds them with this machine's toolchain"
-                )
-            })?;
-            target.join("x86_64-unknown-linux-gnu").join("release")
-        }
-    };
-    // With the cross builds, win64 too.
-    let win64 = if linux64 == Linux64::Glibc217 {
+    let zigbuild = |rust_target: &str, configure: &dyn Fn(&mut Command)| {
         let mut zig = Command::new(&cargo);
         zig.current_dir(root)
-            .args(["zigbuild", "--release", "--quiet", "--target", WIN64_TARGET]);
+            .args(["zigbuild", "--release", "--quiet", "--target", rust_target]);
         packages(&mut zig, true, false);
-        run(&mut zig).map_err(|e| {
-            anyhow!(
-                "{e}\nheli dist builds the win64 binaries with zig for {WIN64_TARGET} \
-                 (scripts/setup.sh installs the target with rustup and Debian's \
-                 binutils-mingw-w64-x86-64 for dlltool); heli dist --host-only skips them"
-            )
-        })?;
-        Some(target.join(WIN64_TARGET).join("release"))
-    } else {
-        None
+        configure(&mut zig);
+        run(&mut zig).map_err(|e| anyhow!("{e}\n{HOW_TO_INSTALL}"))?;
+        let folder = rust_target.trim_end_matches(".2.17");
+        anyhow::Ok(target.join(folder).join("release"))
     };
+    // (platform folder, extension, the libraries in the order of `fmus`)
+    let mut binaries: Vec<(&str, &str, Vec<PathBuf>)> = Vec::new();
+    let so = |name: &str| format!("lib{name}.so");
+    match platforms {
+        Platforms::Host => {
+            let files = fmus.iter().map(|f| release.join(so(f.library))).collect();
+            binaries.push(("linux64", "so", files));
+        }
+        Platforms::All => {
+            let dir = zigbuild(GLIBC_217_TARGET, &|_| {})?;
+            let files = fmus.iter().map(|f| dir.join(so(f.library))).collect();
+            binaries.push(("linux64", "so", files));
+
+            let dll = |name: &str| format!("{name}.dll");
+            let dir = zigbuild(WIN64_TARGET, &|_| {})?;
+            let files = fmus.iter().map(|f| dir.join(dll(f.library))).collect();
+            binaries.push(("win64", "dll", files));
+
+            let dylib = |name: &str| format!("lib{name}.dylib");
+            let sdk = darwin_sdk(&target)?;
+            let linker = root.join("fmi2-export/link/ld64-fmi2.sh");
+            let mut slices = Vec::new();
+            for rust_target in DARWIN_TARGETS {
+                let variable = rust_target.to_uppercase().replace('-', "_");
+                let dir = zigbuild(rust_target, &|cmd| {
+                    cmd.env(format!("CARGO_TARGET_{variable}_LINKER"), &linker)
+                        .env(
+                            format!("CARGO_TARGET_{variable}_RUSTFLAGS"),
+                            "-C linker-flavor=ld64.lld",
+                        )
+                        .env("SDKROOT", &sdk);
+                })?;
+                slices.push(dir);
+            }
+            let universal = target.join("darwin64");
+            fs::create_dir_all(&universal).map_err(anyhow::Error::from)?;
+            let mut files = Vec::new();
+            for f in fmus {
+                let file = universal.join(dylib(f.library));
+                let mut lipo = Command::new(llvm_tool("llvm-lipo")?);
+                lipo.arg("-create")
+                    .args(slices.iter().map(|dir| dir.join(dylib(f.library))))
+                    .arg("-output")
+                    .arg(&file);
+                run(&mut lipo)?;
+                files.push(file);
+            }
+            binaries.push(("darwin64", "dylib", files));
+        }
+    }
     fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
-    for f in fmus {
+    for (i, f) in fmus.iter().enumerate() {
         let staging = out.join(format!(".{}", f.model_identifier));
         let _ = fs::remove_dir_all(&staging);
         run(Command::new(release.join(f.describe)).arg(&staging))?;
-        let bin = staging.join("binaries").join("linux64");
-        fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
-        fs::copy(
-            libraries.join(f.library),
-            bin.join(format!("{}.so", f.model_identifier)),
-        )
-        .map_err(|e| anyhow!("cannot copy {}: {e}", f.library))?;
-        if let Some(dir) = &win64 {
-            let dll = f
-                .library
-                .trim_start_matches("lib")
-                .trim_end_matches(".so")
-                .to_string()
-                + ".dll";
-            let bin = staging.join("binaries").join("win64");
+        for (platform, extension, files) in &binaries {
+            let bin = staging.join("binaries").join(platform);
             fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
-            fs::copy(
-                dir.join(&dll),
-                bin.join(format!("{}.dll", f.model_identifier)),
-            )
-            .map_err(|e| anyhow!("cannot copy {dll}: {e}"))?;
+            let name = format!("{}.{extension}", f.model_identifier);
+            fs::copy(&files[i], bin.join(name))
+                .map_err(|e| anyhow!("cannot copy {}: {e}", files[i].display()))?;
         }
         let fmu = out.join(format!("{}.fmu", f.model_identifier));
         zip_folder(&staging, &fmu)?;
@@ -149,6 +164,71 @@ pub fn build_and_pack(
     }
     Ok(written)
 }
+
+/// A folder for SDKROOT with the stubs of libSystem (and of libc and libm, which rustc also
+/// names and which are libSystem on macOS) from zig's, so that LLVM's ld64 links without Xcode.
+fn darwin_sdk(target: &Path) -> anyhow::Result<PathBuf> {
+    let zig_lib = zig_lib_dir()?;
+    let stub = zig_lib.join("libc/darwin/libSystem.tbd");
+    let sdk = target.join("darwin-sdk/MacOSX.sdk");
+    let lib = sdk.join("usr/lib");
+    fs::create_dir_all(&lib).map_err(anyhow::Error::from)?;
+    for name in ["libSystem.tbd", "libc.tbd", "libm.tbd"] {
+        fs::copy(&stub, lib.join(name))
+            .map_err(|e| anyhow!("cannot copy zig's {}: {e}", stub.display()))?;
+    }
+    Ok(sdk)
+}
+
+/// zig's library folder, from `zig env` (zig on PATH, or PyPI's ziglang as cargo-zigbuild
+/// finds it).
+fn zig_lib_dir() -> anyhow::Result<PathBuf> {
+    let attempts: [(&str, &[&str]); 3] = [
+        ("zig", &["env"]),
+        ("python-zig", &["env"]),
+        ("python3", &["-m", "ziglang", "env"]),
+    ];
+    for (program, args) in attempts {
+        let Ok(output) = Command::new(program).args(args).output() else {
+            continue;
+        };
+        let text = String::from_utf8_lossy(&output.stdout);
+        // zig 0.15 writes ZON (`.lib_dir = "...",`), older ones JSON (`"lib_dir": "...",`).
+        for line in text.lines() {
+            let line = line.trim();
+            for key in [".lib_dir = \"", "\"lib_dir\": \""] {
+                if let Some(rest) = line.strip_prefix(key) {
+                    if let Some(dir) = rest.strip_suffix("\",") {
+                        return Ok(PathBuf::from(dir));
+                    }
+                }
+            }
+        }
+    }
+    Err(anyhow!(
+        "cannot find zig's library folder with `zig env`\n{HOW_TO_INSTALL}"
+    ))
+}
+
+/// An LLVM tool: on PATH, or Debian's /usr/lib/llvm-<version>/bin.
+pub fn llvm_tool(name: &str) -> anyhow::Result<PathBuf> {
+    if Command::new(name).arg("--version").output().is_ok() {
+        return Ok(PathBuf::from(name));
+    }
+    let mut found: Vec<PathBuf> = fs::read_dir("/usr/lib")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .map(|e| e.path().join("bin").join(name))
+        .filter(|p| p.is_file())
+        .collect();
+    found.sort();
+    found
+        .pop()
+        .ok_or_else(|| anyhow!("cannot find {name}\n{HOW_TO_INSTALL}"))
+}
+
 /// Packs the files below `dir` into the zip archive `to`, with '/' separators, sorted.
 pub fn zip_folder(dir: &Path, to: &Path) -> anyhow::Result<()> {
     let mut files = Vec::new();

@@ -14,14 +14,14 @@ fn gain_fmu() -> PathBuf {
     FMU.get_or_init(|| {
         let gain = harness::pack::FmuCrate {
             package: "test-fmu-gain",
-            library: "libtest_fmu_gain.so",
+            library: "test_fmu_gain",
             describe_package: "test-fmu-gain",
             describe: "test-fmu-gain-describe",
             model_identifier: "Gain",
         };
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus");
-        harness::pack::build_and_pack(root, &[gain], &out, harness::pack::Linux64::Host)
+        harness::pack::build_and_pack(root, &[gain], &out, harness::pack::Platforms::Host)
             .expect("builds Gain.fmu")
             .remove(0)
     })
