@@ -36,14 +36,14 @@ def llvm(tool):
     return found
 
 
-@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
 def test_the_archive_holds_binaries_for_linux64_win64_and_darwin64(which):
     fmu = os.path.join(DIST, f'{which}.fmu')
     assert fmpy.supported_platforms(fmu) == ['darwin64', 'linux64', 'win64']
     assert fmpy.validation.validate_fmu(fmu) == []
 
 
-@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
 def test_the_darwin64_dylib_is_universal_and_exports_exactly_the_44_fmi2_functions(which, tmp_path):
     dylib = extract(f'{which}.fmu', f'binaries/darwin64/{which}.dylib', tmp_path)
     info = subprocess.run([llvm('llvm-lipo'), '-info', dylib], capture_output=True, text=True,
@@ -59,7 +59,7 @@ def test_the_darwin64_dylib_is_universal_and_exports_exactly_the_44_fmi2_functio
         assert used[0].startswith('@rpath/') and used[1:] == ['/usr/lib/libSystem.B.dylib'], used
 
 
-@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
 def test_the_win64_dll_exports_exactly_the_44_fmi2_functions(which, tmp_path):
     dll = extract(f'{which}.fmu', f'binaries/win64/{which}.dll', tmp_path)
     dump = subprocess.run(['x86_64-w64-mingw32-objdump', '-p', dll], capture_output=True, text=True,

@@ -56,6 +56,10 @@ pub enum Command {
         scenario: PathBuf,
         /// The .ssp file to write.
         out: PathBuf,
+        /// The signal source FMU that carries the scenario's signals (default: HeliSignal.fmu
+        /// next to the scenario's first FMU, as `heli dist` writes it).
+        #[arg(long)]
+        signal_fmu: Option<PathBuf>,
     },
     /// Compare a result CSV with a reference CSV; exit 1 and name the first violation.
     Check {

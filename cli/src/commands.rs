@@ -70,10 +70,19 @@ pub fn check(
     }
 }
 
-pub fn export_ssp(path: &Path, out: &Path) -> Result<()> {
+pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<()> {
     let s = scenario::Scenario::load(path)?;
     let system = master::System::build(&s, harness::fmu_log::verbose())?;
-    ssp::export(&s, path, &system, out)?;
+    let signal_fmu = match signal_fmu {
+        Some(p) => p.to_path_buf(),
+        None => system
+            .members
+            .first()
+            .and_then(|m| m.fmu.path.parent())
+            .unwrap_or(Path::new("."))
+            .join(format!("{}.fmu", ssp::SIGNAL_FMU)),
+    };
+    ssp::export(&s, path, &system, &signal_fmu, out)?;
     println!("{}", out.display());
     Ok(())
 }

@@ -20,6 +20,13 @@ pub const FMUS: &[FmuCrate] = &[
         describe: "heli-controller-describe",
         model_identifier: "HeliController",
     },
+    FmuCrate {
+        package: "heli-signal-fmu",
+        library: "heli_signal_fmu",
+        describe_package: "heli-signal",
+        describe: "heli-signal-describe",
+        model_identifier: "HeliSignal",
+    },
 ];
 
 /// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`: the linux64 binaries

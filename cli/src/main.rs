@@ -39,7 +39,11 @@ fn main() -> ExitCode {
             band,
             vars,
         } => commands::check(&result, &reference, abs, rel, band, &vars),
-        Command::Ssp { scenario, out } => commands::export_ssp(&scenario, &out),
+        Command::Ssp {
+            scenario,
+            out,
+            signal_fmu,
+        } => commands::export_ssp(&scenario, &out, signal_fmu.as_deref()),
     };
     finish(result.map(|()| ExitCode::SUCCESS))
 }

@@ -116,7 +116,7 @@ pub fn nonlinear_closed_loop(
     plant.p = *p;
     plant.phistart_H = phi0;
     plant.update()?;
-    plant.start();
+    plant.start(0.0);
     let mut controller = HeliController::with_design(*design, plant.eq.U_R, plant.eq.U_S)?;
     let mut run = NonlinearRun {
         converged: false,

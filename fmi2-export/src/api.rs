@@ -160,7 +160,7 @@ pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     fmu_guid: fmi2String,
-    _resource_location: fmi2String,
+    resource_location: fmi2String,
     functions: *const fmi2CallbackFunctions,
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
@@ -177,7 +177,7 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: NULL or a NUL-terminated string, as the standard says.
         let name = unsafe { rust_string(instance_name) }.unwrap_or_default();
         let shown = if name.is_empty() { "(no name)" } else { &name };
-        let inst = Instance::<M>::new(shown, f.componentEnvironment, logger, logging_on != 0);
+        let mut inst = Instance::<M>::new(shown, f.componentEnvironment, logger, logging_on != 0);
         let refuse = |why: String| {
             inst.log(
                 crate::logging::ERROR,
@@ -207,6 +207,13 @@ pub unsafe fn instantiate<M: Model>(
                 ))
             }
             Some(_) => {}
+        }
+        // SAFETY: as for the instance name.
+        if let Some(folder) = unsafe { rust_string(resource_location) }
+            .as_deref()
+            .and_then(crate::resources::folder_of)
+        {
+            inst.set_resources(folder);
         }
         Box::into_raw(Box::new(inst)) as fmi2Component
     });

@@ -116,7 +116,7 @@ impl<M: Model> Instance<M> {
         let mut m = self.model.clone();
         m.update().or_else(|e| error(e.0))?;
         if restart {
-            m.start();
+            m.start(self.start_time);
         }
         if let Some((name, x)) = first_non_finite(&m, |_| true) {
             return error(format!(
@@ -150,6 +150,9 @@ impl<M: Model> Instance<M> {
     /// Back to state Instantiated with the start values; the FMU states stay valid.
     pub fn reset(&mut self) -> Outcome {
         self.model = M::default();
+        if let Some(folder) = &self.resources {
+            self.model.resources(folder);
+        }
         self.state = State::Instantiated;
         self.time = 0.0;
         self.start_time = 0.0;

@@ -69,6 +69,8 @@ pub struct Instance<M: Model> {
     /// The model asked to end the simulation (fmi2GetBooleanStatus(fmi2Terminated)).
     pub(crate) terminated: bool,
     pub(crate) model: M,
+    /// The FMU's resources folder, if the importer named one the model can read.
+    pub(crate) resources: Option<std::path::PathBuf>,
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
     /// is one of these or is refused, without being read.
     pub(crate) states: Vec<Box<Snapshot<M>>>,
@@ -109,9 +111,16 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             terminated: false,
             model: M::default(),
+            resources: None,
             states: Vec::new(),
             by_reference,
         }
+    }
+
+    /// Gives the model the FMU's resources folder (fmi2Instantiate's fmuResourceLocation).
+    pub fn set_resources(&mut self, folder: std::path::PathBuf) {
+        self.model.resources(&folder);
+        self.resources = Some(folder);
     }
 
     /// The instance name given to fmi2Instantiate.

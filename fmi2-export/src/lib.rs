@@ -16,6 +16,7 @@ pub mod fuzz;
 pub mod instance;
 pub mod logging;
 pub mod model;
+pub mod resources;
 pub mod snapshot;
 pub mod state;
 #[cfg(feature = "testing")]

@@ -305,8 +305,13 @@ pub trait Model: Clone + Default + Send + 'static {
     /// an FMU state was deserialized.
     fn update(&mut self) -> Result<(), ModelError>;
 
-    /// Sets the initial state from the start parameters (after [`Model::update`] succeeded).
-    fn start(&mut self);
+    /// Sets the initial state at `start_time` from the start parameters (after
+    /// [`Model::update`] succeeded).
+    fn start(&mut self, start_time: f64);
+
+    /// The folder of the FMU's `resources/` (from fmuResourceLocation), given after the model
+    /// is made (at instantiation and reset); a model that reads files keeps it.
+    fn resources(&mut self, _folder: &std::path::Path) {}
 
     /// Advances the model from `t` to `t + h` with the inputs held constant.
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError>;

@@ -73,15 +73,27 @@ pub fn instantiate<M: Model>(
     fmu_type: fmi2Type,
     logging_on: bool,
 ) -> Option<Instance<M>> {
+    instantiate_at(name, guid, fmu_type, logging_on, None)
+}
+
+/// Calls fmi2Instantiate with fmuResourceLocation `resources` (NULL if None).
+pub fn instantiate_at<M: Model>(
+    name: &str,
+    guid: &str,
+    fmu_type: fmi2Type,
+    logging_on: bool,
+    resources: Option<&str>,
+) -> Option<Instance<M>> {
     let cb = callbacks();
     let n = CString::new(name).unwrap();
     let g = CString::new(guid).unwrap();
+    let r = resources.map(|r| CString::new(r).unwrap());
     let c = unsafe {
         api::instantiate::<M>(
             n.as_ptr(),
             fmu_type,
             g.as_ptr(),
-            std::ptr::null(),
+            r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
             &cb,
             0,
             logging_on as i32,

@@ -147,7 +147,7 @@ impl Model for Tally {
     fn update(&mut self) -> Result<(), ModelError> {
         Ok(())
     }
-    fn start(&mut self) {}
+    fn start(&mut self, _start_time: f64) {}
     fn do_step(&mut self, _: f64, _: f64, _: &mut StepContext) -> Result<(), StepError> {
         Ok(())
     }
@@ -210,7 +210,7 @@ impl Model for Blowup {
     fn update(&mut self) -> Result<(), ModelError> {
         Ok(())
     }
-    fn start(&mut self) {}
+    fn start(&mut self, _start_time: f64) {}
     fn do_step(&mut self, _: f64, _: f64, _: &mut StepContext) -> Result<(), StepError> {
         self.x *= self.u;
         Ok(())

@@ -46,6 +46,13 @@ pub struct System {
     record_ops: Vec<Op>,
 }
 
+impl System {
+    /// The variable each of the scenario's external inputs drives, in the scenario's order.
+    pub fn input_targets(&self) -> impl Iterator<Item = &VarRef> {
+        self.inputs.iter().map(|(to, _)| to)
+    }
+}
+
 /// The most bytes a run's recorded values may take in memory.
 const MAX_RECORDING: u64 = 4 << 30;
 

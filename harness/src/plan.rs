@@ -226,7 +226,9 @@ fn validate_connection(
             to.var.kind.element()
         ));
     }
-    if from.var.unit != to.var.unit {
+    // An output whose unit is not declared (a signal source's) may drive any input, as an
+    // external signal may; declared units must agree.
+    if from.var.unit.is_some() && from.var.unit != to.var.unit {
         return Err(anyhow!(
             "{what}: units differ ({} -> {})",
             from.var.unit.as_deref().unwrap_or("none"),

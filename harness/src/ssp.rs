@@ -1,9 +1,12 @@
 //! The system of a scenario as an SSP 1.0 package: `SystemStructure.ssd` with the components,
 //! their connectors, their parameter sets and the connections, and the FMUs under `resources/`.
 //!
-//! SSP 1.0 has no place for the harness's timing, external signals, records and summary; they
-//! travel in an annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs and
-//! connections), which other tools ignore and `heli run` reads back.
+//! The scenario's external signals become components too: instances of HeliSignal.fmu (the
+//! signal source of this repository, a table signal's CSV in its own copy's `resources/`),
+//! connected to the inputs they drive, so that every SSP tool runs the whole scenario.
+//! SSP 1.0 has no place for the harness's timing, records and summary; they travel in an
+//! annotation (`org.heli-fmu.scenario`, the scenario's TOML without its FMUs, connections and
+//! signals), which other tools ignore and `heli run` reads back.
 use anyhow::anyhow;
 
 use crate::archive::{self, Budget, Extracted};
@@ -53,21 +56,224 @@ fn type_element(kind: VariableType) -> &'static str {
     }
 }
 
-/// The scenario's TOML without what the SSD itself says (FMUs, connections).
-fn annotation_toml(text: &str) -> anyhow::Result<String> {
+/// The scenario's TOML without what the SSD itself says (FMUs, connections, signals); without
+/// a record list, the one the scenario records (every output of its own FMUs, not those of
+/// the signal sources).
+fn annotation_toml(text: &str, system: &System) -> anyhow::Result<String> {
     let mut table: toml::Table = toml::from_str(text).map_err(anyhow::Error::from)?;
     table.remove("fmu");
     table.remove("connection");
+    table.remove("input");
+    let record = table
+        .get("record")
+        .and_then(|r| r.as_array())
+        .is_some_and(|r| !r.is_empty());
+    if !record {
+        let names = system
+            .recorded
+            .iter()
+            .map(|v| {
+                toml::Value::String(format!("{}.{}", system.members[v.member].name, v.var.name))
+            })
+            .collect();
+        table.insert("record".into(), toml::Value::Array(names));
+    }
     toml::to_string(&table).map_err(anyhow::Error::from)
 }
 
-/// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`.
+/// The model identifier of the signal source FMU.
+pub const SIGNAL_FMU: &str = "HeliSignal";
+
+/// A signal source of the package: its component name, its FMU in the package, its
+/// parameters, and the input it drives.
+struct SignalComponent {
+    name: String,
+    source: String,
+    parameters: Vec<(&'static str, Given)>,
+    to: (String, String),
+}
+
+/// The position of column `name` in the header of CSV `file`.
+fn column_index(file: &Path, name: &str) -> anyhow::Result<i64> {
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(file)
+        .map_err(|e| anyhow!("{}: {e}", file.display()))?;
+    let headers = r
+        .headers()
+        .map_err(|e| anyhow!("{}: {e}", file.display()))?;
+    headers
+        .iter()
+        .position(|h| h == name)
+        .map(|i| i as i64)
+        .ok_or_else(|| anyhow!("{}: no column \"{name}\"", file.display()))
+}
+
+/// A copy of the signal source FMU for a table: its path in the package, and the CSV file to
+/// put in it as resources/table.csv.
+type TableCopy = (String, PathBuf);
+
+/// The signal sources of scenario `s`, and the tables they need.
+fn signal_components(
+    s: &Scenario,
+    system: &System,
+) -> anyhow::Result<(Vec<SignalComponent>, Vec<TableCopy>)> {
+    use crate::scenario::{Interpolation, Signal};
+    let mut taken: std::collections::BTreeSet<String> =
+        system.members.iter().map(|m| m.name.clone()).collect();
+    let (mut components, mut tables) = (Vec::new(), Vec::<TableCopy>::new());
+    for (i, (inp, to)) in s.inputs.iter().zip(system.input_targets()).enumerate() {
+        let member = &system.members[to.member].name;
+        if to.var.kind != VariableType::Real {
+            return Err(anyhow!(
+                "input {} (-> {}): {SIGNAL_FMU} drives Real inputs, and {} is {:?}; \
+                 the package cannot carry this signal",
+                i + 1,
+                inp.to,
+                inp.to,
+                to.var.kind
+            ));
+        }
+        let mut name = format!("signal_{member}_{}", to.var.name).replace('.', "_");
+        while !taken.insert(name.clone()) {
+            name.push('_');
+        }
+        let real = |k: &'static str, x: f64| (k, Given::Real(x));
+        let kind = |k: i32| ("kind", Given::Integer(k));
+        let mut source = format!("resources/{SIGNAL_FMU}.fmu");
+        let parameters = match &inp.signal {
+            Signal::Constant { value } => vec![kind(0), real("value", *value)],
+            Signal::Step {
+                time,
+                before,
+                after,
+            } => vec![
+                kind(1),
+                real("step_time", *time),
+                real("before", *before),
+                real("after", *after),
+            ],
+            Signal::Ramp {
+                start,
+                end,
+                from,
+                to,
+            } => vec![
+                kind(2),
+                real("ramp_start", *start),
+                real("ramp_end", *end),
+                real("ramp_from", *from),
+                real("ramp_to", *to),
+            ],
+            Signal::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => vec![
+                kind(3),
+                real("amplitude", *amplitude),
+                real("frequency", *frequency),
+                real("phase", *phase),
+                real("offset", *offset),
+            ],
+            Signal::Table {
+                path,
+                time,
+                column,
+                interpolation,
+            } => {
+                let file = s.resolve(path);
+                let n = match tables.iter().position(|(_, f)| *f == file) {
+                    Some(n) => n,
+                    None => {
+                        tables.push((
+                            format!("resources/{SIGNAL_FMU}_table{}.fmu", tables.len() + 1),
+                            file.clone(),
+                        ));
+                        tables.len() - 1
+                    }
+                };
+                source = tables[n].0.clone();
+                let index = |c: &str| {
+                    column_index(&file, c)
+                        .map_err(|e| anyhow!("input {} (-> {}): {e}", i + 1, inp.to))
+                };
+                let mut parameters = vec![
+                    kind(4),
+                    ("table_time_column", Given::Integer(index(time)? as i32)),
+                    ("table_column", Given::Integer(index(column)? as i32)),
+                ];
+                // Only when true: fmpy.ssp (0.3.32) sets a Boolean parameter to true whatever
+                // its value's text, and the FMU's default is false.
+                if *interpolation == Interpolation::Hold {
+                    parameters.push(("hold", Given::Boolean(true)));
+                }
+                parameters
+            }
+        };
+        components.push(SignalComponent {
+            name,
+            source,
+            parameters,
+            to: (member.clone(), to.var.name.clone()),
+        });
+    }
+    Ok((components, tables))
+}
+
+/// A parameter's value as SSV writes it, and its element.
+fn parameter_value(value: &Given, kind: VariableType) -> (String, String) {
+    let text = match value {
+        Given::Real(x) => format_f64(*x),
+        Given::Integer(i) => i.to_string(),
+        Given::Boolean(b) => b.to_string(),
+        Given::Text(t) => t.clone(),
+    };
+    (text, type_element(kind).replace("ssc:", "ssv:"))
+}
+
+/// A component's parameter set, with the FMU's variable names.
+fn parameter_set(w: &mut W, parameters: &[(String, String, String)]) {
+    start(w, "ssd:ParameterBindings", &[], false);
+    start(w, "ssd:ParameterBinding", &[], false);
+    start(w, "ssd:ParameterValues", &[], false);
+    start(
+        w,
+        "ssv:ParameterSet",
+        &[("version", "1.0"), ("name", PARAMETER_SET)],
+        false,
+    );
+    start(w, "ssv:Parameters", &[], false);
+    for (name, text, element) in parameters {
+        start(w, "ssv:Parameter", &[("name", name)], false);
+        start(w, element, &[("value", text)], true);
+        end(w, "ssv:Parameter");
+    }
+    end(w, "ssv:Parameters");
+    end(w, "ssv:ParameterSet");
+    end(w, "ssd:ParameterValues");
+    end(w, "ssd:ParameterBinding");
+    end(w, "ssd:ParameterBindings");
+}
+
+/// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`; its
+/// signals are instances of `signal_fmu` (HeliSignal.fmu; needed only if there are signals).
 pub fn export(
     s: &Scenario,
     scenario_file: &Path,
     system: &System,
+    signal_fmu: &Path,
     to: &Path,
 ) -> anyhow::Result<()> {
+    let (signals, tables) = signal_components(s, system)?;
+    if !signals.is_empty() && !signal_fmu.is_file() {
+        return Err(anyhow!(
+            "the scenario's signals become instances of {SIGNAL_FMU}.fmu, and {} is not a file \
+             (heli dist builds it; heli ssp --signal-fmu names another)",
+            signal_fmu.display()
+        ));
+    }
     let name = scenario_file
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
@@ -117,6 +323,7 @@ pub fn export(
                 .links
                 .iter()
                 .any(|l| system.members[l.to.member].name == m.name && l.to.var.name == name)
+                || signals.iter().any(|g| g.to.0 == m.name && g.to.1 == name)
         };
         for v in m.fmu.md.model_variables.iter().filter(|v| {
             v.causality == model_description::Causality::Output
@@ -138,44 +345,72 @@ pub fn export(
         }
         end(&mut w, "ssd:Connectors");
         if !spec.parameters.is_empty() {
-            // The component's own parameter set, with the FMU's variable names.
-            start(&mut w, "ssd:ParameterBindings", &[], false);
-            start(&mut w, "ssd:ParameterBinding", &[], false);
-            start(&mut w, "ssd:ParameterValues", &[], false);
-            start(
-                &mut w,
-                "ssv:ParameterSet",
-                &[("version", "1.0"), ("name", PARAMETER_SET)],
-                false,
-            );
-            start(&mut w, "ssv:Parameters", &[], false);
+            let mut values = Vec::new();
             for (pname, value) in &spec.parameters {
                 let v = m
                     .fmu
                     .variable(pname)
                     .expect("checked when the system was built");
-                start(&mut w, "ssv:Parameter", &[("name", pname)], false);
-                let text = match value.for_type(v.kind)? {
-                    Given::Real(x) => format_f64(x),
-                    Given::Integer(i) => i.to_string(),
-                    Given::Boolean(b) => b.to_string(),
-                    Given::Text(t) => t,
-                };
-                let el = type_element(v.kind).replace("ssc:", "ssv:");
-                start(&mut w, &el, &[("value", &text)], true);
-                end(&mut w, "ssv:Parameter");
+                let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
+                values.push((pname.clone(), text, element));
             }
-            end(&mut w, "ssv:Parameters");
-            end(&mut w, "ssv:ParameterSet");
-            end(&mut w, "ssd:ParameterValues");
-            end(&mut w, "ssd:ParameterBinding");
-            end(&mut w, "ssd:ParameterBindings");
+            parameter_set(&mut w, &values);
         }
         end(&mut w, "ssd:Component");
     }
+    for g in &signals {
+        start(
+            &mut w,
+            "ssd:Component",
+            &[
+                ("name", &g.name),
+                ("type", "application/x-fmu-sharedlibrary"),
+                ("source", &g.source),
+            ],
+            false,
+        );
+        start(&mut w, "ssd:Connectors", &[], false);
+        start(
+            &mut w,
+            "ssd:Connector",
+            &[("name", "y"), ("kind", "output")],
+            false,
+        );
+        start(&mut w, "ssc:Real", &[], true);
+        end(&mut w, "ssd:Connector");
+        end(&mut w, "ssd:Connectors");
+        let values: Vec<_> = g
+            .parameters
+            .iter()
+            .map(|(name, value)| {
+                let kind = match value {
+                    Given::Integer(_) => VariableType::Integer,
+                    Given::Boolean(_) => VariableType::Boolean,
+                    _ => VariableType::Real,
+                };
+                let (text, element) = parameter_value(value, kind);
+                (name.to_string(), text, element)
+            })
+            .collect();
+        parameter_set(&mut w, &values);
+        end(&mut w, "ssd:Component");
+    }
     end(&mut w, "ssd:Elements");
-    if !system.links.is_empty() {
+    if !system.links.is_empty() || !signals.is_empty() {
         start(&mut w, "ssd:Connections", &[], false);
+        for g in &signals {
+            start(
+                &mut w,
+                "ssd:Connection",
+                &[
+                    ("startElement", &g.name),
+                    ("startConnector", "y"),
+                    ("endElement", &g.to.0),
+                    ("endConnector", &g.to.1),
+                ],
+                true,
+            );
+        }
         for l in &system.links {
             let (a, b) = (
                 &system.members[l.from.member].name,
@@ -214,7 +449,7 @@ pub fn export(
         "heli:Scenario",
         &[
             ("xmlns:heli", "urn:heli-fmu:scenario"),
-            ("toml", &annotation_toml(&text)?),
+            ("toml", &annotation_toml(&text, system)?),
         ],
         true,
     );
@@ -249,21 +484,42 @@ pub fn export(
             &std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?,
         )?;
     }
-    // A table that drives several inputs goes in once.
-    let mut tables = std::collections::BTreeSet::new();
-    for inp in &s.inputs {
-        if let crate::scenario::Signal::Table { path, .. } = &inp.signal {
-            if tables.insert(path.clone()) {
-                let bytes = std::fs::read(s.resolve(path))
-                    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-                put(&path.to_string_lossy(), &bytes)?;
-            }
+    if !signals.is_empty() {
+        let bytes =
+            std::fs::read(signal_fmu).map_err(|e| anyhow!("{}: {e}", signal_fmu.display()))?;
+        let plain = format!("resources/{SIGNAL_FMU}.fmu");
+        if signals.iter().any(|g| g.source == plain) {
+            put(&plain, &bytes)?;
+        }
+        // A table signal's FMU is a copy with the table: the FMU reads its own resources.
+        for (name, table) in &tables {
+            put(name, &with_table(&bytes, table)?)?;
         }
     }
     let file = zip.finish().map_err(anyhow::Error::from)?;
     file.persist(to)
         .map_err(|e| anyhow!("cannot write {}: {}", to.display(), e.error))?;
     Ok(())
+}
+
+/// The FMU archive `fmu` with `table` added as resources/table.csv.
+fn with_table(fmu: &[u8], table: &Path) -> anyhow::Result<Vec<u8>> {
+    let csv = std::fs::read(table).map_err(|e| anyhow!("{}: {e}", table.display()))?;
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(fmu))
+        .map_err(|e| anyhow!("{SIGNAL_FMU}.fmu: {e}"))?;
+    let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..archive.len() {
+        let entry = archive.by_index(i).map_err(anyhow::Error::from)?;
+        if entry.name() != "resources/table.csv" {
+            out.raw_copy_file(entry).map_err(anyhow::Error::from)?;
+        }
+    }
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    out.start_file("resources/table.csv", opts)
+        .map_err(anyhow::Error::from)?;
+    out.write_all(&csv).map_err(anyhow::Error::from)?;
+    Ok(out.finish().map_err(anyhow::Error::from)?.into_inner())
 }
 
 /// An SSP read back: the scenario and the folder it was extracted to (removed on drop).

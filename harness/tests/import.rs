@@ -8,24 +8,40 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// Gain.fmu, built and packed once for all tests.
-fn gain_fmu() -> PathBuf {
-    static FMU: OnceLock<PathBuf> = OnceLock::new();
-    FMU.get_or_init(|| {
-        let gain = harness::pack::FmuCrate {
-            package: "test-fmu-gain",
-            library: "test_fmu_gain",
-            describe_package: "test-fmu-gain",
-            describe: "test-fmu-gain-describe",
-            model_identifier: "Gain",
-        };
+/// Gain.fmu and HeliSignal.fmu (the signal source of SSP packages), built and packed once for
+/// all tests.
+fn test_fmus() -> &'static [PathBuf] {
+    static FMUS: OnceLock<Vec<PathBuf>> = OnceLock::new();
+    FMUS.get_or_init(|| {
+        let crates = [
+            harness::pack::FmuCrate {
+                package: "test-fmu-gain",
+                library: "test_fmu_gain",
+                describe_package: "test-fmu-gain",
+                describe: "test-fmu-gain-describe",
+                model_identifier: "Gain",
+            },
+            harness::pack::FmuCrate {
+                package: "heli-signal-fmu",
+                library: "heli_signal_fmu",
+                describe_package: "heli-signal",
+                describe: "heli-signal-describe",
+                model_identifier: "HeliSignal",
+            },
+        ];
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus");
-        harness::pack::build_and_pack(root, &[gain], &out, harness::pack::Platforms::Host)
-            .expect("builds Gain.fmu")
-            .remove(0)
+        harness::pack::build_and_pack(root, &crates, &out, harness::pack::Platforms::Host)
+            .expect("builds Gain.fmu and HeliSignal.fmu")
     })
-    .clone()
+}
+
+fn gain_fmu() -> PathBuf {
+    test_fmus()[0].clone()
+}
+
+fn signal_fmu() -> PathBuf {
+    test_fmus()[1].clone()
 }
 
 fn scenario(dir: &Path, body: &str) -> Result<Scenario, String> {
@@ -90,7 +106,7 @@ fn feedthrough_orders_the_exchange_whatever_the_file_order() {
 }
 
 #[test]
-fn an_ssp_package_runs_as_its_scenario_and_carries_a_shared_table_once() {
+fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shared_table_once() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("u.csv"), "time,u\n0,1\n0.5,2\n1,4\n").unwrap();
     let body = format!(
@@ -105,8 +121,30 @@ fn an_ssp_package_runs_as_its_scenario_and_carries_a_shared_table_once() {
     let package = dir.path().join("s.ssp");
     std::fs::write(&package, "an older package").unwrap();
     let system = System::build(&s, false).unwrap();
-    harness::ssp::export(&s, &dir.path().join("s.toml"), &system, &package).unwrap();
+    harness::ssp::export(
+        &s,
+        &dir.path().join("s.toml"),
+        &system,
+        &signal_fmu(),
+        &package,
+    )
+    .unwrap();
+    let entries: Vec<String> = zip::ZipArchive::new(std::fs::File::open(&package).unwrap())
+        .unwrap()
+        .file_names()
+        .map(String::from)
+        .collect();
+    assert_eq!(
+        entries,
+        [
+            "SystemStructure.ssd",
+            "resources/Gain.fmu",
+            "resources/HeliSignal_table1.fmu"
+        ]
+    );
     let loaded = harness::ssp::load(&package).unwrap();
+    assert_eq!(loaded.scenario.fmus.len(), 4);
+    assert!(loaded.scenario.inputs.is_empty());
     let from_ssp = System::build(&loaded.scenario, false)
         .unwrap()
         .run(&loaded.scenario, |_| {})
@@ -708,7 +746,14 @@ fn an_ssp_names_nothing_outside_itself() {
     .unwrap();
     let system = System::build(&s, false).unwrap();
     let good = dir.path().join("good.ssp");
-    harness::ssp::export(&s, &dir.path().join("s.toml"), &system, &good).unwrap();
+    harness::ssp::export(
+        &s,
+        &dir.path().join("s.toml"),
+        &system,
+        &signal_fmu(),
+        &good,
+    )
+    .unwrap();
     // The same package with its component's source pointing out of it.
     let mut src = zip::ZipArchive::new(std::fs::File::open(&good).unwrap()).unwrap();
     let evil = dir.path().join("evil.ssp");

@@ -160,7 +160,7 @@ impl Model for Lag {
         self.rate = 1.0 / self.tau;
         Ok(())
     }
-    fn start(&mut self) {
+    fn start(&mut self, _start_time: f64) {
         self.y = self.y0;
     }
     fn do_step(&mut self, _t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError> {

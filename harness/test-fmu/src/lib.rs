@@ -66,7 +66,7 @@ impl Model for Gain {
     fn update(&mut self) -> Result<(), ModelError> {
         Ok(())
     }
-    fn start(&mut self) {
+    fn start(&mut self, _start_time: f64) {
         self.x = 0.0;
     }
     fn do_step(&mut self, t: f64, h: f64, _ctx: &mut StepContext) -> Result<(), StepError> {

@@ -62,7 +62,7 @@ impl HeliController {
             ..HeliController::default()
         };
         fmi2_export::Model::update(&mut c)?;
-        fmi2_export::Model::start(&mut c);
+        fmi2_export::Model::start(&mut c, 0.0);
         Ok(c)
     }
 
@@ -118,7 +118,7 @@ impl fmi2_export::Model for HeliController {
         Ok(())
     }
 
-    fn start(&mut self) {
+    fn start(&mut self, _start_time: f64) {
         // The filters start at the references, so that the start causes no transient; the
         // compensators start at rest.
         self.z = SVector::zeros();

@@ -149,7 +149,7 @@ impl Default for HeliPlant {
             h_next: 1e-3,
             anchor: Anchor::new(0.0),
         };
-        fmi2_export::Model::start(&mut plant);
+        fmi2_export::Model::start(&mut plant, 0.0);
         plant
     }
 }
@@ -424,7 +424,7 @@ impl fmi2_export::Model for HeliPlant {
         Ok(())
     }
 
-    fn start(&mut self) {
+    fn start(&mut self, _start_time: f64) {
         let (w_R, w_S) = if self.rotors_start_at_equilibrium {
             (self.eq.omega_R, self.eq.omega_S)
         } else {

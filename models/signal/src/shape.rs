@@ -1,0 +1,284 @@
+//! A signal of time and the tables behind table signals.
+use std::path::Path;
+
+/// A signal ready to evaluate.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    Constant {
+        value: f64,
+    },
+    /// `before` until `time`, then `after` (right-continuous).
+    Step {
+        time: f64,
+        before: f64,
+        after: f64,
+    },
+    /// `from` until `start`, linearly to `to` at `end`, then `to`.
+    Ramp {
+        start: f64,
+        end: f64,
+        from: f64,
+        to: f64,
+    },
+    /// offset + amplitude sin(2 pi frequency t + phase), frequency in Hz, phase in rad.
+    Sine {
+        amplitude: f64,
+        frequency: f64,
+        phase: f64,
+        offset: f64,
+    },
+    /// Rows (time, value) with times that do not decrease; before the first row the first
+    /// value, after the last the last; between rows linear, or with `hold` the earlier row's.
+    Table {
+        times: Vec<f64>,
+        values: Vec<f64>,
+        hold: bool,
+    },
+}
+
+impl Shape {
+    /// The value at `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Shape::Constant { value } => *value,
+            Shape::Step {
+                time,
+                before,
+                after,
+            } => {
+                if t >= *time {
+                    *after
+                } else {
+                    *before
+                }
+            }
+            Shape::Ramp {
+                start,
+                end,
+                from,
+                to,
+            } => {
+                if t <= *start {
+                    *from
+                } else if t >= *end {
+                    *to
+                } else {
+                    from + (to - from) * (t - start) / (end - start)
+                }
+            }
+            Shape::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => offset + amplitude * (2.0 * std::f64::consts::PI * frequency * t + phase).sin(),
+            Shape::Table {
+                times,
+                values,
+                hold,
+            } => {
+                // The last row at or before t; before the first row, the first value.
+                let i = times.partition_point(|&x| x <= t);
+                if i == 0 {
+                    return values[0];
+                }
+                if i == times.len() || *hold {
+                    return values[i - 1];
+                }
+                let (t0, t1) = (times[i - 1], times[i]);
+                values[i - 1] + (values[i] - values[i - 1]) * (t - t0) / (t1 - t0)
+            }
+        }
+    }
+
+    /// Why the signal cannot be evaluated (a ramp that ends before it starts), if it cannot.
+    pub fn problem(&self) -> Option<String> {
+        match self {
+            Shape::Ramp { start, end, .. } if end < start => {
+                Some(format!("ramp end = {end} is before its start = {start}"))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A column of a table: by its header, or by its position counted from 0.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column<'a> {
+    Name(&'a str),
+    Index(usize),
+}
+
+impl std::fmt::Display for Column<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Column::Name(n) => write!(f, "column \"{n}\""),
+            Column::Index(i) => write!(f, "column {i}"),
+        }
+    }
+}
+
+/// Reads columns `time` and `value` of a CSV file with a header row; `true`/`false` are 1/0.
+/// The error names the file, the line and the column.
+pub fn read_table(
+    file: &Path,
+    time: Column,
+    value: Column,
+) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let where_ = file.display();
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(file)
+        .map_err(|e| format!("{where_}: {e}"))?;
+    let headers = r.headers().map_err(|e| format!("{where_}: {e}"))?.clone();
+    let find = |c: &Column| match c {
+        Column::Name(name) => headers.iter().position(|h| h == *name).ok_or_else(|| {
+            format!(
+                "{where_}: no column \"{name}\" (the columns are {})",
+                headers.iter().collect::<Vec<_>>().join(", ")
+            )
+        }),
+        Column::Index(i) if *i < headers.len() => Ok(*i),
+        Column::Index(i) => Err(format!(
+            "{where_}: no column {i} (the columns are 0 to {}: {})",
+            headers.len().saturating_sub(1),
+            headers.iter().collect::<Vec<_>>().join(", ")
+        )),
+    };
+    let (it, iv) = (find(&time)?, find(&value)?);
+    let (mut times, mut values) = (Vec::new(), Vec::new());
+    for (n, row) in r.records().enumerate() {
+        let row = row.map_err(|e| format!("{where_}: {e}"))?;
+        let num = |i: usize, c: &Column| -> Result<f64, String> {
+            row.get(i)
+                .and_then(|s| match s {
+                    "true" => Some(1.0),
+                    "false" => Some(0.0),
+                    s => s.parse::<f64>().ok(),
+                })
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{where_} line {}: {c} is not a finite number", n + 2))
+        };
+        let t = num(it, &time)?;
+        if let Some(&last) = times.last() {
+            if t < last {
+                return Err(format!(
+                    "{where_} line {}: time {t} goes back from {last}",
+                    n + 2
+                ));
+            }
+        }
+        times.push(t);
+        values.push(num(iv, &value)?);
+    }
+    if times.is_empty() {
+        return Err(format!("{where_}: the table has no rows"));
+    }
+    Ok((times, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_of_signal() {
+        let step = Shape::Step {
+            time: 1.0,
+            before: 2.0,
+            after: 3.0,
+        };
+        assert_eq!(
+            (step.at(0.999), step.at(1.0), step.at(5.0)),
+            (2.0, 3.0, 3.0)
+        );
+        let ramp = Shape::Ramp {
+            start: 1.0,
+            end: 3.0,
+            from: 0.0,
+            to: 4.0,
+        };
+        assert_eq!(
+            (ramp.at(0.0), ramp.at(2.0), ramp.at(3.0), ramp.at(9.0)),
+            (0.0, 2.0, 4.0, 4.0)
+        );
+        let sine = Shape::Sine {
+            amplitude: 2.0,
+            frequency: 0.25,
+            phase: 0.0,
+            offset: 1.0,
+        };
+        assert!((sine.at(1.0) - 3.0).abs() < 1e-15 && (sine.at(2.0) - 1.0).abs() < 1e-15);
+        let (times, values) = (vec![0.0, 1.0, 1.0, 3.0], vec![0.0, 10.0, 20.0, 40.0]);
+        let lin = Shape::Table {
+            times: times.clone(),
+            values: values.clone(),
+            hold: false,
+        };
+        assert_eq!(
+            (
+                lin.at(-1.0),
+                lin.at(0.5),
+                lin.at(1.0),
+                lin.at(2.0),
+                lin.at(7.0)
+            ),
+            (0.0, 5.0, 20.0, 30.0, 40.0)
+        );
+        let hold = Shape::Table {
+            times,
+            values,
+            hold: true,
+        };
+        assert_eq!(
+            (hold.at(0.5), hold.at(1.0), hold.at(2.9), hold.at(3.0)),
+            (0.0, 20.0, 20.0, 40.0)
+        );
+        assert_eq!(Shape::Constant { value: 7.0 }.at(123.0), 7.0);
+        assert_eq!(
+            Shape::Ramp {
+                start: 2.0,
+                end: 1.0,
+                from: 0.0,
+                to: 1.0
+            }
+            .problem()
+            .unwrap(),
+            "ramp end = 1 is before its start = 2"
+        );
+    }
+
+    #[test]
+    fn tables_are_read_by_name_or_position_and_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("t.csv");
+        std::fs::write(&f, "time, u, on\n0, 1, false\n2, 3, true\n").unwrap();
+        let both = (vec![0.0, 2.0], vec![1.0, 3.0]);
+        assert_eq!(
+            read_table(&f, Column::Name("time"), Column::Name("u")).unwrap(),
+            both
+        );
+        assert_eq!(
+            read_table(&f, Column::Index(0), Column::Index(1)).unwrap(),
+            both
+        );
+        assert_eq!(
+            read_table(&f, Column::Index(0), Column::Index(2))
+                .unwrap()
+                .1,
+            vec![0.0, 1.0]
+        );
+        let err = |t, v| read_table(&f, t, v).unwrap_err();
+        assert!(err(Column::Index(0), Column::Name("v"))
+            .contains("no column \"v\" (the columns are time, u, on)"));
+        assert!(err(Column::Index(0), Column::Index(3))
+            .contains("no column 3 (the columns are 0 to 2: time, u, on)"));
+        std::fs::write(&f, "time,u\n2,1\n1,3\n").unwrap();
+        assert!(err(Column::Index(0), Column::Index(1)).contains("line 3: time 1 goes back from 2"));
+        std::fs::write(&f, "time,u\n0,x\n").unwrap();
+        assert!(err(Column::Index(0), Column::Name("u"))
+            .contains("line 2: column \"u\" is not a finite number"));
+        std::fs::write(&f, "time,u\n").unwrap();
+        assert!(err(Column::Index(0), Column::Index(1)).contains("the table has no rows"));
+    }
+}

@@ -1,0 +1,210 @@
+//! HeliSignal.fmu's model: one signal of time on output `y`, from its parameters (and for a
+//! table, `resources/table.csv`), evaluated at each communication point.
+use crate::shape::{read_table, Column, Shape};
+use fmi2_export::{ModelError, StepContext, StepError};
+use std::path::PathBuf;
+
+/// The kinds of signal, the values of parameter `kind`.
+pub const CONSTANT: i32 = 0;
+pub const STEP: i32 = 1;
+pub const RAMP: i32 = 2;
+pub const SINE: i32 = 3;
+pub const TABLE: i32 = 4;
+
+/// The table of a table signal, in the FMU's resources folder.
+pub const TABLE_FILE: &str = "table.csv";
+
+/// A signal source; the parameters of the kinds it is not are unused.
+#[derive(Debug, Clone)]
+pub struct HeliSignal {
+    pub kind: i32,
+    pub value: f64,
+    pub step_time: f64,
+    pub before: f64,
+    pub after: f64,
+    pub ramp_start: f64,
+    pub ramp_end: f64,
+    pub ramp_from: f64,
+    pub ramp_to: f64,
+    pub amplitude: f64,
+    pub frequency: f64,
+    pub phase: f64,
+    pub offset: f64,
+    pub table_time_column: i32,
+    pub table_column: i32,
+    pub hold: bool,
+    pub y: f64,
+    shape: Shape,
+    /// The columns of the table in `shape`, when it is one.
+    loaded: Option<(i32, i32)>,
+    resources: Option<PathBuf>,
+    /// The communication grid start + n * step of the first step: communication points
+    /// within 1e-9 steps of it are taken on it (see `on_grid`).
+    grid: Option<(f64, f64)>,
+    start_time: f64,
+}
+
+impl Default for HeliSignal {
+    fn default() -> Self {
+        HeliSignal {
+            kind: CONSTANT,
+            value: 0.0,
+            step_time: 0.0,
+            before: 0.0,
+            after: 1.0,
+            ramp_start: 0.0,
+            ramp_end: 1.0,
+            ramp_from: 0.0,
+            ramp_to: 1.0,
+            amplitude: 1.0,
+            frequency: 1.0,
+            phase: 0.0,
+            offset: 0.0,
+            table_time_column: 0,
+            table_column: 1,
+            hold: false,
+            y: 0.0,
+            shape: Shape::Constant { value: 0.0 },
+            loaded: None,
+            resources: None,
+            grid: None,
+            start_time: 0.0,
+        }
+    }
+}
+
+impl HeliSignal {
+    fn shape(&self) -> Result<Shape, ModelError> {
+        let shape = match self.kind {
+            CONSTANT => Shape::Constant { value: self.value },
+            STEP => Shape::Step {
+                time: self.step_time,
+                before: self.before,
+                after: self.after,
+            },
+            RAMP => Shape::Ramp {
+                start: self.ramp_start,
+                end: self.ramp_end,
+                from: self.ramp_from,
+                to: self.ramp_to,
+            },
+            SINE => Shape::Sine {
+                amplitude: self.amplitude,
+                frequency: self.frequency,
+                phase: self.phase,
+                offset: self.offset,
+            },
+            TABLE => {
+                let Some(folder) = &self.resources else {
+                    return Err(ModelError(format!(
+                        "kind = {TABLE} (table) reads resources/{TABLE_FILE}, but \
+                         fmuResourceLocation named no local folder"
+                    )));
+                };
+                let column = |name: &str, i: i32| {
+                    usize::try_from(i).map(Column::Index).map_err(|_| {
+                        ModelError(format!("{name} = {i} is not allowed; columns count from 0"))
+                    })
+                };
+                let (time, value) = (
+                    column("table_time_column", self.table_time_column)?,
+                    column("table_column", self.table_column)?,
+                );
+                // The file is read again only when other columns are asked for.
+                let (times, values) = match &self.shape {
+                    Shape::Table { times, values, .. } if self.loaded == Some(self.columns()) => {
+                        (times.clone(), values.clone())
+                    }
+                    _ => read_table(&folder.join(TABLE_FILE), time, value).map_err(ModelError)?,
+                };
+                Shape::Table {
+                    times,
+                    values,
+                    hold: self.hold,
+                }
+            }
+            k => {
+                return Err(ModelError(format!(
+                    "kind = {k} is not allowed; allowed values are {CONSTANT} (constant), \
+                     {STEP} (step), {RAMP} (ramp), {SINE} (sine) and {TABLE} (table)"
+                )))
+            }
+        };
+        match shape.problem() {
+            Some(why) => Err(ModelError(why)),
+            None => Ok(shape),
+        }
+    }
+
+    fn columns(&self) -> (i32, i32) {
+        (self.table_time_column, self.table_column)
+    }
+
+    /// `t`, or the point of the grid within 1e-9 steps of it: masters that add up their steps
+    /// (t + h + h ...) then see a step at the same communication point as those that multiply
+    /// (start + n h), and the values at the grid's points are the harness's to the bit.
+    fn on_grid(&self, t: f64) -> f64 {
+        match self.grid {
+            Some((start, step)) => {
+                let n = ((t - start) / step).round();
+                let g = start + n * step;
+                if (g - t).abs() <= 1e-9 * step {
+                    g
+                } else {
+                    t
+                }
+            }
+            None => t,
+        }
+    }
+}
+
+impl fmi2_export::Model for HeliSignal {
+    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+
+    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+        crate::variables::VARIABLES
+    }
+
+    fn update(&mut self) -> Result<(), ModelError> {
+        self.shape = self.shape()?;
+        self.loaded = (self.kind == TABLE).then(|| self.columns());
+        Ok(())
+    }
+
+    fn start(&mut self, start_time: f64) {
+        self.start_time = start_time;
+        self.grid = None;
+        self.y = self.shape.at(start_time);
+    }
+
+    fn resources(&mut self, folder: &std::path::Path) {
+        self.resources = Some(folder.to_path_buf());
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, _ctx: &mut StepContext) -> Result<(), StepError> {
+        if self.grid.is_none() && t == self.start_time {
+            self.grid = Some((t, h));
+        }
+        self.y = self.shape.at(self.on_grid(t + h));
+        Ok(())
+    }
+
+    fn save_internal(&self, out: &mut Vec<f64>) {
+        let (start, step) = self.grid.unwrap_or((f64::NAN, f64::NAN));
+        out.extend([self.y, self.start_time, start, step]);
+    }
+
+    fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
+        let &[y, start_time, start, step] = data else {
+            return Err(ModelError(format!(
+                "serialized signal state: {} values, expected 4",
+                data.len()
+            )));
+        };
+        self.y = y;
+        self.start_time = start_time;
+        self.grid = (start.is_finite() && step > 0.0).then_some((start, step));
+        Ok(())
+    }
+}
