@@ -10,6 +10,7 @@
 //! The crate has no C API: `fmus/HeliPlant` exports it, so that Rust users of the model (the
 //! design workflow, tests) do not get the `fmi2*` symbols.
 
+pub mod dual;
 pub mod ode;
 pub mod physics;
 pub mod plant;

@@ -3,7 +3,9 @@
 //! section 2.1. Nothing here knows of FMI.
 #![allow(non_snake_case)] // the names are Helipar.m's
 
+use crate::dual::Number;
 pub use crate::trig::SinCos;
+use std::ops::{Add, Mul};
 
 /// Every parameter of Helipar.m, under its Helipar.m name, in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -106,12 +108,13 @@ pub mod ix {
 }
 
 /// sat(x) of (1.10).
-pub fn sat(x: f64, u_max: f64) -> f64 {
+pub fn sat<T: Number>(x: T, u_max: f64) -> T {
     x.clamp(-u_max, u_max)
 }
 
 /// sign(w)*w^2: the propeller's quadratic drag and lift (B.13, B.14).
-fn sq(w: f64) -> f64 {
+#[inline(always)]
+fn sq<T: Number>(w: T) -> T {
     w * w.abs()
 }
 
@@ -157,26 +160,29 @@ impl Coefficients {
 
 /// The torques on the two axes (the brackets of (1.3) and (1.6)) and Theta_V (1.7).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AxisTorques {
+pub struct AxisTorques<T = f64> {
     /// Sum of torques about the horizontal axis [N m].
-    pub M_H: f64,
+    pub M_H: T,
     /// Sum of torques about the vertical axis [N m].
-    pub M_V: f64,
+    pub M_V: T,
     /// Inertia about the vertical axis, (1.7) [kg m^2].
-    pub theta_V: f64,
+    pub theta_V: T,
 }
 
 /// The brackets of (1.3) and (1.6) for saturated voltages `U_R`, `U_S`, with `trig` the sine
 /// and cosine of x's phi_H (`SinCos::of(phi_H)`, or the integrator's from a nearby angle).
 #[inline]
-pub fn axis_torques(
+pub fn axis_torques<T: Number>(
     p: &Params,
     c: &Coefficients,
-    x: &State,
-    U_R: f64,
-    U_S: f64,
-    trig: SinCos,
-) -> AxisTorques {
+    x: &[T; 6],
+    U_R: T,
+    U_S: T,
+    trig: SinCos<T>,
+) -> AxisTorques<T>
+where
+    f64: Mul<T, Output = T> + Add<T, Output = T>,
+{
     let [w_R, _, w_H, w_S, _, w_V] = *x;
     let SinCos { sin: s, cos: co } = trig;
     // lever = r_H cos(phi) + r_V sin(phi), arm = r_V cos(phi) - r_H sin(phi). The centrifugal
@@ -195,13 +201,16 @@ pub fn axis_torques(
 }
 
 /// d(omega_R)/dt and d(omega_S)/dt, (1.1) and (1.4), for saturated voltages.
-pub fn rotor_accelerations(
+pub fn rotor_accelerations<T: Number>(
     p: &Params,
     c: &Coefficients,
-    x: &State,
-    U_R: f64,
-    U_S: f64,
-) -> (f64, f64) {
+    x: &[T; 6],
+    U_R: T,
+    U_S: T,
+) -> (T, T)
+where
+    f64: Mul<T, Output = T> + Add<T, Output = T>,
+{
     let (w_R, w_S) = (x[ix::OMEGA_R], x[ix::OMEGA_S]);
     let a_R = (c.kR * U_R - c.dR * w_R - p.k_MR * sq(w_R)) * c.inv_theta_R;
     let a_S = (c.kS * U_S - c.dS * w_S - p.k_MS * sq(w_S)) * c.inv_theta_S;
@@ -211,7 +220,17 @@ pub fn rotor_accelerations(
 /// The right-hand side of (1.1)-(1.7) for saturated voltages `U_R`, `U_S` (apply [`sat`]
 /// first), with `trig` the sine and cosine of x's phi_H (see [`axis_torques`]).
 #[inline]
-pub fn rhs(p: &Params, c: &Coefficients, x: &State, U_R: f64, U_S: f64, trig: SinCos) -> State {
+pub fn rhs<T: Number>(
+    p: &Params,
+    c: &Coefficients,
+    x: &[T; 6],
+    U_R: T,
+    U_S: T,
+    trig: SinCos<T>,
+) -> [T; 6]
+where
+    f64: Mul<T, Output = T> + Add<T, Output = T>,
+{
     let (a_R, a_S) = rotor_accelerations(p, c, x, U_R, U_S);
     let t = axis_torques(p, c, x, U_R, U_S, trig);
     [

@@ -6,11 +6,19 @@
 //! small difference gives the same values to rounding (the series' truncation error is below
 //! 1e-18 for differences up to [`NEAR`]) at a fraction of the cost.
 
-/// sin and cos of one angle.
+/// sin and cos of one angle (of f64, or of a [`crate::dual::Dual`] for derivatives).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SinCos {
-    pub sin: f64,
-    pub cos: f64,
+pub struct SinCos<T = f64> {
+    pub sin: T,
+    pub cos: T,
+}
+
+impl<T: crate::dual::Number> SinCos<T> {
+    /// By libm, with the derivatives for a dual number.
+    pub fn of_number(phi: T) -> Self {
+        let (sin, cos) = phi.sin_cos();
+        SinCos { sin, cos }
+    }
 }
 
 impl SinCos {
