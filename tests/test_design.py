@@ -31,6 +31,8 @@ def test_linear_model_eigenvalues_and_ranks(design_report):
     assert np.allclose(lin['C'], C)
     assert np.allclose(cplx(lin['eigenvalues']), np.sort_complex(np.linalg.eigvals(A)), atol=1e-9)
     assert lin['jacobian_deviation'] < 1e-6
+    # The FMU's exact directional derivatives reproduce A, B, C at the equilibrium.
+    assert lin['directional_derivative_deviation'] < 1e-12
     assert lin['controllability_rank'] == np.linalg.matrix_rank(ct.ctrb(A, B)) == 6
     assert lin['observability_rank'] == np.linalg.matrix_rank(ct.obsv(A, C)) == 6
 

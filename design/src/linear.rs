@@ -15,6 +15,9 @@ pub struct LinearAnalysis {
     pub C: DMatrix<f64>,
     /// max |A - J| / max(|A|, 1e-3) over the entries, J the finite-difference Jacobian of (1.1)-(1.7).
     pub jacobian_deviation: f64,
+    /// The same against HeliPlant.fmu's directional derivatives (fmi2GetDirectionalDerivative
+    /// of its model, exact) of the derivatives and of y_H, y_V at the equilibrium: A, B, C.
+    pub directional_derivative_deviation: f64,
     pub eigenvalues: Vec<Complex<f64>>,
     pub controllability_rank: usize,
     pub observability_rank: usize,
@@ -28,6 +31,51 @@ fn rank(m: &DMatrix<f64>) -> usize {
     let sv = m.clone().svd(false, false).singular_values;
     let max = sv.iter().fold(0.0f64, |a, &b| a.max(b));
     sv.iter().filter(|&&s| s > max * 1e-10).count()
+}
+
+/// max |M - J| / max(|M|, 1e-3) over A, B and C, J from HeliPlant's directional derivatives at
+/// the equilibrium (the code behind fmi2GetDirectionalDerivative).
+fn directional_derivative_deviation(
+    p: &Params,
+    A: &DMatrix<f64>,
+    B: &DMatrix<f64>,
+    C: &DMatrix<f64>,
+) -> anyhow::Result<f64> {
+    use fmi2_export::Model;
+    use heli_plant::HeliPlant;
+    let mut plant = HeliPlant::default();
+    plant.p = *p;
+    plant.update().map_err(|e| anyhow::anyhow!("{e}"))?;
+    plant.start(0.0);
+    let vars = HeliPlant::variables();
+    let index = |name: &str| {
+        vars.iter()
+            .position(|v| v.name == name)
+            .ok_or_else(|| anyhow::anyhow!("HeliPlant has no variable {name}"))
+    };
+    let states = ["omega_R", "phi_H", "omega_H", "omega_S", "phi_V", "omega_V"];
+    let mut unknowns = states
+        .iter()
+        .map(|s| index(&format!("der({s})")))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    unknowns.extend([index("y_H")?, index("y_V")?]);
+    let mut deviation = 0.0f64;
+    for (j, known) in states.iter().chain(&["U_R", "U_S"]).enumerate() {
+        let mut column = vec![0.0; unknowns.len()];
+        plant
+            .directional_derivative(&unknowns, &[index(known)?], &[1.0], &mut column)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        for (i, d) in column.iter().enumerate() {
+            let expected = match (i < 6, j < 6) {
+                (true, true) => A[(i, j)],
+                (true, false) => B[(i, j - 6)],
+                (false, true) => C[(i - 6, j)],
+                (false, false) => 0.0, // D = 0
+            };
+            deviation = deviation.max((d - expected).abs() / expected.abs().max(1e-3));
+        }
+    }
+    Ok(deviation)
 }
 
 /// The analysis for parameters `p`.
@@ -61,6 +109,7 @@ pub fn analyse(p: &Params) -> anyhow::Result<LinearAnalysis> {
             deviation = deviation.max((fd - analytic).abs() / analytic.abs().max(1e-3));
         }
     }
+    let directional = directional_derivative_deviation(p, &A, &B, &C)?;
     let mut ctrb = DMatrix::<f64>::zeros(6, 12);
     let mut obsv = DMatrix::<f64>::zeros(12, 6);
     let mut ak = DMatrix::<f64>::identity(6, 6);
@@ -77,6 +126,7 @@ pub fn analyse(p: &Params) -> anyhow::Result<LinearAnalysis> {
         controllability_rank: rank(&ctrb),
         observability_rank: rank(&obsv),
         jacobian_deviation: deviation,
+        directional_derivative_deviation: directional,
         A,
         B,
         C,

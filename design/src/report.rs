@@ -40,6 +40,7 @@ pub struct LinearReport {
     pub C: Vec<Vec<f64>>,
     pub D: Vec<Vec<f64>>,
     pub jacobian_deviation: f64,
+    pub directional_derivative_deviation: f64,
     pub eigenvalues: Vec<[f64; 2]>,
     pub controllability_rank: usize,
     pub controllable: bool,
@@ -149,6 +150,7 @@ fn linear_report(a: &LinearAnalysis) -> LinearReport {
         C: matrix(&a.C),
         D: vec![vec![0.0; 2]; 2],
         jacobian_deviation: a.jacobian_deviation,
+        directional_derivative_deviation: a.directional_derivative_deviation,
         eigenvalues: pairs(&a.eigenvalues),
         controllability_rank: a.controllability_rank,
         controllable: a.controllability_rank == 6,
@@ -391,6 +393,11 @@ impl Report {
             out,
             "  largest relative deviation from the finite-difference Jacobian: {:.2e}",
             l.jacobian_deviation
+        );
+        let _ = writeln!(
+            out,
+            "  largest relative deviation from HeliPlant.fmu's directional derivatives (A, B, C): {:.2e}",
+            l.directional_derivative_deviation
         );
         let eig: Vec<Complex<f64>> = l
             .eigenvalues

@@ -113,6 +113,35 @@ unsafe fn with_args<M: Model>(
     })
 }
 
+/// [`with_args`] for a model-exchange function: a co-simulation instance, or a model without
+/// continuous states, is told that first; then the state machine as usual.
+unsafe fn with_me<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+    allowed: Allowed,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
+) -> fmi2Status {
+    let mut state_status = None;
+    let status = unsafe {
+        with_args(
+            c,
+            function,
+            state::ANY_BUT_FATAL,
+            args,
+            |inst: &mut Instance<M>| {
+                inst.model_exchange(function)?;
+                if let Err(s) = inst.check_state(function, allowed) {
+                    state_status = Some(s);
+                    return Ok(());
+                }
+                body(inst)
+            },
+        )
+    };
+    state_status.unwrap_or(status)
+}
+
 /// An importer's array of `n` elements; `None` if the pointer is NULL and n > 0.
 ///
 /// # Safety
@@ -189,12 +218,22 @@ pub unsafe fn instantiate<M: Model>(
         if name.is_empty() {
             return refuse("instanceName must be a non-empty string".into());
         }
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return refuse(format!(
-                "fmuType {fmu_type} is not supported: {} implements Co-Simulation only (fmi2CoSimulation = {})",
-                M::INFO.identifier,
-                fmi2Type_fmi2CoSimulation
-            ));
+        let me = crate::model::has_model_exchange::<M>();
+        if fmu_type != fmi2Type_fmi2CoSimulation && !(me && fmu_type == fmi2Type_fmi2ModelExchange)
+        {
+            return refuse(if me {
+                format!(
+                    "fmuType {fmu_type} is not allowed; allowed values are \
+                     fmi2ModelExchange = {fmi2Type_fmi2ModelExchange} and \
+                     fmi2CoSimulation = {fmi2Type_fmi2CoSimulation}"
+                )
+            } else {
+                format!(
+                    "fmuType {fmu_type} is not supported: {} implements Co-Simulation only (fmi2CoSimulation = {})",
+                    M::INFO.identifier,
+                    fmi2Type_fmi2CoSimulation
+                )
+            });
         }
         let expected = guid::<M>();
         // SAFETY: as for the instance name.
@@ -208,6 +247,7 @@ pub unsafe fn instantiate<M: Model>(
             }
             Some(_) => {}
         }
+        inst.model_exchange = fmu_type == fmi2Type_fmi2ModelExchange;
         // SAFETY: as for the instance name.
         if let Some(folder) = unsafe { rust_string(resource_location) }
             .as_deref()
@@ -423,8 +463,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
                 return Err(null("FMUstate"));
             }
             let i = inst.state_index(state as *const Snapshot<M>)?;
-            inst.restore_state(i);
-            Ok(())
+            inst.restore_state(i)
         })
     }
 }
@@ -510,17 +549,27 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     }
 }
 
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    unknowns: *const fmi2ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi2ValueReference,
+    n_knowns: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         with::<M>(
             c,
             "fmi2GetDirectionalDerivative",
             state::DIRECTIONAL_DERIVATIVE,
-            |_| {
-                Err(Refusal::Error(
-                    "directional derivatives are not provided (providesDirectionalDerivative = false)"
-                        .into(),
-                ))
+            |inst| {
+                // SAFETY: arrays of n_unknowns and n_knowns elements, as the standard says.
+                let u = slice(unknowns, n_unknowns).ok_or_else(|| null("vUnknown_ref"))?;
+                let k = slice(knowns, n_knowns).ok_or_else(|| null("vKnown_ref"))?;
+                let seed = slice(dv_known, n_knowns).ok_or_else(|| null("dvKnown"))?;
+                let out = slice_mut(dv_unknown, n_unknowns).ok_or_else(|| null("dvUnknown"))?;
+                inst.directional_derivative(u, k, seed, out)
             },
         )
     }
@@ -650,18 +699,139 @@ pub unsafe fn get_string_status<M: Model>(
     unsafe { status_query::<M, _>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }
 
-/// A Model Exchange function of an FMU that offers Co-Simulation only: some loaders bind every
-/// function of fmi2Functions.h, so they exist, and each says so.
-pub unsafe fn model_exchange_only<M: Model>(
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with_me::<M>(
+            c,
+            "fmi2EnterEventMode",
+            state::ENTER_EVENT_MODE,
+            String::new,
+            |inst| inst.enter_event_mode(),
+        )
+    }
+}
+
+pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
-    function: &'static str,
+    info: *mut fmi2EventInfo,
 ) -> fmi2Status {
     unsafe {
-        with::<M>(c, function, state::ANY_BUT_FATAL, |_| {
-            Err(Refusal::Error(format!(
-                "{} offers Co-Simulation only; {function} is a Model Exchange function",
-                M::INFO.identifier
-            )))
+        with::<M>(
+            c,
+            "fmi2NewDiscreteStates",
+            state::NEW_DISCRETE_STATES,
+            |inst| {
+                if info.is_null() {
+                    return Err(null("eventInfo"));
+                }
+                let changed = inst.new_discrete_states()?;
+                // SAFETY: non-null, and points to the importer's fmi2EventInfo.
+                let info = &mut *info;
+                let (yes, no) = (fmi2True as fmi2Boolean, fmi2False as fmi2Boolean);
+                info.newDiscreteStatesNeeded = no;
+                info.terminateSimulation = no;
+                info.nominalsOfContinuousStatesChanged = no;
+                info.valuesOfContinuousStatesChanged = if changed { yes } else { no };
+                info.nextEventTimeDefined = no;
+                info.nextEventTime = 0.0;
+                Ok(())
+            },
+        )
+    }
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with_me::<M>(
+            c,
+            "fmi2EnterContinuousTimeMode",
+            state::ENTER_CONTINUOUS_TIME_MODE,
+            String::new,
+            |inst| inst.enter_continuous_time_mode(),
+        )
+    }
+}
+
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        with_me::<M>(
+            c,
+            "fmi2CompletedIntegratorStep",
+            state::COMPLETED_INTEGRATOR_STEP,
+            String::new,
+            |_| {
+                if enter_event_mode.is_null() {
+                    return Err(null("enterEventMode"));
+                }
+                if terminate.is_null() {
+                    return Err(null("terminateSimulation"));
+                }
+                // SAFETY: both non-null, and point to the importer's fmi2Booleans.
+                *enter_event_mode = fmi2False as fmi2Boolean;
+                *terminate = fmi2False as fmi2Boolean;
+                Ok(())
+            },
+        )
+    }
+}
+
+pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    unsafe {
+        with_me::<M>(
+            c,
+            "fmi2SetTime",
+            state::SET_TIME,
+            || format!("time = {t}"),
+            |inst| inst.set_time(t),
+        )
+    }
+}
+
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    unsafe {
+        with_me::<M>(
+            c,
+            "fmi2SetContinuousStates",
+            state::SET_CONTINUOUS_STATES,
+            String::new,
+            |inst| {
+                // SAFETY: an array of nx elements, as the standard says.
+                let x = slice(x, nx).ok_or_else(|| null("x"))?;
+                inst.set_continuous_states(x)
+            },
+        )
+    }
+}
+
+pub use crate::calls::Continuous;
+
+/// fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates and
+/// fmi2GetNominalsOfContinuousStates: `n` values of `what` into `out`.
+pub unsafe fn get_continuous<M: Model>(
+    c: fmi2Component,
+    what: Continuous,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    let allowed = if what == Continuous::Nominals {
+        state::GET_NOMINALS
+    } else {
+        state::GET_CONTINUOUS
+    };
+    unsafe {
+        with_me::<M>(c, what.function(), allowed, String::new, |inst| {
+            // SAFETY: an array of n elements, as the standard says.
+            let out = slice_mut(out, n).ok_or_else(|| null(what.argument()))?;
+            inst.get_continuous(what, out)
         })
     }
 }

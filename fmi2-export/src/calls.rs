@@ -138,7 +138,11 @@ impl<M: Model> Instance<M> {
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
         self.prepare(true)?;
-        self.state = State::StepComplete;
+        self.state = if self.model_exchange {
+            State::EventMode
+        } else {
+            State::StepComplete
+        };
         Ok(())
     }
 
@@ -212,6 +216,23 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Runs `f` on the model with a [`StepContext`]: the tolerance, and the events category of
+    /// the log for what the model reports (stop contacts).
+    fn in_context<R>(&mut self, f: impl FnOnce(&mut M, &mut StepContext) -> R) -> R {
+        let sink = &self.sink;
+        let events_on = sink.is_on(EVENTS);
+        let mut events = |message: &str| {
+            if events_on {
+                sink.log(EVENTS, fmi2Status_fmi2OK, message)
+            }
+        };
+        let mut ctx = StepContext {
+            tolerance: self.tolerance,
+            events: &mut events,
+        };
+        f(&mut self.model, &mut ctx)
+    }
+
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         if !(h.is_finite() && h > 0.0) {
             return error(format!(
@@ -235,18 +256,7 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
-        let sink = &self.sink;
-        let events_on = sink.is_on(EVENTS);
-        let mut events = |message: &str| {
-            if events_on {
-                sink.log(EVENTS, fmi2Status_fmi2OK, message)
-            }
-        };
-        let mut ctx = StepContext {
-            tolerance: self.tolerance,
-            events: &mut events,
-        };
-        match self.model.do_step(t, h, &mut ctx) {
+        match self.in_context(|model, ctx| model.do_step(t, h, ctx)) {
             Ok(()) => {
                 if !self.model.outputs_finite() {
                     return error(non_finite_after_step(&self.model, t, h));
@@ -306,16 +316,234 @@ impl<M: Model> Instance<M> {
         Ok(&mut *self.states[i])
     }
 
-    pub(crate) fn restore_state(&mut self, i: StateIndex) {
+    /// Restores live state `i`; refused if it is in a state of the other interface (a
+    /// deserialized state of a model-exchange instance in a co-simulation one, or back).
+    pub(crate) fn restore_state(&mut self, i: StateIndex) -> Outcome {
+        let s = &self.states[i];
+        let model_exchange_state = matches!(s.state, State::EventMode | State::ContinuousTimeMode);
+        let co_simulation_state = matches!(s.state, State::StepComplete | State::StepFailed);
+        if (model_exchange_state && !self.model_exchange)
+            || (co_simulation_state && self.model_exchange)
+        {
+            return error(format!(
+                "FMUstate is in state {:?}, which this {} instance cannot have",
+                s.state,
+                if self.model_exchange {
+                    "model-exchange"
+                } else {
+                    "co-simulation"
+                }
+            ));
+        }
         let s = &self.states[i];
         self.state = s.state;
         self.time = s.time;
         self.last_successful_time = s.last_successful_time;
         self.terminated = false;
         self.model = s.model.clone();
+        Ok(())
     }
 
     pub(crate) fn free_state(&mut self, i: StateIndex) {
         self.states.swap_remove(i);
+    }
+}
+
+/// What fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates and
+/// fmi2GetNominalsOfContinuousStates return.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Continuous {
+    Derivatives,
+    EventIndicators,
+    States,
+    Nominals,
+}
+
+impl Continuous {
+    pub fn function(self) -> &'static str {
+        match self {
+            Continuous::Derivatives => "fmi2GetDerivatives",
+            Continuous::EventIndicators => "fmi2GetEventIndicators",
+            Continuous::States => "fmi2GetContinuousStates",
+            Continuous::Nominals => "fmi2GetNominalsOfContinuousStates",
+        }
+    }
+
+    /// The name of the array argument and of its length in the header.
+    pub fn argument(self) -> &'static str {
+        match self {
+            Continuous::Derivatives => "derivatives",
+            Continuous::EventIndicators => "eventIndicators",
+            Continuous::States => "x",
+            Continuous::Nominals => "x_nominal",
+        }
+    }
+
+    fn length(self) -> &'static str {
+        match self {
+            Continuous::EventIndicators => "ni",
+            _ => "nx",
+        }
+    }
+}
+
+/// Model exchange and directional derivatives.
+impl<M: Model> Instance<M> {
+    /// Refuses a model exchange function in a co-simulation instance.
+    pub fn model_exchange(&self, function: &str) -> Outcome {
+        if self.model_exchange {
+            Ok(())
+        } else if crate::model::has_model_exchange::<M>() {
+            error(format!(
+                "{function} is a Model Exchange function, and this instance was instantiated \
+                 for Co-Simulation (fmuType = fmi2CoSimulation)"
+            ))
+        } else {
+            error(format!(
+                "{} offers Co-Simulation only; {function} is a Model Exchange function",
+                M::INFO.identifier
+            ))
+        }
+    }
+
+    pub fn enter_event_mode(&mut self) -> Outcome {
+        self.model_exchange("fmi2EnterEventMode")?;
+        self.state = State::EventMode;
+        Ok(())
+    }
+
+    /// Handles the event at the current time; whether the continuous states changed.
+    pub fn new_discrete_states(&mut self) -> Result<bool, Refusal> {
+        self.model_exchange("fmi2NewDiscreteStates")?;
+        let t = self.time;
+        Ok(self.in_context(|model, ctx| model.event_update(t, ctx)))
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Outcome {
+        self.model_exchange("fmi2EnterContinuousTimeMode")?;
+        self.state = State::ContinuousTimeMode;
+        Ok(())
+    }
+
+    pub fn set_time(&mut self, t: f64) -> Outcome {
+        self.model_exchange("fmi2SetTime")?;
+        if !t.is_finite() {
+            return error(format!("time = {t}; it must be a finite number"));
+        }
+        self.time = t;
+        Ok(())
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        self.model_exchange("fmi2SetContinuousStates")?;
+        let n = crate::model::state_count::<M>();
+        if x.len() != n {
+            return error(format!(
+                "nx = {}, but {} has {n} continuous states",
+                x.len(),
+                M::INFO.identifier
+            ));
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return error(format!(
+                "x[{i}] ({}) = {}; continuous states must be finite",
+                self.state_name(i),
+                x[i]
+            ));
+        }
+        self.model.set_continuous_states(x);
+        Ok(())
+    }
+
+    /// The name of continuous state `i`.
+    fn state_name(&self, i: usize) -> &'static str {
+        M::variables()
+            .iter()
+            .filter_map(|v| v.derivative_of)
+            .nth(i)
+            .unwrap_or("?")
+    }
+
+    pub fn get_continuous(&mut self, what: Continuous, out: &mut [f64]) -> Outcome {
+        self.model_exchange(what.function())?;
+        let n = match what {
+            Continuous::EventIndicators => M::EVENT_INDICATORS,
+            _ => crate::model::state_count::<M>(),
+        };
+        if out.len() != n {
+            return error(format!(
+                "{} = {}, but {} has {n} {}",
+                what.length(),
+                out.len(),
+                M::INFO.identifier,
+                if what == Continuous::EventIndicators {
+                    "event indicators"
+                } else {
+                    "continuous states"
+                }
+            ));
+        }
+        match what {
+            Continuous::Derivatives => self.model.derivatives(out),
+            Continuous::EventIndicators => self.model.event_indicators(out),
+            Continuous::States => self.model.continuous_states(out),
+            Continuous::Nominals => {
+                let states = M::variables().iter().filter_map(|v| v.derivative_of);
+                for (o, name) in out.iter_mut().zip(states) {
+                    *o = M::variables()
+                        .iter()
+                        .find(|v| v.name == name)
+                        .and_then(|v| v.nominal)
+                        .unwrap_or(1.0);
+                }
+            }
+        }
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return error(format!(
+                "{}: value {i} is {} at t = {} ({})",
+                what.function(),
+                out[i],
+                self.time,
+                changed_parameters(&self.model)
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Outcome {
+        if !M::DIRECTIONAL_DERIVATIVE {
+            return error(
+                "directional derivatives are not provided (providesDirectionalDerivative = false)"
+                    .to_string(),
+            );
+        }
+        let index = |vr: u32, what: &str| -> Result<usize, Refusal> {
+            self.real_index(vr).ok_or_else(|| {
+                Refusal::Error(format!(
+                    "{what} {vr}: no Real variable of {} has this value reference",
+                    M::INFO.identifier
+                ))
+            })
+        };
+        let u = unknowns
+            .iter()
+            .map(|&vr| index(vr, "vUnknown_ref"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let k = knowns
+            .iter()
+            .map(|&vr| index(vr, "vKnown_ref"))
+            .collect::<Result<Vec<_>, _>>()?;
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return error(format!("dvKnown[{i}] = {}; it must be finite", seed[i]));
+        }
+        self.model
+            .directional_derivative(&u, &k, seed, out)
+            .or_else(|e| error(e.0))
     }
 }

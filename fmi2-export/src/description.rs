@@ -1,7 +1,7 @@
 //! modelDescription.xml and the GUID, both derived from a model's variable table.
 
 use crate::logging::CATEGORIES;
-use crate::model::{Access, Dependencies, Model, Variable};
+use crate::model::{has_model_exchange, Access, Dependencies, Model, Variable};
 use model_description::*;
 use std::collections::BTreeSet;
 
@@ -54,7 +54,7 @@ pub fn guid<M: Model>() -> String {
     let mut text = format!("{}|{}", M::INFO.identifier, M::INFO.version);
     for v in M::variables() {
         text.push_str(&format!(
-            "|{};{};{:?};{};{};{:?};{};{:?};{:?};{};{:?}",
+            "|{};{};{:?};{};{};{:?};{};{:?};{:?};{};{:?};{:?};{:?}",
             v.name,
             v.value_reference,
             v.kind(),
@@ -65,7 +65,9 @@ pub fn guid<M: Model>() -> String {
             v.min,
             v.max,
             v.min_exclusive,
-            start_value(v, &m)
+            start_value(v, &m),
+            v.derivative_of,
+            v.nominal
         ));
     }
     format!(
@@ -94,9 +96,25 @@ pub fn model_description<M: Model>(
     let mut units = BTreeSet::new();
     let mut model_variables = Vec::new();
     let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
     let mut initial_unknowns = Vec::new();
+    let dependencies_of = |v: &Variable<M>| -> Result<Option<Vec<u32>>, String> {
+        Ok(match v.dependencies {
+            Dependencies::None => None,
+            Dependencies::StatesOnly => Some(vec![]),
+            Dependencies::Inputs(names) => Some(
+                names
+                    .iter()
+                    .map(|n| index_of(vars, n))
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+        })
+    };
     for (i, v) in vars.iter().enumerate() {
         let mut sv = scalar_variable(v);
+        if let Some(state) = v.derivative_of {
+            sv.derivative = Some(index_of(vars, state)?);
+        }
         if !v.unit.is_empty() {
             units.insert(v.unit);
         }
@@ -105,24 +123,23 @@ pub fn model_description<M: Model>(
         model_variables.push(sv);
         let index = i as u32 + 1;
         if v.causality == Causality::Output {
-            let dependencies = match v.dependencies {
-                Dependencies::None => None,
-                Dependencies::StatesOnly => Some(vec![]),
-                Dependencies::Inputs(names) => Some(
-                    names
-                        .iter()
-                        .map(|n| index_of(vars, n))
-                        .collect::<Result<Vec<_>, _>>()?,
-                ),
-            };
             outputs.push(Unknown {
                 index,
-                dependencies,
+                dependencies: dependencies_of(v)?,
                 dependencies_kind: None,
             });
         }
+        if v.derivative_of.is_some() {
+            derivatives.push(Unknown {
+                index,
+                dependencies: dependencies_of(v)?,
+                dependencies_kind: None,
+            });
+        }
+        let is_state = vars.iter().any(|d| d.derivative_of == Some(v.name));
         if v.causality == Causality::CalculatedParameter
-            || (v.causality == Causality::Output && initial != Some(Initial::Exact))
+            || v.derivative_of.is_some()
+            || ((v.causality == Causality::Output || is_state) && initial != Some(Initial::Exact))
         {
             // No dependencies attribute: the unknown may depend on every known at initialization.
             initial_unknowns.push(Unknown {
@@ -149,13 +166,23 @@ pub fn model_description<M: Model>(
         generation_tool: Some(format!("fmi2-export {}", env!("CARGO_PKG_VERSION"))),
         generation_date_and_time: Some(generation_date_and_time.into()),
         variable_naming_convention: Some("flat".into()),
-        number_of_event_indicators: Some(0),
+        number_of_event_indicators: Some(M::EVENT_INDICATORS as u32),
+        model_exchange: has_model_exchange::<M>().then(|| ModelExchange {
+            model_identifier: info.identifier.into(),
+            completed_integrator_step_not_needed: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: M::DIRECTIONAL_DERIVATIVE,
+            ..ModelExchange::default()
+        }),
         co_simulation: Some(CoSimulation {
             model_identifier: info.identifier.into(),
             can_handle_variable_communication_step_size: true,
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
+            provides_directional_derivative: M::DIRECTIONAL_DERIVATIVE,
             ..CoSimulation::default()
         }),
         unit_definitions,
@@ -170,7 +197,7 @@ pub fn model_description<M: Model>(
         model_variables,
         model_structure: ModelStructure {
             outputs,
-            derivatives: vec![],
+            derivatives,
             initial_unknowns,
         },
         ..ModelDescription::default()

@@ -3,6 +3,8 @@
 //! - the status is one of the five FMI statuses, and fmi2Error leaves state Error (or Fatal);
 //! - a refused call (fmi2Error) changes no variable's value;
 //! - after fmi2DoStep returns fmi2OK every Real output is finite;
+//! - for a model with continuous states, half the instances are model-exchange ones, and the
+//!   model-exchange functions and directional derivatives are called too;
 //! - no call aborts the process (a panic inside becomes fmi2Fatal, which is counted).
 //!
 //! A seeded generator (xorshift), so that a failing sequence can be replayed from its seed.
@@ -10,7 +12,7 @@
 use crate::api;
 use crate::model::{Access, Causality, Model};
 use crate::state::State;
-use crate::testing::{forget_lines, Instance};
+use crate::testing::{forget_lines, instantiate, Instance};
 use fmi_sys::fmi2::*;
 
 /// What a run of the fuzzer did.
@@ -97,7 +99,17 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
     let mut rng = Rng(seed | 1);
     let mut report = Report::default();
     let name = format!("fuzz-{}-{seed}", M::INFO.identifier);
-    let mut inst = Instance::<M>::new(&name);
+    let me = crate::model::has_model_exchange::<M>();
+    let make = |rng: &mut Rng| -> Instance<M> {
+        if me && rng.chance(2) {
+            let guid = crate::guid::<M>();
+            instantiate::<M>(&name, &guid, fmi2Type_fmi2ModelExchange, false)
+                .expect("instantiates for model exchange")
+        } else {
+            Instance::<M>::new(&name)
+        }
+    };
+    let mut inst = make(&mut rng);
     report.instances = 1;
     let mut states: Vec<fmi2FMUstate> = Vec::new();
     let mut saved: Vec<u8> = Vec::new();
@@ -109,12 +121,12 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
         if inst.state() == State::Fatal || rng.chance(5000) {
             // A fresh instance: the old one's states go with it (fmi2FreeInstance frees them).
             states.clear();
-            inst = Instance::<M>::new(&name);
+            inst = make(&mut rng);
             report.instances += 1;
             time = 0.0;
         }
         let before = values(&inst.model());
-        let action = rng.below(24);
+        let action = rng.below(if me { 32 } else { 24 });
         let mut stepped = false;
         let status = match action {
             0 => {
@@ -220,9 +232,59 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
                 let kind = rng.below(6) as fmi2StatusKind;
                 unsafe { api::get_boolean_status::<M>(inst.c, kind, &mut b) }
             }
-            _ => {
+            23 => {
                 // NULL arrays with n > 0.
                 unsafe { api::get_real::<M>(inst.c, std::ptr::null(), 2, std::ptr::null_mut()) }
+            }
+            24 => unsafe { api::enter_event_mode::<M>(inst.c) },
+            25 => {
+                let mut info: fmi2EventInfo = unsafe { std::mem::zeroed() };
+                unsafe { api::new_discrete_states::<M>(inst.c, &mut info) }
+            }
+            26 => unsafe { api::enter_continuous_time_mode::<M>(inst.c) },
+            27 => {
+                let (mut enter, mut stop) = (0, 0);
+                unsafe { api::completed_integrator_step::<M>(inst.c, 1, &mut enter, &mut stop) }
+            }
+            28 => {
+                let t = if rng.chance(3) { rng.real() } else { time };
+                unsafe { api::set_time::<M>(inst.c, t) }
+            }
+            29 => {
+                let n = crate::model::state_count::<M>() + usize::from(rng.chance(8));
+                let x: Vec<f64> = (0..n).map(|_| rng.real()).collect();
+                unsafe { api::set_continuous_states::<M>(inst.c, x.as_ptr(), n) }
+            }
+            30 => {
+                let what = [
+                    api::Continuous::Derivatives,
+                    api::Continuous::EventIndicators,
+                    api::Continuous::States,
+                    api::Continuous::Nominals,
+                ][rng.below(4) as usize];
+                let n = match what {
+                    api::Continuous::EventIndicators => M::EVENT_INDICATORS,
+                    _ => crate::model::state_count::<M>(),
+                } + usize::from(rng.chance(8));
+                let mut out = vec![0.0; n];
+                unsafe { api::get_continuous::<M>(inst.c, what, out.as_mut_ptr(), n) }
+            }
+            _ => {
+                let u = value_references::<M>(&mut rng, |a| matches!(a, Access::Real { .. }));
+                let k = value_references::<M>(&mut rng, |a| matches!(a, Access::Real { .. }));
+                let seed: Vec<f64> = k.iter().map(|_| rng.real()).collect();
+                let mut out = vec![0.0; u.len()];
+                unsafe {
+                    api::get_directional_derivative::<M>(
+                        inst.c,
+                        u.as_ptr(),
+                        u.len(),
+                        k.as_ptr(),
+                        k.len(),
+                        seed.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                }
             }
         };
         report.calls += 1;

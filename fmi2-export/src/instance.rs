@@ -69,6 +69,8 @@ pub struct Instance<M: Model> {
     /// The model asked to end the simulation (fmi2GetBooleanStatus(fmi2Terminated)).
     pub(crate) terminated: bool,
     pub(crate) model: M,
+    /// Instantiated for model exchange (else co-simulation).
+    pub(crate) model_exchange: bool,
     /// The FMU's resources folder, if the importer named one the model can read.
     pub(crate) resources: Option<std::path::PathBuf>,
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
@@ -111,6 +113,7 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             terminated: false,
             model: M::default(),
+            model_exchange: false,
             resources: None,
             states: Vec::new(),
             by_reference,
@@ -204,6 +207,12 @@ impl<M: Model> Instance<M> {
 
     /// The variable of type `kind` with value reference `vr`.
     #[inline]
+    /// The table index of the Real variable with value reference `vr`.
+    pub fn real_index(&self, vr: u32) -> Option<usize> {
+        let i = (*self.by_reference[slot(VariableType::Real)?].get(vr as usize)?)?;
+        Some(i as usize)
+    }
+
     pub fn variable(&self, kind: VariableType, vr: u32) -> Option<&'static Variable<M>> {
         let i = (*self.by_reference[slot(kind)?].get(vr as usize)?)?;
         Some(&M::variables()[i as usize])
@@ -237,13 +246,21 @@ impl<M: Model> Instance<M> {
 
     fn not_settable_slow(&self, v: &Variable<M>) -> Option<String> {
         let allowed = match (v.causality, v.variability) {
-            (Causality::Input, _) => matches!(
+            // Model exchange: a continuous input also while the importer integrates.
+            (Causality::Input, Variability::Continuous) => matches!(
                 self.state,
-                State::Instantiated | State::InitializationMode | State::StepComplete
+                State::Instantiated
+                    | State::InitializationMode
+                    | State::StepComplete
+                    | State::EventMode
+                    | State::ContinuousTimeMode
             ),
-            (Causality::Parameter, Variability::Tunable) => matches!(
+            (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => matches!(
                 self.state,
-                State::Instantiated | State::InitializationMode | State::StepComplete
+                State::Instantiated
+                    | State::InitializationMode
+                    | State::StepComplete
+                    | State::EventMode
             ),
             (Causality::Parameter, _) => {
                 matches!(self.state, State::Instantiated | State::InitializationMode)

@@ -234,14 +234,18 @@ macro_rules! export_fmi2 {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
-                _unknowns: *const fmi2ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const fmi2ValueReference,
-                _n_knowns: usize,
-                _dv_known: *const fmi2Real,
-                _dv_unknown: *mut fmi2Real,
+                unknowns: *const fmi2ValueReference,
+                n_unknowns: usize,
+                knowns: *const fmi2ValueReference,
+                n_knowns: usize,
+                dv_known: *const fmi2Real,
+                dv_unknown: *mut fmi2Real,
             ) -> fmi2Status {
-                unsafe { api::get_directional_derivative::<M>(c) }
+                unsafe {
+                    api::get_directional_derivative::<M>(
+                        c, unknowns, n_unknowns, knowns, n_knowns, dv_known, dv_unknown,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
@@ -317,75 +321,78 @@ macro_rules! export_fmi2 {
                 unsafe { api::get_string_status::<M>(c, k, v) }
             }
 
-            // The Model Exchange functions: this layer exports Co-Simulation FMUs, but some
-            // loaders bind every function of the header.
+            // The Model Exchange functions: they refuse in a Co-Simulation instance and in a
+            // model without continuous states (some loaders bind every function of the
+            // header, so they exist).
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2EnterEventMode") }
+                unsafe { api::enter_event_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: fmi2Component,
-                _info: *mut fmi2EventInfo,
+                info: *mut fmi2EventInfo,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2NewDiscreteStates") }
+                unsafe { api::new_discrete_states::<M>(c, info) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2EnterContinuousTimeMode") }
+                unsafe { api::enter_continuous_time_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: fmi2Component,
-                _no_prior: fmi2Boolean,
-                _enter_event_mode: *mut fmi2Boolean,
-                _terminate: *mut fmi2Boolean,
+                no_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2CompletedIntegratorStep") }
+                unsafe {
+                    api::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+                }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2SetTime") }
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { api::set_time::<M>(c, t) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
                 c: fmi2Component,
-                _x: *const fmi2Real,
-                _nx: usize,
+                x: *const fmi2Real,
+                nx: usize,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2SetContinuousStates") }
+                unsafe { api::set_continuous_states::<M>(c, x, nx) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDerivatives(
                 c: fmi2Component,
-                _dx: *mut fmi2Real,
-                _nx: usize,
+                dx: *mut fmi2Real,
+                nx: usize,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2GetDerivatives") }
+                unsafe { api::get_continuous::<M>(c, api::Continuous::Derivatives, dx, nx) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
                 c: fmi2Component,
-                _z: *mut fmi2Real,
-                _ni: usize,
+                z: *mut fmi2Real,
+                ni: usize,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2GetEventIndicators") }
+                unsafe { api::get_continuous::<M>(c, api::Continuous::EventIndicators, z, ni) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _nx: usize,
+                x: *mut fmi2Real,
+                nx: usize,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2GetContinuousStates") }
+                unsafe { api::get_continuous::<M>(c, api::Continuous::States, x, nx) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _nx: usize,
+                x: *mut fmi2Real,
+                nx: usize,
             ) -> fmi2Status {
-                unsafe { api::model_exchange_only::<M>(c, "fmi2GetNominalsOfContinuousStates") }
+                unsafe { api::get_continuous::<M>(c, api::Continuous::Nominals, x, nx) }
             }
 
             // Each export has exactly the type that bindgen made from fmi2Functions.h.

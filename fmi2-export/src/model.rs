@@ -50,6 +50,8 @@ pub struct Variable<M> {
     pub min_exclusive: bool,
     pub nominal: Option<f64>,
     pub dependencies: Dependencies,
+    /// For the derivative of a continuous state (model exchange): the state's name.
+    pub derivative_of: Option<&'static str>,
     pub access: Access<M>,
 }
 
@@ -137,6 +139,51 @@ impl<M> Variable<M> {
         }
     }
 
+    /// A continuous state that is neither an output nor otherwise in the table (model
+    /// exchange needs every state to be a variable): local, computed at initialization.
+    pub const fn state(name: &'static str, value_reference: u32, access: Access<M>) -> Self {
+        Variable {
+            initial: Some(Initial::Calculated),
+            ..Self::new(
+                name,
+                value_reference,
+                Causality::Local,
+                Variability::Continuous,
+                access,
+            )
+        }
+    }
+
+    /// The derivative of the continuous state `state` (model exchange), computed from the
+    /// states and inputs; the derivatives' order in the table is the order of the state vector
+    /// of [`Model::continuous_states`]. [`Variable::depends_on`] names the states and inputs
+    /// it depends on.
+    pub const fn derivative(
+        name: &'static str,
+        value_reference: u32,
+        state: &'static str,
+        access: Access<M>,
+    ) -> Self {
+        Variable {
+            initial: Some(Initial::Calculated),
+            dependencies: Dependencies::StatesOnly,
+            derivative_of: Some(state),
+            ..Self::new(
+                name,
+                value_reference,
+                Causality::Local,
+                Variability::Continuous,
+                access,
+            )
+        }
+    }
+
+    /// The nominal value (of a continuous state: its scale for the importer's error control).
+    pub const fn nominal(mut self, nominal: f64) -> Self {
+        self.nominal = Some(nominal);
+        self
+    }
+
     /// The description.
     pub const fn text(mut self, description: &'static str) -> Self {
         self.description = description;
@@ -177,7 +224,8 @@ impl<M> Variable<M> {
         self
     }
 
-    /// An output with direct feedthrough from these inputs (by name).
+    /// An output with direct feedthrough from these inputs (by name); for a derivative, the
+    /// states and inputs it depends on.
     pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
         self.dependencies = Dependencies::Inputs(inputs);
         self
@@ -204,6 +252,7 @@ impl<M> Variable<M> {
             min_exclusive: false,
             nominal: None,
             dependencies: Dependencies::None,
+            derivative_of: None,
             access,
         }
     }
@@ -333,4 +382,59 @@ pub trait Model: Clone + Default + Send + 'static {
 
     /// Restores what [`Model::save_internal`] wrote; an error if it cannot be the model's.
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError>;
+
+    // Model exchange, offered by a model whose table has derivatives
+    // ([`Variable::derivative`]); the defaults are those of a model without states.
+
+    /// The number of event indicators.
+    const EVENT_INDICATORS: usize = 0;
+
+    /// The continuous states, in the order of the derivatives in the table.
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Sets the continuous states (the importer's integrator moves them).
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    /// The derivatives of the continuous states at the current states and inputs.
+    fn derivatives(&self, _dx: &mut [f64]) {}
+
+    /// The event indicators at the current states and inputs: an event is a change of sign
+    /// (from > 0 to <= 0 or back) of one of them.
+    fn event_indicators(&self, _z: &mut [f64]) {}
+
+    /// At an event at time `t` (fmi2NewDiscreteStates): makes the discrete state consistent
+    /// with the continuous one, which it may change; returns whether it changed the
+    /// continuous states.
+    fn event_update(&mut self, _t: f64, _ctx: &mut StepContext) -> bool {
+        false
+    }
+
+    /// Whether [`Model::directional_derivative`] is offered (providesDirectionalDerivative).
+    const DIRECTIONAL_DERIVATIVE: bool = false;
+
+    /// The derivatives of the variables `unknowns` (indices into the table: derivatives and
+    /// outputs) along the direction `seed` of the variables `knowns` (states and inputs),
+    /// into `out`, at the current point; exact (not a finite difference).
+    fn directional_derivative(
+        &self,
+        _unknowns: &[usize],
+        _knowns: &[usize],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Err(ModelError("no directional derivatives".into()))
+    }
+}
+
+/// Whether the model offers model exchange: its table has derivatives.
+pub fn has_model_exchange<M: Model>() -> bool {
+    M::variables().iter().any(|v| v.derivative_of.is_some())
+}
+
+/// The number of continuous states.
+pub fn state_count<M: Model>() -> usize {
+    M::variables()
+        .iter()
+        .filter(|v| v.derivative_of.is_some())
+        .count()
 }

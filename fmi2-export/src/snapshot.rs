@@ -45,7 +45,7 @@ impl<M: Model> Snapshot<M> {
         let g = guid::<M>();
         out.extend_from_slice(&(g.len() as u32).to_le_bytes());
         out.extend_from_slice(g.as_bytes());
-        out.push(self.state as u8);
+        out.push(self.state.index());
         out.extend_from_slice(&self.time.to_le_bytes());
         out.extend_from_slice(&self.last_successful_time.to_le_bytes());
         let (mut reals, mut ints, mut bools) = (Vec::new(), Vec::new(), Vec::new());
@@ -109,7 +109,7 @@ impl<M: Model> Snapshot<M> {
                 "serialized state belongs to an FMU with GUID {g}, not this one ({ours})"
             ));
         }
-        let state = State::from_bits(r.u8()?).ok_or("serialized state has an unknown state")?;
+        let state = State::from_index(r.u8()?).ok_or("serialized state has an unknown state")?;
         // What fmi2GetFMUstate can have saved: never Fatal, and never StepCanceled, since
         // steps here are synchronous.
         if matches!(state, State::Fatal | State::StepCanceled) {

@@ -52,6 +52,9 @@ fn in_state(state: State) -> Instance<Lag> {
             assert_eq!(i.do_step(0.0, 0.1), FATAL);
         }
         State::StepCanceled => unreachable!("steps are synchronous"),
+        State::EventMode | State::ContinuousTimeMode => {
+            unreachable!("Lag offers co-simulation only; the plant's tests cover these")
+        }
     }
     assert_eq!(i.state(), state);
     i
@@ -189,7 +192,18 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ),
         (
             "GetDirectionalDerivative",
-            |i| unsafe { fmi2_export::api::get_directional_derivative::<Lag>(i.c) },
+            |i| unsafe {
+                let (u, k, seed, mut out) = ([1u32], [1u32], [1.0], [0.0]);
+                fmi2_export::api::get_directional_derivative::<Lag>(
+                    i.c,
+                    u.as_ptr(),
+                    1,
+                    k.as_ptr(),
+                    1,
+                    seed.as_ptr(),
+                    out.as_mut_ptr(),
+                )
+            },
             GET,
             ERROR,
         ),

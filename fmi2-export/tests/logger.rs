@@ -130,12 +130,25 @@ fn a_formatting_logger_shows_the_same_text_and_log_calls_names_the_arguments() {
 }
 
 #[test]
-fn every_model_exchange_function_refuses_naming_itself() {
+fn a_model_exchange_function_of_a_model_without_states_refuses_naming_itself() {
     let i = Instance::<Lag>::new("me");
-    let s = unsafe { api::model_exchange_only::<Lag>(i.c, "fmi2GetDerivatives") };
+    i.initialize();
+    let mut dx = [0.0; 1];
+    let s = unsafe {
+        api::get_continuous::<Lag>(i.c, api::Continuous::Derivatives, dx.as_mut_ptr(), 1)
+    };
     assert_eq!(s, fmi2Status_fmi2Error);
     assert_eq!(
         i.last_line(),
         "fmi2GetDerivatives: Lag offers Co-Simulation only; fmi2GetDerivatives is a Model Exchange function"
+    );
+    let i = Instance::<Lag>::new("me2");
+    i.initialize();
+    let s = unsafe { api::enter_event_mode::<Lag>(i.c) };
+    assert_eq!(s, fmi2Status_fmi2Error);
+    assert!(
+        i.last_line().starts_with("fmi2EnterEventMode: "),
+        "{}",
+        i.last_line()
     );
 }

@@ -276,7 +276,7 @@ fn a_crafted_state_in_a_state_no_fmu_state_can_have_is_refused_and_the_instance_
         fmi2_export::state::State::StepCanceled,
     ] {
         let mut b = bytes.clone();
-        b[at] = bad as u8;
+        b[at] = bad.index();
         let n = b.len();
         let crc = crc32fast::hash(&b[..n - 4]);
         b[n - 4..].copy_from_slice(&crc.to_le_bytes());

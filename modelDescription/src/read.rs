@@ -312,6 +312,15 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     if let Some(me) = root.child("ModelExchange") {
         md.model_exchange = Some(ModelExchange {
             model_identifier: me.required("modelIdentifier")?.to_string(),
+            needs_execution_tool: me.flag("needsExecutionTool")?,
+            completed_integrator_step_not_needed: me.flag("completedIntegratorStepNotNeeded")?,
+            can_be_instantiated_only_once_per_process: me
+                .flag("canBeInstantiatedOnlyOncePerProcess")?,
+            can_not_use_memory_management_functions: me
+                .flag("canNotUseMemoryManagementFunctions")?,
+            can_get_and_set_fmu_state: me.flag("canGetAndSetFMUstate")?,
+            can_serialize_fmu_state: me.flag("canSerializeFMUstate")?,
+            provides_directional_derivative: me.flag("providesDirectionalDerivative")?,
         });
     }
     if let Some(cs) = root.child("CoSimulation") {

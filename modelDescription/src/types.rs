@@ -61,10 +61,17 @@ pub struct CoSimulation {
     pub provides_directional_derivative: bool,
 }
 
-/// The `ModelExchange` element; read so that the harness can name it, never written by us.
+/// The `ModelExchange` element and its capability flags.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelExchange {
     pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
 }
 
 /// A `Unit` of `UnitDefinitions`.

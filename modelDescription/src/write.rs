@@ -117,7 +117,26 @@ fn write_document(w: &mut W, md: &ModelDescription) -> R {
 
     if let Some(me) = &md.model_exchange {
         let mut a = Attrs::default();
-        a.put("modelIdentifier", me.model_identifier.clone());
+        a.put("modelIdentifier", me.model_identifier.clone())
+            .flag("needsExecutionTool", me.needs_execution_tool)
+            .flag(
+                "completedIntegratorStepNotNeeded",
+                me.completed_integrator_step_not_needed,
+            )
+            .flag(
+                "canBeInstantiatedOnlyOncePerProcess",
+                me.can_be_instantiated_only_once_per_process,
+            )
+            .flag(
+                "canNotUseMemoryManagementFunctions",
+                me.can_not_use_memory_management_functions,
+            )
+            .flag("canGetAndSetFMUstate", me.can_get_and_set_fmu_state)
+            .flag("canSerializeFMUstate", me.can_serialize_fmu_state)
+            .flag(
+                "providesDirectionalDerivative",
+                me.provides_directional_derivative,
+            );
         empty(w, "ModelExchange", &a)?;
     }
     if let Some(cs) = &md.co_simulation {

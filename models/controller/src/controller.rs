@@ -87,6 +87,17 @@ impl HeliController {
         Ok(())
     }
 
+    /// The continuous state: the two reference filters, the double lead's two sections, the
+    /// lead.
+    pub fn states(&self) -> &SVector<f64, NZ> {
+        &self.z
+    }
+
+    /// Its derivative A z + B w (model exchange: the continuous-time controller).
+    pub fn state_derivative(&self) -> SVector<f64, NZ> {
+        self.sys.A * self.z + self.sys.B * self.inputs()
+    }
+
     /// Output `i` of [U_R, U_S, e_phi, e_psi] now.
     pub fn output(&self, i: usize) -> f64 {
         let y = lead::output(&self.sys, &self.z, &self.inputs(), i);
@@ -140,6 +151,72 @@ impl fmi2_export::Model for HeliController {
 
     fn save_internal(&self, out: &mut Vec<f64>) {
         out.extend(self.z.iter());
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.z.as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.z = SVector::from_column_slice(x);
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        dx.copy_from_slice(self.state_derivative().as_slice());
+    }
+
+    const DIRECTIONAL_DERIVATIVE: bool = true;
+
+    /// The controller is linear: A and B for the derivatives, C and D for the outputs (with
+    /// the signs of the loops).
+    fn directional_derivative(
+        &self,
+        unknowns: &[usize],
+        knowns: &[usize],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let vars = Self::variables();
+        let states: Vec<&str> = vars.iter().filter_map(|v| v.derivative_of).collect();
+        // w = [phi_ref, psi_ref, y_H, y_V], as in `inputs`.
+        let inputs = ["phi_ref", "psi_ref", "y_H", "y_V"];
+        let (mut dz, mut dw) = (SVector::<f64, NZ>::zeros(), SVector::<f64, NW>::zeros());
+        for (&k, &s) in knowns.iter().zip(seed) {
+            let name = vars[k].name;
+            if let Some(i) = states.iter().position(|n| *n == name) {
+                dz[i] += s;
+            } else if let Some(i) = inputs.iter().position(|n| *n == name) {
+                dw[i] += s;
+            } else {
+                return Err(ModelError(format!(
+                    "vKnown_ref names {name}; the knowns must be continuous states ({}) or \
+                     inputs (y_H, y_V, phi_ref, psi_ref)",
+                    states.join(", ")
+                )));
+            }
+        }
+        let ddz = self.sys.A * dz + self.sys.B * dw;
+        let dy = self.sys.C * dz + self.sys.D * dw;
+        for (o, &u) in out.iter_mut().zip(unknowns) {
+            let v = &vars[u];
+            *o = match (v.derivative_of, v.name) {
+                (Some(state), _) => ddz[states.iter().position(|n| *n == state).expect("a state")],
+                (None, "U_R") => self.sign_phi * dy[0],
+                (None, "U_S") => self.sign_psi * dy[1],
+                (None, "e_phi") => dy[2],
+                (None, "e_psi") => dy[3],
+                (None, name) => match states.iter().position(|n| *n == name) {
+                    Some(i) => dz[i],
+                    None => {
+                        return Err(ModelError(format!(
+                            "vUnknown_ref names {name}; the unknowns must be state \
+                             derivatives, states or outputs"
+                        )))
+                    }
+                },
+            };
+        }
+        Ok(())
     }
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {

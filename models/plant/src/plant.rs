@@ -2,6 +2,7 @@
 //! that integrates (1.1)-(1.10) with the mechanical stops located as events.
 #![allow(non_snake_case)]
 
+use crate::dual::{Dual, Number};
 use crate::ode;
 use crate::physics::{self, ix, Coefficients, Equilibrium, LinearModel, Params, State};
 use crate::trig::Anchor;
@@ -37,6 +38,9 @@ struct Axis {
     phi: usize,
     omega: usize,
 }
+
+/// The continuous states by name, in the order of [`ix`] (the manual's).
+const STATE_NAMES: [&str; 6] = ["omega_R", "phi_H", "omega_H", "omega_S", "phi_V", "omega_V"];
 
 /// Event functions: per axis the upper and the lower stop, then the zero crossings of
 /// omega_R and omega_S, where sign(w)*w^2 has a kink.
@@ -171,6 +175,48 @@ impl HeliPlant {
             x[ix::OMEGA_S] += self.eq.omega_S;
         }
         x
+    }
+
+    /// The derivative of the absolute state in the current contact mode, at the saturated
+    /// inputs (model exchange; the same right-hand side as the steps).
+    pub fn state_derivative(&self) -> State {
+        let (u_r, u_s) = self.saturated_inputs();
+        let near = Anchor::new(self.x[ix::PHI_H]);
+        self.derivative(&self.contact, &self.x, u_r, u_s, &near)
+    }
+
+    /// The derivatives of the state derivatives along (dx, du_R, du_S), a direction of the
+    /// states and of the inputs before saturation: the right-hand side in dual numbers.
+    fn derivative_along(&self, dx: &State, du_r: f64, du_s: f64) -> (State, f64, f64) {
+        let u_r = physics::sat(Dual::new(self.U_R, du_r), self.p.u_max_phi);
+        let u_s = physics::sat(Dual::new(self.U_S, du_s), self.p.u_max_psi);
+        if self.linear {
+            return (self.lin.rhs(dx, [u_r.d, u_s.d]), u_r.d, u_s.d);
+        }
+        let x: [Dual; 6] = std::array::from_fn(|i| Dual::new(self.x[i], dx[i]));
+        let trig = physics::SinCos::of_number(x[ix::PHI_H]);
+        let rhs = physics::rhs(&self.p, &self.coefficients, &x, u_r, u_s, trig);
+        let mut d = rhs.map(|v| v.d);
+        for (axis, c) in AXES.iter().zip(&self.contact) {
+            if *c != Contact::Free {
+                d[axis.phi] = 0.0;
+                d[axis.omega] = 0.0;
+            }
+        }
+        debug_assert!(rhs
+            .iter()
+            .zip(self.state_derivative())
+            .all(|(a, b)| { a.value() == b || (a.value() - b).abs() <= 1e-12 * b.abs().max(1.0) }));
+        (d, u_r.d, u_s.d)
+    }
+
+    /// Sets the absolute state (model exchange).
+    fn set_state(&mut self, mut x: State) {
+        if self.linear {
+            x[ix::OMEGA_R] -= self.eq.omega_R;
+            x[ix::OMEGA_S] -= self.eq.omega_S;
+        }
+        self.x = x;
     }
 
     /// The contact state of the horizontal and the vertical axis.
@@ -464,6 +510,102 @@ impl fmi2_export::Model for HeliPlant {
         out.extend_from_slice(&self.x);
         out.extend(self.contact.iter().map(|c| *c as u8 as f64));
         out.push(self.h_next);
+    }
+
+    const EVENT_INDICATORS: usize = N_EVENTS;
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.state());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.set_state(x.try_into().expect("the layer checks nx"));
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        dx.copy_from_slice(&self.state_derivative());
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) {
+        let (u_r, u_s) = self.saturated_inputs();
+        z.copy_from_slice(&self.event_values(&self.contact, &self.x, u_r, u_s));
+    }
+
+    /// The same inelastic contact as in a step: an axis that reached a stop rests there while
+    /// its torque pushes into it. The host's event location ends a hair before or after the
+    /// crossing; an axis within 1e-9 rad of a stop, moving into it, is taken as there.
+    fn event_update(&mut self, t: f64, ctx: &mut StepContext) -> bool {
+        let (u_r, u_s) = self.saturated_inputs();
+        let (mut contact, mut x) = (self.contact, self.x);
+        if !self.linear {
+            for (a, axis) in AXES.iter().enumerate() {
+                let (lo, hi) = self.limits(a);
+                if contact[a] == Contact::Free {
+                    if x[axis.phi] > hi - 1e-9 && x[axis.omega] > 0.0 {
+                        x[axis.phi] = x[axis.phi].max(hi);
+                    } else if x[axis.phi] < lo + 1e-9 && x[axis.omega] < 0.0 {
+                        x[axis.phi] = x[axis.phi].min(lo);
+                    }
+                }
+            }
+        }
+        self.settle(t, &mut contact, &mut x, u_r, u_s, ctx.events);
+        let changed = x != self.x;
+        self.contact = contact;
+        self.x = x;
+        changed
+    }
+
+    const DIRECTIONAL_DERIVATIVE: bool = true;
+
+    /// Exact: the right-hand side in dual numbers (stops and saturation included).
+    fn directional_derivative(
+        &self,
+        unknowns: &[usize],
+        knowns: &[usize],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let vars = Self::variables();
+        let (mut dx, mut du_r, mut du_s) = ([0.0; 6], 0.0, 0.0);
+        for (&k, &s) in knowns.iter().zip(seed) {
+            match vars[k].name {
+                "U_R" => du_r += s,
+                "U_S" => du_s += s,
+                name => match STATE_NAMES.iter().position(|n| *n == name) {
+                    Some(i) => dx[i] += s,
+                    None => {
+                        return Err(ModelError(format!(
+                            "vKnown_ref names {name}; the knowns must be continuous states ({}) \
+                             or inputs (U_R, U_S)",
+                            STATE_NAMES.join(", ")
+                        )))
+                    }
+                },
+            }
+        }
+        let (ddx, du_r, du_s) = self.derivative_along(&dx, du_r, du_s);
+        for (o, &u) in out.iter_mut().zip(unknowns) {
+            let v = &vars[u];
+            let state = |name: &str| STATE_NAMES.iter().position(|n| *n == name);
+            *o = match (v.derivative_of.and_then(state), v.name) {
+                (Some(i), _) => ddx[i],
+                (None, "y_H") => self.p.k_messH * dx[ix::PHI_H],
+                (None, "y_V") => self.p.k_messV * dx[ix::PHI_V],
+                (None, "i_R") => (du_r - self.p.c_GR * dx[ix::OMEGA_R]) / self.p.R_R,
+                (None, "i_S") => (du_s - self.p.c_GS * dx[ix::OMEGA_S]) / self.p.R_S,
+                (None, name) => match state(name) {
+                    Some(i) => dx[i],
+                    None => {
+                        return Err(ModelError(format!(
+                            "vUnknown_ref names {name}; the unknowns must be state \
+                             derivatives or Real outputs"
+                        )))
+                    }
+                },
+            };
+        }
+        Ok(())
     }
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
