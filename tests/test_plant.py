@@ -160,6 +160,24 @@ def test_outputs_currents_and_overcurrent(plant):
     assert y_H == 3.29 * phi_H
 
 
+def test_the_motor_bridge_trips_on_overcurrent_and_clear_error_rearms_it_in_fmpy(plant_fmu):
+    """The lab's Task 11.2/13 in fmpy's own simulator: 16 V trips the main motor after t_trip;
+    its voltage is then zero (only the back-EMF current flows) until clear_error rises."""
+    signals = np.array([(0.0, 16.0, 4.3432, False), (0.5, 16.0, 4.3432, False), (0.5, 7.0331, 4.3432, True),
+                        (1.0, 7.0331, 4.3432, True)],
+                       dtype=[('time', float), ('U_R', float), ('U_S', float), ('clear_error', np.bool_)])
+    r = simulate_fmu(plant_fmu, stop_time=1.0, step_size=1e-3, output_interval=1e-3, input=signals,
+                     start_values={'motor_bridge': True, 't_trip': 0.02},
+                     output=['i_R', 'omega_R', 'tripped_R', 'tripped_S', 'overcurrent'])
+    t = r['time']
+    first = t[np.argmax(r['tripped_R'])]
+    assert 0.02 <= first <= 0.021 and not r['tripped_S'].any()
+    off = (t > first + 1e-3) & (t < 0.5)
+    assert r['tripped_R'][off].all()
+    assert np.allclose(r['i_R'][off], -0.028 * r['omega_R'][off] / 0.9, rtol=1e-12)
+    assert not r['tripped_R'][t > 0.502].any()  # cleared, and 7 V is no overcurrent
+
+
 # --- bad input: the prescribed status and a message naming the function and the variable ---
 
 def error_messages(p):

@@ -97,6 +97,15 @@ impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
     }
 }
 
+/// The motor bridge's state: per motor how long its current has exceeded i_max, and whether it
+/// is switched off; and the last value of `clear_error`, for its rising edge.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Bridge {
+    over: [f64; 2],
+    tripped: [bool; 2],
+    clear_seen: bool,
+}
+
 /// The nonlinear 2-DoF helicopter of the IfA lab (or, with `linear`, its linearization).
 #[derive(Debug, Clone)]
 pub struct HeliPlant {
@@ -114,6 +123,13 @@ pub struct HeliPlant {
     /// Rotor voltages as given (before the saturation (1.8), (1.9)).
     pub U_R: f64,
     pub U_S: f64,
+    /// The lab's motor bridge: a motor whose current exceeds i_max for `t_trip` is switched
+    /// off until `clear_error` rises.
+    pub motor_bridge: bool,
+    pub t_trip: f64,
+    /// Input: a rising edge clears tripped motors.
+    pub clear_error: bool,
+    bridge: Bridge,
     coefficients: Coefficients,
     /// The equilibrium (2.1) of the current parameters.
     pub eq: Equilibrium,
@@ -145,6 +161,10 @@ impl Default for HeliPlant {
             linear: false,
             U_R: eq.U_R,
             U_S: eq.U_S,
+            motor_bridge: false,
+            t_trip: 0.01,
+            clear_error: false,
+            bridge: Bridge::default(),
             coefficients: Coefficients::new(&p),
             eq,
             lin: physics::linear_model(&p, &eq),
@@ -159,12 +179,66 @@ impl Default for HeliPlant {
 }
 
 impl HeliPlant {
-    /// The voltages the motors see, (1.8) and (1.9).
+    /// The voltages the motors see, (1.8) and (1.9); 0 for a motor the bridge switched off.
     pub fn saturated_inputs(&self) -> (f64, f64) {
+        let [off_r, off_s] = self.bridge.tripped;
         (
-            physics::sat(self.U_R, self.p.u_max_phi),
-            physics::sat(self.U_S, self.p.u_max_psi),
+            if off_r {
+                0.0
+            } else {
+                physics::sat(self.U_R, self.p.u_max_phi)
+            },
+            if off_s {
+                0.0
+            } else {
+                physics::sat(self.U_S, self.p.u_max_psi)
+            },
         )
+    }
+
+    /// Whether the bridge has switched off the main and the rear motor.
+    pub fn tripped(&self) -> [bool; 2] {
+        self.bridge.tripped
+    }
+
+    /// The bridge at a communication point: a rising edge of clear_error switches the motors
+    /// on again; a motor whose current has exceeded i_max for t_trip is switched off.
+    fn run_bridge(&mut self, t: f64, h: f64, events: &mut dyn FnMut(&str)) {
+        if !self.motor_bridge {
+            return;
+        }
+        let (i_r, i_s) = self.currents();
+        for (m, i) in [i_r, i_s].into_iter().enumerate() {
+            if self.bridge.tripped[m] {
+                continue;
+            }
+            if i.abs() > self.p.i_max {
+                self.bridge.over[m] += h;
+                if self.bridge.over[m] >= self.t_trip {
+                    self.bridge.tripped[m] = true;
+                    let motor = ["main", "rear"][m];
+                    events(&format!(
+                        "t = {t:.9}: Over Current Error: the {motor} motor is switched off \
+                         (|i| = {:.3} A > i_max = {} A for {} s)",
+                        i.abs(),
+                        self.p.i_max,
+                        self.bridge.over[m]
+                    ));
+                }
+            } else {
+                self.bridge.over[m] = 0.0;
+            }
+        }
+    }
+
+    /// A rising edge of clear_error switches the motors on again.
+    fn clear_bridge(&mut self, t: f64, events: &mut dyn FnMut(&str)) {
+        if self.clear_error && !self.bridge.clear_seen && self.bridge.tripped != [false; 2] {
+            events(&format!("t = {t:.9}: Clear Error: the motors are on again"));
+            self.bridge.tripped = [false; 2];
+            self.bridge.over = [0.0; 2];
+        }
+        self.bridge.clear_seen = self.clear_error;
     }
 
     /// The absolute state [omega_R, phi_H, omega_H, omega_S, phi_V, omega_V], in either mode.
@@ -188,8 +262,16 @@ impl HeliPlant {
     /// The derivatives of the state derivatives along (dx, du_R, du_S), a direction of the
     /// states and of the inputs before saturation: the right-hand side in dual numbers.
     fn derivative_along(&self, dx: &State, du_r: f64, du_s: f64) -> (State, f64, f64) {
-        let u_r = physics::sat(Dual::new(self.U_R, du_r), self.p.u_max_phi);
-        let u_s = physics::sat(Dual::new(self.U_S, du_s), self.p.u_max_psi);
+        let voltage = |off: bool, u: f64, du: f64, u_max: f64| {
+            if off {
+                Dual::constant(0.0)
+            } else {
+                physics::sat(Dual::new(u, du), u_max)
+            }
+        };
+        let [off_r, off_s] = self.bridge.tripped;
+        let u_r = voltage(off_r, self.U_R, du_r, self.p.u_max_phi);
+        let u_s = voltage(off_s, self.U_S, du_s, self.p.u_max_psi);
         if self.linear {
             return (self.lin.rhs(dx, [u_r.d, u_s.d]), u_r.d, u_s.d);
         }
@@ -483,6 +565,10 @@ impl fmi2_export::Model for HeliPlant {
         }
         self.contact = [Contact::Free; 2];
         self.h_next = 1e-3;
+        self.bridge = Bridge {
+            clear_seen: self.clear_error,
+            ..Bridge::default()
+        };
         let (u_r, u_s) = self.saturated_inputs();
         let (mut contact, mut x) = (self.contact, self.x);
         self.settle(0.0, &mut contact, &mut x, u_r, u_s, &mut |_| {});
@@ -491,7 +577,17 @@ impl fmi2_export::Model for HeliPlant {
     }
 
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError> {
-        self.advance(t, h, ctx.tolerance, ctx.events)
+        if !self.motor_bridge {
+            return self.advance(t, h, ctx.tolerance, ctx.events);
+        }
+        let before = self.bridge;
+        self.clear_bridge(t, ctx.events);
+        if let Err(e) = self.advance(t, h, ctx.tolerance, ctx.events) {
+            self.bridge = before; // a discarded step changes nothing
+            return Err(e);
+        }
+        self.run_bridge(t + h, h, ctx.events);
+        Ok(())
     }
 
     /// The outputs are the state, the sensor voltages and the currents: checked from those,
@@ -510,6 +606,10 @@ impl fmi2_export::Model for HeliPlant {
         out.extend_from_slice(&self.x);
         out.extend(self.contact.iter().map(|c| *c as u8 as f64));
         out.push(self.h_next);
+        let b = &self.bridge;
+        out.extend(b.over);
+        out.extend(b.tripped.map(f64::from));
+        out.push(f64::from(b.clear_seen));
     }
 
     const EVENT_INDICATORS: usize = N_EVENTS;
@@ -610,8 +710,8 @@ impl fmi2_export::Model for HeliPlant {
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
         let bad = |m: &str| ModelError(format!("serialized plant state: {m}"));
-        if data.len() != 9 {
-            return Err(bad(&format!("{} internal values, expected 9", data.len())));
+        if data.len() != 14 {
+            return Err(bad(&format!("{} internal values, expected 14", data.len())));
         }
         if data.iter().any(|v| !v.is_finite()) {
             return Err(bad("non-finite value"));
@@ -644,9 +744,23 @@ impl fmi2_export::Model for HeliPlant {
                 }
             }
         }
+        let flag = |v: f64| match v {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err(bad("a bridge flag is neither 0 nor 1")),
+        };
+        if data[9] < 0.0 || data[10] < 0.0 {
+            return Err(bad("negative overcurrent time"));
+        }
+        let bridge = Bridge {
+            over: [data[9], data[10]],
+            tripped: [flag(data[11])?, flag(data[12])?],
+            clear_seen: flag(data[13])?,
+        };
         self.x = x;
         self.contact = contacts;
         self.h_next = data[8];
+        self.bridge = bridge;
         Ok(())
     }
 }

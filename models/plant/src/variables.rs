@@ -30,6 +30,7 @@ pub static VARIABLES: &[V] = &[
     // Inputs
     V::input("U_R", 50, field!(U_R)).unit("V").text("Main rotor voltage U_R (saturated to +-u_max_phi, (1.9))"),
     V::input("U_S", 51, field!(U_S)).unit("V").text("Rear rotor voltage U_S (saturated to +-u_max_psi, (1.8))"),
+    V::input("clear_error", 52, field!(bool: clear_error)).text("The lab's Clear Error: a rising edge switches the motors that the bridge switched off on again (with motor_bridge)"),
     // Outputs
     V::output("phi_H", 60, Access::real(|m| m.state()[PHI_H])).unit("rad").text("Horizontal angle phi_H (pitch, the lab's phi)"),
     V::output("phi_V", 61, Access::real(|m| m.state()[PHI_V])).unit("rad").text("Vertical angle phi_V (yaw, the lab's psi)"),
@@ -42,6 +43,8 @@ pub static VARIABLES: &[V] = &[
     V::output("i_R", 68, Access::real(|m| m.currents().0)).unit("A").depends_on(&["U_R"]).text("Main motor current (U~_R - c_GR*omega_R)/R_R, (B.15)"),
     V::output("i_S", 69, Access::real(|m| m.currents().1)).unit("A").depends_on(&["U_S"]).text("Rear motor current (U~_S - c_GS*omega_S)/R_S, (B.16)"),
     V::output("overcurrent", 70, Access::boolean(|m| m.overcurrent())).depends_on(&["U_R", "U_S"]).text("True while |i_R| or |i_S| exceeds i_max"),
+    V::output("tripped_R", 71, Access::boolean(|m| m.tripped()[0])).text("Over Current Error of the main motor: the bridge has switched it off (U~_R = 0) until clear_error rises"),
+    V::output("tripped_S", 72, Access::boolean(|m| m.tripped()[1])).text("Over Current Error of the rear motor: the bridge has switched it off (U~_S = 0) until clear_error rises"),
     // The state derivatives (model exchange), in the manual's order of the states
     V::derivative("der(omega_R)", 100, "omega_R", Access::real(|m| m.state_derivative()[OMEGA_R])).unit("rad/s2").depends_on(&["omega_R", "U_R"]).text("(1.1): main rotor acceleration"),
     V::derivative("der(phi_H)", 101, "phi_H", Access::real(|m| m.state_derivative()[PHI_H])).unit("rad/s").depends_on(&["omega_H"]).text("(1.3): omega_H, or 0 while the axis rests on a stop"),
@@ -92,6 +95,8 @@ pub static VARIABLES: &[V] = &[
     V::parameter("omegastart_R", 42, field!(omegastart_R)).unit("rad/s").text("Initial main rotor speed, used when rotors_start_at_equilibrium is false"),
     V::parameter("omegastart_S", 43, field!(omegastart_S)).unit("rad/s").text("Initial rear rotor speed, used when rotors_start_at_equilibrium is false"),
     V::parameter("rotors_start_at_equilibrium", 91, field!(bool: rotors_start_at_equilibrium)).text("Start both rotors at the equilibrium speeds of the current parameters (omega_R_eq, omega_S_eq) instead of omegastart_R, omegastart_S"),
+    V::parameter("motor_bridge", 92, field!(bool: motor_bridge)).text("The lab's motor bridge: a motor whose current exceeds i_max for t_trip is switched off until clear_error rises (checked at each communication point; off: the currents are only reported)"),
+    V::parameter("t_trip", 44, field!(t_trip)).unit("s").at_least(0.0).text("How long a motor current may exceed i_max before the bridge switches the motor off"),
     V::parameter("linear", 90, field!(bool: linear)).text("Integrate the linear model of section 2.1 around the equilibrium (Task 9.1) instead of the nonlinear one; no stops"),
     // The equilibrium (2.1) of the current parameters
     V::calculated("U_R_eq", 80, Access::real(|m| m.eq.U_R)).unit("V").text("Equilibrium main rotor voltage (2.1) (Helipar.m phi_FF)"),

@@ -403,10 +403,10 @@ fn a_serialized_state_with_an_angle_beyond_its_stop_is_refused() {
     let i = plant("beyond");
     let (_, st) = i.get_fmu_state();
     let (_, mut bytes) = i.serialize(st);
-    // The internal state is the last 9 f64 before the checksum: omega_R, phi_H, ... ; put
+    // The internal state is the last 14 f64 before the checksum: omega_R, phi_H, ... ; put
     // phi_H at 1.2 rad, above phi_maxH, while the contact says free.
     let n = bytes.len();
-    let at = n - 4 - 9 * 8 + 8;
+    let at = n - 4 - 14 * 8 + 8;
     bytes[at..at + 8].copy_from_slice(&1.2f64.to_le_bytes());
     let crc = crc32fast::hash(&bytes[..n - 4]);
     bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
@@ -418,4 +418,60 @@ fn a_serialized_state_with_an_angle_beyond_its_stop_is_refused() {
         "{}",
         i.last_line()
     );
+}
+
+const CLEAR_ERROR: u32 = 52;
+const TRIPPED_R: u32 = 71;
+const TRIPPED_S: u32 = 72;
+const I_R: u32 = 68;
+const MOTOR_BRIDGE: u32 = 92;
+const T_TRIP: u32 = 44;
+
+fn tripped(i: &Instance<HeliPlant>) -> [bool; 2] {
+    let (s, b) = i.get_boolean(&[TRIPPED_R, TRIPPED_S]);
+    assert_eq!(s, OK);
+    [b[0], b[1]]
+}
+
+#[test]
+fn the_motor_bridge_switches_an_overcurrent_motor_off_until_clear_error_rises() {
+    let i = Instance::<HeliPlant>::new("bridge");
+    assert_eq!(i.set_boolean(&[MOTOR_BRIDGE], &[true]), OK);
+    assert_eq!(i.set_real(&[T_TRIP], &[0.005]), OK);
+    i.initialize();
+    // 16 V from the equilibrium's 7 V: about 11.5 A > i_max = 10 A.
+    assert_eq!(i.set_real(&[U_R], &[16.0]), OK);
+    let mut t = run(&i, 0.0, 0.004, 1e-3);
+    assert!(i.real(I_R) > 10.0 && tripped(&i) == [false, false]);
+    t = run(&i, t, 0.005, 1e-3);
+    assert_eq!(tripped(&i), [true, false], "off after t_trip");
+    // Off: the voltage the motor sees is zero, so the current is the back-EMF's alone.
+    t = run(&i, t, 0.05, 1e-3);
+    let w_r = i.real(OMEGA_R);
+    assert!((i.real(I_R) - (0.0 - 0.028 * w_r) / 0.9).abs() < 1e-12);
+    // Holding clear_error high clears once; the rising edge is what counts.
+    assert_eq!(i.set_real(&[U_R], &[7.0]), OK);
+    assert_eq!(i.set_boolean(&[CLEAR_ERROR], &[true]), OK);
+    t = run(&i, t, 0.051, 1e-3);
+    assert_eq!(tripped(&i), [false, false]);
+    assert_eq!(i.set_real(&[U_R], &[16.0]), OK);
+    t = run(&i, t, 0.07, 1e-3);
+    assert_eq!(tripped(&i), [true, false], "trips again");
+    t = run(&i, t, 0.08, 1e-3); // clear_error still high: no new edge
+    assert_eq!(tripped(&i), [true, false]);
+    assert_eq!(i.set_boolean(&[CLEAR_ERROR], &[false]), OK);
+    t = run(&i, t, 0.081, 1e-3);
+    assert_eq!(i.set_boolean(&[CLEAR_ERROR], &[true]), OK);
+    run(&i, t, 0.082, 1e-3);
+    assert_eq!(tripped(&i), [false, false]);
+}
+
+#[test]
+fn without_the_bridge_an_overcurrent_is_only_reported() {
+    let i = plant("no-bridge");
+    assert_eq!(i.set_real(&[U_R], &[16.0]), OK);
+    run(&i, 0.0, 0.1, 1e-3);
+    let (_, over) = i.get_boolean(&[OVERCURRENT]);
+    assert!(over[0] || i.real(I_R) > 0.0);
+    assert_eq!(tripped(&i), [false, false]);
 }
