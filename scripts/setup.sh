@@ -73,9 +73,11 @@ apt_install() {
     fi
 }
 
-# The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it.
+# The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it; the browser
+# tests of heli lab drive Debian's chromium (Playwright, from tests/requirements.txt).
 ensure_test_tools() {
     apt_install x86_64-w64-mingw32-gcc gcc-mingw-w64-x86-64
     apt_install wine wine64
+    apt_install chromium chromium
 }
 

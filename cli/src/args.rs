@@ -81,6 +81,22 @@ pub enum Command {
         #[arg(long = "var", value_name = "NAME=ABS,REL")]
         vars: Vec<String>,
     },
+    /// The virtual lab (Tasks 10-15): HeliPlant.fmu and HeliController.fmu in real time behind
+    /// the lab's GUI, served to a browser on this machine.
+    Lab {
+        /// The port (0: any free one).
+        #[arg(long, default_value_t = 8765)]
+        port: u16,
+        /// The address to listen on; the default serves this machine only.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// Open the page in the default browser.
+        #[arg(long)]
+        open: bool,
+        /// The folder with HeliPlant.fmu and HeliController.fmu.
+        #[arg(long, default_value = "dist")]
+        dist: PathBuf,
+    },
     /// The lab's design workflow (Tasks 4-8) from HeliPlant's parameters: linear model, G(s),
     /// reduction, lead designs, margins, Nyquist, coupled and nonlinear checks.
     Design {

@@ -86,3 +86,27 @@ pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<
     println!("{}", out.display());
     Ok(())
 }
+
+pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
+    let options = heli_lab::server::Options {
+        host: host.to_string(),
+        port,
+        plant: dist.join("HeliPlant.fmu"),
+        controller: dist.join("HeliController.fmu"),
+    };
+    heli_lab::server::serve(options, |url| {
+        println!("heli lab: {url} (Ctrl-C ends it)");
+        if open {
+            let opener = if cfg!(target_os = "macos") {
+                "open"
+            } else if cfg!(windows) {
+                "explorer"
+            } else {
+                "xdg-open"
+            };
+            if let Err(e) = std::process::Command::new(opener).arg(url).spawn() {
+                eprintln!("heli lab: cannot open a browser ({opener}: {e}); open {url} yourself");
+            }
+        }
+    })
+}

@@ -17,6 +17,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Dist { out, host_only } => commands::dist(&out, host_only),
         Command::Design { json, plots } => commands::design(json, &plots),
+        Command::Lab {
+            port,
+            host,
+            open,
+            dist,
+        } => commands::lab(&host, port, open, &dist),
         Command::Run {
             scenario,
             out,

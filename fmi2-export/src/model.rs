@@ -178,6 +178,13 @@ impl<M> Variable<M> {
         }
     }
 
+    /// A parameter that may be changed between steps (variability tunable): the model's
+    /// `update` runs after each such change.
+    pub const fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+
     /// The nominal value (of a continuous state: its scale for the importer's error control).
     pub const fn nominal(mut self, nominal: f64) -> Self {
         self.nominal = Some(nominal);

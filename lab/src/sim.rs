@@ -1,0 +1,681 @@
+//! The lab's simulation, without HTTP: HeliPlant.fmu and HeliController.fmu through the
+//! harness's importer at h = 1 ms, with the lab's signal path and controls (Tasks 10-15).
+#![allow(non_snake_case)]
+
+use anyhow::{anyhow, Context};
+use harness::fmu::{Fmu, Instance};
+use model_description::ScalarVariable;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+/// The lab's step: the real-time target and Heli_data_log.m sample at 1 ms.
+pub const H: f64 = 1e-3;
+/// The live views keep this many seconds.
+pub const HISTORY: f64 = 20.0;
+/// One sample of the live views every this many steps (10 ms).
+pub const SAMPLE_EVERY: u64 = 10;
+/// The simulated motor bridge switches a motor off after this long over i_max: long enough
+/// for Task 9.2's start (its voltage saturates for about 60 ms), short enough that a motor held
+/// at 16 V from standstill trips.
+pub const T_TRIP: f64 = 0.1;
+/// Manual mode: full joystick deflection adds this much to U_FF (main, rear rotor).
+pub const MANUAL_VOLTS: [f64; 2] = [10.0, 8.0];
+/// Reference tracking: full joystick deflection is this reference (phi, psi) [rad].
+pub const JOYSTICK_RANGE: [f64; 2] = [
+    45.0 * std::f64::consts::PI / 180.0,
+    std::f64::consts::PI / 2.0,
+];
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Neither Automatic nor Manual: both rotor voltages 0.
+    Idle,
+    /// The controller drives the rotors.
+    Automatic,
+    /// The joystick sets the rotor voltages (around U_FF).
+    Manual,
+}
+
+/// The parameters of the Controller page, by the controller FMU's names, with the manual's
+/// limits (Task 8: K <= 30; a lead needs 0 < alpha < 1).
+pub const PARAMETERS: [(&str, f64, f64); 9] = [
+    ("K_phi", 0.0, 30.0),
+    ("K_psi", 0.0, 30.0),
+    ("U_FF_phi", -16.0, 16.0),
+    ("U_FF_psi", -8.0, 8.0),
+    ("omega_E_phi", 1e-3, 1e3),
+    ("alpha_phi", 0.0, 1.0),
+    ("omega_E_psi", 1e-3, 1e3),
+    ("alpha_psi", 0.0, 1.0),
+    ("T_ref", 0.0, 10.0),
+];
+
+/// What the page asks for.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "action", rename_all = "snake_case")]
+pub enum Command {
+    /// START: the experiment runs from the start state, in the chosen mode.
+    Start,
+    /// STOP or the space bar: idle, and the experiment stops.
+    Stop,
+    SetMode {
+        mode: Mode,
+    },
+    /// A Controller page parameter, applied while running.
+    SetParameter {
+        name: String,
+        value: f64,
+    },
+    /// The shipped design (the controller FMU's start values) on the Controller page.
+    LoadDesign,
+    /// The Phi or Psi field of Reference Tracking [rad]; axis 0 is phi, 1 psi.
+    SetReference {
+        axis: usize,
+        value: f64,
+    },
+    /// The Joystick button of an axis in Reference Tracking.
+    JoystickTracking {
+        axis: usize,
+        on: bool,
+    },
+    /// The joystick deflection, each in [-1, 1]: x (left-right: psi, rear rotor), y
+    /// (forward-back: phi, main rotor).
+    Joystick {
+        x: f64,
+        y: f64,
+    },
+    ClearError,
+    Record {
+        on: bool,
+    },
+    /// Settings: the start angle phi_H of the next START [rad] (the real helicopter starts on
+    /// its lower stop).
+    SetStartAngle {
+        value: f64,
+    },
+}
+
+impl Command {
+    /// Why the command cannot be applied, before anything changes.
+    pub fn check(&self) -> Result<(), String> {
+        let finite = |what: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{what} = {x} is not a number"))
+            }
+        };
+        match self {
+            Command::SetParameter { name, value } => {
+                let Some((_, lo, hi)) = PARAMETERS.iter().find(|(n, _, _)| n == name) else {
+                    let names: Vec<_> = PARAMETERS.iter().map(|(n, _, _)| *n).collect();
+                    return Err(format!(
+                        "no controller parameter \"{name}\" (the parameters are {})",
+                        names.join(", ")
+                    ));
+                };
+                finite(name, *value)?;
+                let open = name.starts_with("alpha") || name.starts_with("omega");
+                let inside = if open {
+                    *value > *lo && *value < *hi
+                } else {
+                    *value >= *lo && *value <= *hi
+                };
+                if !inside {
+                    let (a, b) = if open { ('(', ')') } else { ('[', ']') };
+                    return Err(format!(
+                        "{name} = {value} is outside the allowed values {a}{lo}, {hi}{b}"
+                    ));
+                }
+                Ok(())
+            }
+            Command::SetReference { axis, value } => {
+                if *axis > 1 {
+                    return Err(format!("axis {axis}: the axes are 0 (phi) and 1 (psi)"));
+                }
+                finite("the reference", *value)?;
+                let limit = JOYSTICK_RANGE[*axis] * 2.0;
+                if value.abs() > limit {
+                    return Err(format!(
+                        "the reference {value} rad is beyond +-{limit:.3} rad"
+                    ));
+                }
+                Ok(())
+            }
+            Command::JoystickTracking { axis, .. } if *axis > 1 => {
+                Err(format!("axis {axis}: the axes are 0 (phi) and 1 (psi)"))
+            }
+            Command::Joystick { x, y } => {
+                finite("joystick x", *x)?;
+                finite("joystick y", *y)?;
+                if x.abs() > 1.0 || y.abs() > 1.0 {
+                    return Err(format!("joystick ({x}, {y}) is outside [-1, 1]"));
+                }
+                Ok(())
+            }
+            Command::SetStartAngle { value } => {
+                finite("the start angle", *value)?;
+                let limit = 60f64.to_radians();
+                if value.abs() > limit {
+                    return Err(format!(
+                        "the start angle {value} rad is beyond the stops (+-{limit:.4} rad)"
+                    ));
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// One point of the live views.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub phi_desired: f64,
+    pub phi: f64,
+    pub psi_desired: f64,
+    pub psi: f64,
+    pub U_R: f64,
+    pub U_S: f64,
+    pub i_R: f64,
+    pub i_S: f64,
+}
+
+/// What the page shows besides the samples.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Status {
+    pub running: bool,
+    pub mode: Mode,
+    pub t: f64,
+    pub parameters: Vec<(String, f64)>,
+    pub reference: [f64; 2],
+    pub joystick_tracking: [bool; 2],
+    pub joystick: [f64; 2],
+    /// Over Current Error of the main and the rear motor.
+    pub tripped: [bool; 2],
+    pub recording: bool,
+    pub recorded_rows: usize,
+    pub start_angle: f64,
+    /// The last rows' angles and voltages, for the drawing and Control Variables.
+    pub now: Option<Sample>,
+    /// Simulated seconds per wall-clock second over the last second, and the steps dropped
+    /// because the simulation fell behind.
+    pub real_time_factor: f64,
+    pub overruns: u64,
+    pub message: String,
+}
+
+struct Variables {
+    plant: [ScalarVariable; 10],
+    controller: [ScalarVariable; 6],
+}
+
+fn variable(fmu: &Fmu, name: &str) -> anyhow::Result<ScalarVariable> {
+    fmu.variable(name)
+        .cloned()
+        .ok_or_else(|| anyhow!("{} has no variable \"{name}\"", fmu.path.display()))
+}
+
+// Indices into Variables.
+const U_R: usize = 0;
+const U_S: usize = 1;
+const PHI_H: usize = 2;
+const PHI_V: usize = 3;
+const Y_H: usize = 4;
+const Y_V: usize = 5;
+const I_R: usize = 6;
+const I_S: usize = 7;
+const TRIPPED_R: usize = 8;
+const CLEAR_ERROR: usize = 9;
+const C_Y_H: usize = 0;
+const C_Y_V: usize = 1;
+const C_PHI_REF: usize = 2;
+const C_PSI_REF: usize = 3;
+const C_U_R: usize = 4;
+const C_U_S: usize = 5;
+
+/// The running experiment: both instances at time `t`.
+struct Flight {
+    plant: Instance,
+    controller: Instance,
+    t: f64,
+    steps: u64,
+    clear_steps: u32,
+}
+
+/// The lab: the FMUs, the page's settings, the experiment and what it recorded.
+pub struct Lab {
+    plant_fmu: Fmu,
+    controller_fmu: Fmu,
+    vars: Variables,
+    tripped_s: ScalarVariable,
+    flight: Option<Flight>,
+    mode: Mode,
+    parameters: Vec<(String, f64)>,
+    design: Vec<(String, f64)>,
+    reference: [f64; 2],
+    joystick_tracking: [bool; 2],
+    joystick: [f64; 2],
+    start_angle: f64,
+    recording: bool,
+    record: Vec<[f64; 4]>,
+    /// The session's references at each step (t, phi_ref, psi_ref), for the replay scenario.
+    session: Vec<[f64; 3]>,
+    samples: VecDeque<(u64, Sample)>,
+    next_sample: u64,
+    now: Option<Sample>,
+    tripped: [bool; 2],
+    message: String,
+    /// Real-time bookkeeping.
+    wall_origin: f64,
+    rtf_window: VecDeque<(f64, f64)>,
+    overruns: u64,
+}
+
+impl Lab {
+    /// The lab on these FMUs; the Controller page starts as Task 12.1 says (K Phi, K Psi,
+    /// U FF,Phi, U FF,Psi zero; the compensators' corner frequencies and alphas of the shipped
+    /// design; the joystick's reference filter T_ref = 0.3 s).
+    pub fn new(plant: &Path, controller: &Path) -> anyhow::Result<Lab> {
+        let plant_fmu = Fmu::open(plant).with_context(|| format!("{}", plant.display()))?;
+        let controller_fmu =
+            Fmu::open(controller).with_context(|| format!("{}", controller.display()))?;
+        let p = |n: &str| variable(&plant_fmu, n);
+        let c = |n: &str| variable(&controller_fmu, n);
+        let vars = Variables {
+            plant: [
+                p("U_R")?,
+                p("U_S")?,
+                p("phi_H")?,
+                p("phi_V")?,
+                p("y_H")?,
+                p("y_V")?,
+                p("i_R")?,
+                p("i_S")?,
+                p("tripped_R")?,
+                p("clear_error")?,
+            ],
+            controller: [
+                c("y_H")?,
+                c("y_V")?,
+                c("phi_ref")?,
+                c("psi_ref")?,
+                c("U_R")?,
+                c("U_S")?,
+            ],
+        };
+        let mut design = Vec::new();
+        for (name, _, _) in PARAMETERS {
+            let v = c(name)?;
+            let start = v
+                .start
+                .as_deref()
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| anyhow!("the controller's {name} has no numeric start value"))?;
+            design.push((name.to_string(), start));
+        }
+        let parameters = design
+            .iter()
+            .map(|(n, v)| {
+                let v = match n.as_str() {
+                    "K_phi" | "K_psi" | "U_FF_phi" | "U_FF_psi" => 0.0,
+                    "T_ref" => 0.3,
+                    _ => *v,
+                };
+                (n.clone(), v)
+            })
+            .collect();
+        Ok(Lab {
+            tripped_s: p("tripped_S")?,
+            plant_fmu,
+            controller_fmu,
+            vars,
+            flight: None,
+            mode: Mode::Idle,
+            parameters,
+            design,
+            reference: [0.0; 2],
+            joystick_tracking: [false; 2],
+            joystick: [0.0; 2],
+            start_angle: 0.0,
+            recording: false,
+            record: Vec::new(),
+            session: Vec::new(),
+            samples: VecDeque::new(),
+            next_sample: 0,
+            now: None,
+            tripped: [false; 2],
+            message: String::new(),
+            wall_origin: 0.0,
+            rtf_window: VecDeque::new(),
+            overruns: 0,
+        })
+    }
+
+    /// The FMUs the lab runs (for the replay scenario).
+    pub fn fmu_paths(&self) -> (PathBuf, PathBuf) {
+        (
+            self.plant_fmu.path.clone(),
+            self.controller_fmu.path.clone(),
+        )
+    }
+
+    /// Applies a command from the page at wall-clock time `wall`; an error changes nothing.
+    pub fn apply(&mut self, command: Command, wall: f64) -> Result<(), String> {
+        command.check()?;
+        match command {
+            Command::Start => {
+                if self.flight.is_none() {
+                    let flight = self.take_off().map_err(|e| format!("START: {e:#}"))?;
+                    self.flight = Some(flight);
+                    self.wall_origin = wall;
+                    self.rtf_window.clear();
+                    self.samples.clear();
+                    self.session.clear();
+                    self.tripped = [false; 2];
+                    self.message = "START".into();
+                }
+            }
+            Command::Stop => {
+                self.mode = Mode::Idle;
+                if let Some(f) = self.flight.take() {
+                    f.plant.free();
+                    f.controller.free();
+                }
+                self.recording = false;
+                self.message = "STOP: idle".into();
+            }
+            Command::SetMode { mode } => self.mode = mode,
+            Command::SetParameter { name, value } => self.set_parameter(&name, value)?,
+            Command::LoadDesign => {
+                for (name, value) in self.design.clone() {
+                    self.set_parameter(&name, value)?;
+                }
+            }
+            Command::SetReference { axis, value } => self.reference[axis] = value,
+            Command::JoystickTracking { axis, on } => self.joystick_tracking[axis] = on,
+            Command::Joystick { x, y } => self.joystick = [x, y],
+            Command::ClearError => {
+                if let Some(f) = &mut self.flight {
+                    f.clear_steps = 2; // high for one step, then low: one rising edge
+                }
+            }
+            Command::Record { on } => {
+                if on && !self.recording {
+                    self.record.clear();
+                }
+                self.recording = on && self.flight.is_some();
+                if on && self.flight.is_none() {
+                    return Err("Record: press START first".into());
+                }
+            }
+            Command::SetStartAngle { value } => self.start_angle = value,
+        }
+        Ok(())
+    }
+
+    fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
+        if let Some(f) = &self.flight {
+            let v = variable(&self.controller_fmu, name).map_err(|e| e.to_string())?;
+            f.controller
+                .set(&v, value)
+                .map_err(|e| format!("{name} = {value} was refused: {e}"))?;
+        }
+        let slot = self
+            .parameters
+            .iter_mut()
+            .find(|(n, _)| n == name)
+            .expect("checked");
+        slot.1 = value;
+        Ok(())
+    }
+
+    /// Instantiates and initializes both FMUs: the plant with the lab's motor bridge, from the
+    /// start angle; the controller with the Controller page's parameters.
+    fn take_off(&self) -> anyhow::Result<Flight> {
+        let plant = self.plant_fmu.instantiate("plant", false)?;
+        let controller = self.controller_fmu.instantiate("controller", false)?;
+        for inst in [&plant, &controller] {
+            inst.setup_experiment(None, 0.0, None)?;
+        }
+        let set = |fmu: &Fmu, inst: &Instance, name: &str, x: f64| -> anyhow::Result<()> {
+            inst.set(&variable(fmu, name)?, x)
+                .map_err(|e| anyhow!("{name} = {x}: {e}"))
+        };
+        set(&self.plant_fmu, &plant, "motor_bridge", 1.0)?;
+        set(&self.plant_fmu, &plant, "t_trip", T_TRIP)?;
+        set(&self.plant_fmu, &plant, "phistart_H", self.start_angle)?;
+        for (name, value) in &self.parameters {
+            set(&self.controller_fmu, &controller, name, *value)?;
+        }
+        for inst in [&plant, &controller] {
+            inst.enter_initialization_mode()?;
+            inst.exit_initialization_mode()?;
+        }
+        Ok(Flight {
+            plant,
+            controller,
+            t: 0.0,
+            steps: 0,
+            clear_steps: 0,
+        })
+    }
+
+    /// The references the controller gets now: the fields, or the joystick where its
+    /// Reference Tracking button is on.
+    fn references(&self) -> [f64; 2] {
+        let from_joystick = [self.joystick[1], self.joystick[0]];
+        [0, 1].map(|a| {
+            if self.joystick_tracking[a] {
+                from_joystick[a] * JOYSTICK_RANGE[a]
+            } else {
+                self.reference[a]
+            }
+        })
+    }
+
+    /// One 1 ms step of the lab's signal path.
+    fn step(&mut self) -> anyhow::Result<()> {
+        let refs = self.references();
+        let (mode, joystick, recording) = (self.mode, self.joystick, self.recording);
+        let uff = [self.parameter("U_FF_phi"), self.parameter("U_FF_psi")];
+        let Lab {
+            flight,
+            vars,
+            tripped_s,
+            ..
+        } = self;
+        let f = flight.as_mut().expect("running");
+        let (p, c) = (&vars.plant, &vars.controller);
+        let y_h = f.plant.get(&p[Y_H])?;
+        let y_v = f.plant.get(&p[Y_V])?;
+        f.controller.set(&c[C_Y_H], y_h)?;
+        f.controller.set(&c[C_Y_V], y_v)?;
+        f.controller.set(&c[C_PHI_REF], refs[0])?;
+        f.controller.set(&c[C_PSI_REF], refs[1])?;
+        let (u_r, u_s) = match mode {
+            Mode::Idle => (0.0, 0.0),
+            Mode::Automatic => (f.controller.get(&c[C_U_R])?, f.controller.get(&c[C_U_S])?),
+            Mode::Manual => (
+                uff[0] + MANUAL_VOLTS[0] * joystick[1],
+                uff[1] + MANUAL_VOLTS[1] * joystick[0],
+            ),
+        };
+        f.plant.set(&p[U_R], u_r)?;
+        f.plant.set(&p[U_S], u_s)?;
+        let clear = f.clear_steps == 2;
+        f.plant
+            .set(&p[CLEAR_ERROR], if clear { 1.0 } else { 0.0 })?;
+        f.clear_steps = f.clear_steps.saturating_sub(1);
+        let phi = f.plant.get(&p[PHI_H])?;
+        let psi = f.plant.get(&p[PHI_V])?;
+        if recording {
+            self.record.push([refs[0], phi, refs[1], psi]);
+        }
+        self.session.push([f.t, refs[0], refs[1]]);
+        let sample = Sample {
+            t: f.t,
+            phi_desired: refs[0],
+            phi,
+            psi_desired: refs[1],
+            psi,
+            U_R: u_r,
+            U_S: u_s,
+            i_R: f.plant.get(&p[I_R])?,
+            i_S: f.plant.get(&p[I_S])?,
+        };
+        if f.steps % SAMPLE_EVERY == 0 {
+            self.samples.push_back((self.next_sample, sample));
+            self.next_sample += 1;
+            while self.samples.len() as f64 > HISTORY / (H * SAMPLE_EVERY as f64) {
+                self.samples.pop_front();
+            }
+        }
+        self.now = Some(sample);
+        f.plant.do_step(f.t, H)?;
+        f.controller.do_step(f.t, H)?;
+        f.steps += 1;
+        f.t = f.steps as f64 * H;
+        self.tripped = [
+            f.plant.get(&p[TRIPPED_R])? != 0.0,
+            f.plant.get(tripped_s)? != 0.0,
+        ];
+        Ok(())
+    }
+
+    fn parameter(&self, name: &str) -> f64 {
+        self.parameters
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0.0, |(_, v)| *v)
+    }
+
+    /// Advances the experiment to wall-clock time `wall` (seconds, any origin) in 1 ms steps.
+    /// More than `max_behind` seconds behind, the backlog is dropped and counted as an
+    /// overrun, so that a stalled machine does not make the simulation race afterwards.
+    pub fn advance_to(&mut self, wall: f64, max_behind: f64) -> anyhow::Result<()> {
+        let Some(f) = &self.flight else {
+            return Ok(());
+        };
+        let target = wall - self.wall_origin;
+        let mut behind = target - f.t;
+        if behind > max_behind {
+            self.overruns += 1;
+            self.wall_origin += behind - max_behind;
+            behind = max_behind;
+        }
+        let steps = (behind / H + 1e-9).floor().max(0.0) as u64;
+        for _ in 0..steps {
+            if let Err(e) = self.step() {
+                // The run cannot go on (a refused call): stop, and say why.
+                self.apply(Command::Stop, wall).ok();
+                self.message = format!("the simulation stopped: {e:#}");
+                return Err(e);
+            }
+        }
+        let t = self.flight.as_ref().map_or(0.0, |f| f.t);
+        self.rtf_window.push_back((wall, t));
+        while self.rtf_window.front().is_some_and(|(w, _)| wall - w > 1.0) {
+            self.rtf_window.pop_front();
+        }
+        Ok(())
+    }
+
+    fn real_time_factor(&self) -> f64 {
+        match (self.rtf_window.front(), self.rtf_window.back()) {
+            (Some((w0, t0)), Some((w1, t1))) if w1 > w0 => (t1 - t0) / (w1 - w0),
+            _ => 0.0,
+        }
+    }
+
+    /// The page's status.
+    pub fn status(&self) -> Status {
+        Status {
+            running: self.flight.is_some(),
+            mode: self.mode,
+            t: self.flight.as_ref().map_or(0.0, |f| f.t),
+            parameters: self.parameters.clone(),
+            reference: self.reference,
+            joystick_tracking: self.joystick_tracking,
+            joystick: self.joystick,
+            tripped: self.tripped,
+            recording: self.recording,
+            recorded_rows: self.record.len(),
+            start_angle: self.start_angle,
+            now: self.now,
+            real_time_factor: self.real_time_factor(),
+            overruns: self.overruns,
+            message: self.message.clone(),
+        }
+    }
+
+    /// The samples of the live views after sequence number `after` (None: all), with the
+    /// number to ask after next time.
+    pub fn samples_after(&self, after: Option<u64>) -> (Vec<Sample>, u64) {
+        let list = self
+            .samples
+            .iter()
+            .filter(|(n, _)| after.is_none_or(|a| *n > a))
+            .map(|(_, s)| *s)
+            .collect();
+        (list, self.next_sample.saturating_sub(1))
+    }
+
+    /// heli_record.csv of the last recording, in the lab's format (Heli_data_log.m, and the
+    /// `[lab_record]` of scenarios): PHI_desired, PHI_actual, PSI_desired, PSI_actual per
+    /// 1 ms sample.
+    pub fn record_csv(&self) -> String {
+        let mut out = String::from("PHI_desired,PHI_actual,PSI_desired,PSI_actual\n");
+        for [a, b, c, d] in &self.record {
+            out.push_str(&format!("{a:?},{b:?},{c:?},{d:?}\n"));
+        }
+        out
+    }
+
+    /// The session's references (time, phi_ref, psi_ref per 1 ms step since START), a table
+    /// for the replay scenario.
+    pub fn session_csv(&self) -> String {
+        let mut out = String::from("time,phi_ref,psi_ref\n");
+        for [t, a, b] in &self.session {
+            out.push_str(&format!("{t:?},{a:?},{b:?}\n"));
+        }
+        out
+    }
+
+    /// A scenario that replays the session with `heli run`: the automatic closed loop with
+    /// the Controller page's current parameters and the session's references as table inputs
+    /// (session.csv next to it).
+    pub fn session_scenario(&self) -> String {
+        let (plant, controller) = self.fmu_paths();
+        let stop = self.session.last().map_or(H, |r| r[0].max(H));
+        let params: Vec<String> = self
+            .parameters
+            .iter()
+            .map(|(n, v)| format!("{n} = {v:?}"))
+            .collect();
+        format!(
+            "# A session of heli lab, replayed: the automatic closed loop with the Controller page's\n\
+             # parameters, the session's references from session.csv (downloaded with this file).\n\
+             description = \"heli lab session\"\n\
+             stop = {stop:?}\nstep = 1e-3\noutput_interval = 1e-3\n\
+             record = [\"plant.phi_H\", \"plant.phi_V\", \"controller.phi_ref\", \"controller.psi_ref\"]\n\n\
+             [lab_record]\npath = \"heli_record.csv\"\nphi_desired = \"controller.phi_ref\"\n\
+             phi_actual = \"plant.phi_H\"\npsi_desired = \"controller.psi_ref\"\npsi_actual = \"plant.phi_V\"\n\n\
+             [[fmu]]\nname = \"plant\"\npath = {plant:?}\nparameters = {{ phistart_H = {start:?}, motor_bridge = true, t_trip = {T_TRIP:?} }}\n\n\
+             [[fmu]]\nname = \"controller\"\npath = {controller:?}\nparameters = {{ {params} }}\n\n\
+             [[input]]\nto = \"controller.phi_ref\"\nsignal = {{ kind = \"table\", path = \"session.csv\", column = \"phi_ref\" }}\n\n\
+             [[input]]\nto = \"controller.psi_ref\"\nsignal = {{ kind = \"table\", path = \"session.csv\", column = \"psi_ref\" }}\n\n\
+             [[connection]]\nfrom = \"plant.y_H\"\nto = \"controller.y_H\"\n\n\
+             [[connection]]\nfrom = \"plant.y_V\"\nto = \"controller.y_V\"\n\n\
+             [[connection]]\nfrom = \"controller.U_R\"\nto = \"plant.U_R\"\n\n\
+             [[connection]]\nfrom = \"controller.U_S\"\nto = \"plant.U_S\"\n",
+            plant = plant.display().to_string(),
+            controller = controller.display().to_string(),
+            start = self.start_angle,
+            params = params.join(", "),
+        )
+    }
+}

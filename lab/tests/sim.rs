@@ -1,0 +1,282 @@
+//! The lab's simulation loop without a browser: real-time pacing on a fake clock, parameters
+//! changed while flying, the motor bridge's trip and Clear Error, recording at 1 ms.
+
+use heli_lab::sim::{Command, Lab, Mode, H};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// HeliPlant.fmu and HeliController.fmu, built and packed once (linux64, this machine).
+fn fmus() -> &'static (PathBuf, PathBuf) {
+    static FMUS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    FMUS.get_or_init(|| {
+        let fmu = |package, library, describe_package, describe, model_identifier| {
+            harness::pack::FmuCrate {
+                package,
+                library,
+                describe_package,
+                describe,
+                model_identifier,
+            }
+        };
+        let crates = [
+            fmu(
+                "heli-plant-fmu",
+                "heli_plant_fmu",
+                "heli-plant",
+                "heli-plant-describe",
+                "HeliPlant",
+            ),
+            fmu(
+                "heli-controller-fmu",
+                "heli_controller_fmu",
+                "heli-controller",
+                "heli-controller-describe",
+                "HeliController",
+            ),
+        ];
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let out = root.join("target").join("lab-test-fmus");
+        let built =
+            harness::pack::build_and_pack(root, &crates, &out, harness::pack::Platforms::Host)
+                .expect("builds the FMUs");
+        (built[0].clone(), built[1].clone())
+    })
+}
+
+fn lab() -> Lab {
+    let (plant, controller) = fmus();
+    Lab::new(plant, controller).unwrap()
+}
+
+fn ok(lab: &mut Lab, c: Command) {
+    lab.apply(c.clone(), 0.0)
+        .unwrap_or_else(|e| panic!("{c:?}: {e}"));
+}
+
+#[test]
+fn the_simulation_keeps_to_the_wall_clock_and_drops_a_backlog_as_an_overrun() {
+    let mut lab = lab();
+    ok(&mut lab, Command::Start);
+    // The server's loop asks every few milliseconds; here every 5 ms of a fake clock.
+    for k in 1..=150 {
+        lab.advance_to(k as f64 * 0.005, 0.1).unwrap();
+        assert!(
+            (lab.status().t - k as f64 * 0.005).abs() <= H,
+            "{}",
+            lab.status().t
+        );
+    }
+    assert_eq!(lab.status().overruns, 0);
+    // The machine stalled for 3 s: the simulation catches up 0.1 s only, and says so.
+    lab.advance_to(3.75, 0.1).unwrap();
+    let s = lab.status();
+    assert!((s.t - 0.85).abs() <= H && s.overruns == 1, "{s:?}");
+    for k in 1..=200 {
+        lab.advance_to(3.75 + k as f64 * 0.005, 0.1).unwrap();
+    }
+    let s = lab.status();
+    assert!((s.t - 1.85).abs() <= H && s.overruns == 1, "{s:?}");
+    assert!((s.real_time_factor - 1.0).abs() < 0.01, "{s:?}");
+}
+
+#[test]
+fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_flight() {
+    let mut lab = lab();
+    ok(
+        &mut lab,
+        Command::SetStartAngle {
+            value: 10f64.to_radians(),
+        },
+    );
+    ok(&mut lab, Command::LoadDesign);
+    ok(
+        &mut lab,
+        Command::SetMode {
+            mode: Mode::Automatic,
+        },
+    );
+    ok(&mut lab, Command::Start);
+    lab.advance_to(5.0, 10.0).unwrap();
+    let now = lab.status().now.unwrap();
+    // The same signal path as the harness's Task 9.2: the same angles, to the bit.
+    let (plant, controller) = fmus();
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = format!(
+        "stop = 5.0\nstep = 1e-3\nrecord = [\"plant.phi_H\", \"plant.phi_V\"]\n\
+         [[fmu]]\nname = \"plant\"\npath = {plant:?}\nparameters = {{ phistart_H = {:?} }}\n\
+         [[fmu]]\nname = \"controller\"\npath = {controller:?}\n\
+         [[connection]]\nfrom = \"plant.y_H\"\nto = \"controller.y_H\"\n\
+         [[connection]]\nfrom = \"plant.y_V\"\nto = \"controller.y_V\"\n\
+         [[connection]]\nfrom = \"controller.U_R\"\nto = \"plant.U_R\"\n\
+         [[connection]]\nfrom = \"controller.U_S\"\nto = \"plant.U_S\"\n",
+        10f64.to_radians()
+    );
+    std::fs::write(dir.path().join("t.toml"), scenario).unwrap();
+    let s = harness::scenario::Scenario::load(&dir.path().join("t.toml")).unwrap();
+    let run = harness::master::System::build(&s, false)
+        .unwrap()
+        .run(&s, |_| {})
+        .unwrap();
+    // The row of t = 4.999, the lab's last (the harness's last step, to 5.0, is shortened).
+    let last = |c: &str| {
+        let column = run.column(c).unwrap();
+        column[column.len() - 2]
+    };
+    assert_eq!(
+        (now.phi, now.psi),
+        (last("plant.phi_H"), last("plant.phi_V")),
+        "{now:?}"
+    );
+    assert!(
+        now.phi.abs() < 1e-4 && now.psi.abs() < 2e-3,
+        "settled: {now:?}"
+    );
+    assert_eq!(
+        lab.status().tripped,
+        [false, false],
+        "the design flies without a trip"
+    );
+    // K_phi doubled while flying: the controller's voltage follows at once.
+    let k = lab.status().parameters[0].1;
+    ok(
+        &mut lab,
+        Command::SetReference {
+            axis: 0,
+            value: 0.05,
+        },
+    );
+    lab.advance_to(5.001, 10.0).unwrap();
+    let before = lab.status().now.unwrap().U_R;
+    let doubled = Command::SetParameter {
+        name: "K_phi".into(),
+        value: 2.0 * k,
+    };
+    ok(&mut lab, doubled);
+    lab.advance_to(5.002, 10.0).unwrap();
+    let after = lab.status().now.unwrap().U_R;
+    assert!((after - before).abs() > 0.1, "{before} -> {after}");
+    assert_eq!(lab.status().parameters[0], ("K_phi".to_string(), 2.0 * k));
+}
+
+#[test]
+fn a_huge_manual_voltage_trips_the_main_motor_until_clear_error() {
+    let mut lab = lab();
+    ok(&mut lab, Command::Start);
+    lab.advance_to(2.0, 10.0).unwrap(); // idle: the rotors spin down
+    assert_eq!(lab.status().tripped, [false, false]);
+    // Manual: 6 V of U_FF plus 10 V of full joystick on a slow rotor, far beyond i_max.
+    ok(&mut lab, Command::SetMode { mode: Mode::Manual });
+    let uff = |v: f64| Command::SetParameter {
+        name: "U_FF_phi".into(),
+        value: v,
+    };
+    ok(&mut lab, uff(6.0));
+    ok(&mut lab, Command::Joystick { x: 0.0, y: 1.0 });
+    lab.advance_to(2.5, 10.0).unwrap();
+    let s = lab.status();
+    assert_eq!(s.tripped, [true, false], "{s:?}");
+    let now = s.now.unwrap();
+    assert!(
+        now.i_R.abs() < 10.0,
+        "switched off: only the back-EMF current, {now:?}"
+    );
+    // Clear Error with a moderate voltage: the motor runs again and stays on.
+    ok(&mut lab, Command::Joystick { x: 0.0, y: 0.0 });
+    ok(&mut lab, uff(3.0));
+    ok(&mut lab, Command::ClearError);
+    lab.advance_to(2.6, 10.0).unwrap();
+    assert_eq!(lab.status().tripped, [false, false]);
+    // STOP sets idle (and ends the experiment).
+    ok(&mut lab, Command::Stop);
+    assert_eq!(lab.status().mode, Mode::Idle);
+    assert!(!lab.status().running);
+}
+
+#[test]
+fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
+    let mut lab = lab();
+    assert!(
+        lab.apply(Command::Record { on: true }, 0.0).is_err(),
+        "not before START"
+    );
+    ok(&mut lab, Command::Start);
+    ok(
+        &mut lab,
+        Command::SetReference {
+            axis: 1,
+            value: 0.1,
+        },
+    );
+    ok(&mut lab, Command::Record { on: true });
+    lab.advance_to(0.25, 10.0).unwrap();
+    ok(&mut lab, Command::Record { on: false });
+    lab.advance_to(0.5, 10.0).unwrap();
+    let csv = lab.record_csv();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "PHI_desired,PHI_actual,PSI_desired,PSI_actual");
+    assert_eq!(lines.len() - 1, 250, "250 ms at 1 ms");
+    assert!(lines[1].starts_with("0.0,") && lines[1].split(',').nth(2) == Some("0.1"));
+    let session = lab.session_csv();
+    assert_eq!(session.lines().count() - 1, 500);
+    let scenario = lab.session_scenario();
+    assert!(scenario.contains("path = \"session.csv\", column = \"psi_ref\""));
+    // The replay is a scenario the harness accepts.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("session.toml"), &scenario).unwrap();
+    std::fs::write(dir.path().join("session.csv"), &session).unwrap();
+    let s = harness::scenario::Scenario::load(&dir.path().join("session.toml")).unwrap();
+    let run = harness::master::System::build(&s, false)
+        .unwrap()
+        .run(&s, |_| {})
+        .unwrap();
+    assert!(run.column("controller.psi_ref").unwrap().contains(&0.1));
+}
+
+#[test]
+fn bad_input_is_refused_and_changes_nothing() {
+    let mut lab = lab();
+    let before = lab.status();
+    for (c, why) in [
+        (
+            Command::SetParameter {
+                name: "K_phi".into(),
+                value: 31.0,
+            },
+            "outside the allowed values [0, 30]",
+        ),
+        (
+            Command::SetParameter {
+                name: "alpha_psi".into(),
+                value: 1.0,
+            },
+            "outside the allowed values (0, 1)",
+        ),
+        (
+            Command::SetParameter {
+                name: "K_phi".into(),
+                value: f64::NAN,
+            },
+            "is not a number",
+        ),
+        (
+            Command::SetParameter {
+                name: "gain".into(),
+                value: 1.0,
+            },
+            "no controller parameter \"gain\"",
+        ),
+        (
+            Command::SetReference {
+                axis: 2,
+                value: 0.0,
+            },
+            "the axes are 0 (phi) and 1 (psi)",
+        ),
+        (Command::Joystick { x: 2.0, y: 0.0 }, "outside [-1, 1]"),
+        (Command::SetStartAngle { value: 2.0 }, "beyond the stops"),
+    ] {
+        let e = lab.apply(c.clone(), 0.0).unwrap_err();
+        assert!(e.contains(why), "{c:?}: {e}");
+    }
+    assert_eq!(lab.status(), before);
+}

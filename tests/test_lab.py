@@ -1,0 +1,193 @@
+"""heli lab in a real browser: Debian's chromium, headless, driven by Playwright. The lab's
+Tasks 11-15 on the simulated helicopter: START, Automatic from phi_H = 10 deg, a gain changed
+while flying, an Over Current Error and Clear Error, Record and heli_record.csv, refused input.
+Screenshots go to docs/screenshots/ (the README shows them)."""
+
+import csv
+import io
+import re
+import shutil
+import subprocess
+import time
+
+import pytest
+
+from conftest import HELI, ROOT
+
+sync_api = pytest.importorskip('playwright.sync_api')
+CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
+SHOTS = ROOT / 'docs' / 'screenshots'
+
+
+@pytest.fixture(scope='module')
+def lab(plant_fmu, controller_fmu):
+    server = subprocess.Popen([str(HELI), 'lab', '--port', '0', '--dist', str(ROOT / 'dist')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = server.stdout.readline()
+    match = re.search(r'http://127\.0\.0\.1:\d+/', line)
+    assert match, (line, server.stderr.read() if server.poll() is not None else '')
+    yield match.group(0)
+    server.terminate()
+    server.wait(timeout=10)
+
+
+@pytest.fixture(scope='module')
+def page(lab):
+    assert CHROMIUM, 'chromium is missing (scripts/setup.sh installs Debian\'s chromium)'
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=['--no-sandbox'])
+        page = browser.new_page(viewport={'width': 1200, 'height': 860}, accept_downloads=True)
+        page.goto(lab)
+        page.wait_for_function('status !== null')
+        yield page
+        browser.close()
+
+
+def status(page):
+    return page.evaluate('status')
+
+
+def wait_until(page, condition, seconds, what):
+    end = time.time() + seconds
+    while time.time() < end:
+        s = status(page)
+        if condition(s):
+            return s
+        time.sleep(0.1)
+    pytest.fail(f'{what} within {seconds} s; status {status(page)}')
+
+
+def parameter(page, name):
+    return dict(status(page)['parameters'])[name]
+
+
+def apply_parameter(page, name, text):
+    page.click('#page-controller')
+    page.fill(f'#p-{name}', text)
+    page.click('#apply')
+
+
+def test_the_page_is_the_lab_s_gui_in_the_manual_s_words(page):
+    for text in ['Run', 'Controller', 'Settings', 'START', 'STOP', 'Control Mode', 'Automatic', 'Manual',
+                 'Reference Tracking', 'Control Variables', 'Record']:
+        assert page.get_by_text(text, exact=True).first.count() == 1, text
+    s = status(page)
+    # Task 12.1: the gains and feed-forward voltages start at zero.
+    assert [dict(s['parameters'])[n] for n in ['K_phi', 'K_psi', 'U_FF_phi', 'U_FF_psi']] == [0, 0, 0, 0]
+    assert not s['running'] and s['mode'] == 'idle'
+
+
+def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page):
+    page.click('#page-settings')
+    page.fill('#start-angle', '10')
+    page.click('#apply-start')
+    page.click('#page-controller')
+    page.click('#load-design')
+    wait_until(page, lambda s: dict(s['parameters'])['K_phi'] > 0, 5, 'the design loaded')
+    page.click('#page-run')
+    page.click('#automatic')
+    page.click('#start')
+    s = wait_until(page, lambda s: s['running'] and s['t'] > 6.0, 15, 'six simulated seconds')
+    assert abs(s['now']['phi']) < 1e-3 and abs(s['now']['psi']) < 2e-3, s['now']
+    assert s['tripped'] == [False, False]
+    assert 0.8 < s['real_time_factor'] < 1.2, s['real_time_factor']
+    page.screenshot(path=str(SHOTS / 'lab-run.png'))
+
+
+def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page):
+    k = parameter(page, 'K_phi')
+    apply_parameter(page, 'K_phi', str(round(1.2 * k, 6)))
+    wait_until(page, lambda s: dict(s['parameters'])['K_phi'] == round(1.2 * k, 6), 5, 'K_phi applied')
+    apply_parameter(page, 'K_phi', 'abc')
+    assert 'is not a number' in page.inner_text('#message')
+    assert 'refused' in page.get_attribute('#p-K_phi', 'class')
+    apply_parameter(page, 'K_phi', '31')
+    page.wait_for_function("document.getElementById('message').textContent.includes('outside')")
+    assert '[0, 30]' in page.inner_text('#message')
+    apply_parameter(page, 'alpha_phi', '1.5')
+    page.wait_for_function("document.getElementById('message').textContent.includes('alpha_phi')")
+    assert parameter(page, 'K_phi') == round(1.2 * k, 6) and parameter(page, 'alpha_phi') < 1
+    page.screenshot(path=str(SHOTS / 'lab-controller.png'))
+    page.click('#page-run')
+
+
+def test_an_overcurrent_shows_over_current_error_until_clear_error(page):
+    page.keyboard.press('Space')  # STOP, as in the lab
+    wait_until(page, lambda s: not s['running'] and s['mode'] == 'idle', 5, 'STOP')
+    page.click('#start')
+    wait_until(page, lambda s: s['t'] > 2.0, 10, 'the rotors spun down in idle')
+    apply_parameter(page, 'U_FF_phi', '6')
+    page.click('#page-run')
+    page.click('#manual')
+    page.keyboard.down('ArrowUp')  # full joystick: 6 V + 10 V on a slow rotor
+    s = wait_until(page, lambda s: s['tripped'][0], 5, 'Over Current Error')
+    page.keyboard.up('ArrowUp')
+    assert page.is_visible('#error-banner') and page.inner_text('#error-banner') == 'Over Current Error'
+    page.screenshot(path=str(SHOTS / 'lab-overcurrent.png'))
+    page.click('#page-settings')
+    assert page.inner_text('#motor-r') == 'Over Current Error'
+    apply_parameter(page, 'U_FF_phi', '3')
+    page.click('#page-settings')
+    page.click('#clear-error')
+    wait_until(page, lambda s: not s['tripped'][0], 5, 'Clear Error')
+    page.wait_for_function("document.getElementById('error-banner').hidden")
+    assert page.inner_text('#motor-r') == 'OK'
+    page.click('#page-run')
+
+
+def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
+    page.click('#record')
+    first = wait_until(page, lambda s: s['recording'], 5, 'recording')
+    last = wait_until(page, lambda s: s['recorded_rows'] > 1000, 10, 'a second of recording')
+    page.click('#record')
+    s = wait_until(page, lambda s: not s['recording'], 5, 'the recording stopped')
+    # 1 ms samples: the rows grow by one per simulated millisecond.
+    per_ms = (last['recorded_rows'] - first['recorded_rows']) / ((last['t'] - first['t']) * 1000)
+    assert abs(per_ms - 1.0) < 0.01, per_ms
+    with page.expect_download() as d:
+        page.click('#download')
+    text = open(d.value.path()).read()
+    rows = list(csv.reader(io.StringIO(text)))
+    assert rows[0] == ['PHI_desired', 'PHI_actual', 'PSI_desired', 'PSI_actual']
+    assert len(rows) - 1 == s['recorded_rows']
+    values = [[float(x) for x in r] for r in rows[1:]]
+    assert all(len(r) == 4 for r in values)
+    page.keyboard.press('Space')
+
+
+def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page, lab):
+    import json
+    import urllib.error
+    import urllib.request
+    page.click('#start')
+    wait_until(page, lambda s: s['running'], 5, 'START')
+    other = page.context.browser.new_page()
+    other.goto(lab)
+    other.wait_for_function('status !== null && status.running')
+    t1, t2 = status(page)['t'], other.evaluate('status.t')
+    assert abs(t1 - t2) < 0.5, (t1, t2)
+    other.close()
+
+    def post(body):
+        request = urllib.request.Request(lab + 'command', data=body, method='POST')
+        try:
+            with urllib.request.urlopen(request, timeout=5) as r:
+                return r.status, json.loads(r.read())
+        except urllib.error.HTTPError as e:
+            return e.code, json.loads(e.read())
+    for body, why in [(b'{"action": "set_parameter", "name": "K_phi"', 'not a command'),
+                      (b'\xff\xfe', 'not a command'),
+                      (b'{"action": "fly"}', 'unknown variant'),
+                      (b'{"action": "set_parameter", "name": "K_phi", "value": "abc"}', 'not a command'),
+                      (b'x' * 20000, 'longer than'),
+                      (b'{"action": "joystick", "x": 5, "y": 0}', 'outside [-1, 1]')]:
+        code, answer = post(body)
+        assert code == 400 and why in answer['error'], (body[:40], code, answer)
+    with pytest.raises(urllib.error.HTTPError) as e:
+        urllib.request.urlopen(lab + 'nothing/here', timeout=5)
+    assert e.value.code == 404
+    # And the lab still runs.
+    before = status(page)['t']
+    time.sleep(0.3)
+    assert status(page)['t'] > before
+    page.keyboard.press('Space')
