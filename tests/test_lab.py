@@ -191,3 +191,19 @@ def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page
     time.sleep(0.3)
     assert status(page)['t'] > before
     page.keyboard.press('Space')
+
+
+def test_ctrl_c_ends_the_lab_and_leaves_no_extraction_folder(plant_fmu, controller_fmu, tmp_path):
+    import os
+    import signal
+    import urllib.request
+    env = dict(os.environ, TMPDIR=str(tmp_path))
+    server = subprocess.Popen([str(HELI), 'lab', '--port', '0', '--dist', str(ROOT / 'dist')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    url = re.search(r'http://127\.0\.0\.1:\d+/', server.stdout.readline()).group(0)
+    assert list(tmp_path.iterdir()), 'the FMUs are extracted while the lab runs'
+    urllib.request.urlopen(urllib.request.Request(url + 'command', data=b'{"action": "start"}', method='POST'),
+                           timeout=5).read()
+    server.send_signal(signal.SIGINT)
+    assert server.wait(timeout=20) == 0, server.stderr.read()
+    assert list(tmp_path.iterdir()) == []

@@ -94,7 +94,15 @@ pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
         plant: dist.join("HeliPlant.fmu"),
         controller: dist.join("HeliController.fmu"),
     };
-    heli_lab::server::serve(options, |url| {
+    // Ctrl-C, SIGTERM or SIGHUP end the lab cleanly (the FMUs' extraction folders are
+    // removed): the signals are blocked here, before any thread starts, and one thread waits
+    // for them.
+    let signals = crate::supervise::block_stop_signals();
+    heli_lab::server::serve(options, |url, stopper| {
+        std::thread::spawn(move || {
+            crate::supervise::wait_for(&signals);
+            stopper.stop();
+        });
         println!("heli lab: {url} (Ctrl-C ends it)");
         if open {
             let opener = if cfg!(target_os = "macos") {

@@ -214,3 +214,26 @@ extern "C" fn stopped(_: libc::c_int) {
     // SAFETY: _exit is async-signal-safe and ends the process at once.
     unsafe { libc::_exit(1) };
 }
+
+/// The stop signals (SIGINT, SIGTERM, SIGHUP), blocked in this thread and every thread it
+/// starts afterwards, so that [`wait_for`] receives them in one thread.
+pub fn block_stop_signals() -> libc::sigset_t {
+    // SAFETY: sigset_t is plain data, initialized by sigemptyset before use; pthread_sigmask
+    // changes only this thread's mask.
+    unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        for s in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            libc::sigaddset(&mut set, s);
+        }
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+        set
+    }
+}
+
+/// Waits until one of `signals` (blocked by [`block_stop_signals`]) arrives.
+pub fn wait_for(signals: &libc::sigset_t) {
+    let mut signal = 0;
+    // SAFETY: the set was initialized by block_stop_signals; sigwait writes the signal number.
+    unsafe { libc::sigwait(signals, &mut signal) };
+}

@@ -24,6 +24,26 @@ pub struct Options {
 enum Job {
     Command(Command),
     Download(&'static str),
+    /// End: the simulation thread drops the lab (its FMUs' extraction folders go with it).
+    Quit,
+}
+
+/// Stops a running [`serve`] from another thread (a signal handler's thread, a test).
+#[derive(Clone)]
+pub struct Stopper {
+    server: Arc<tiny_http::Server>,
+    jobs: mpsc::Sender<(Job, Reply)>,
+}
+
+impl Stopper {
+    /// Ends the simulation (waiting for it to clean up) and makes `serve` return.
+    pub fn stop(&self) {
+        let (reply, done) = mpsc::channel();
+        if self.jobs.send((Job::Quit, reply)).is_ok() {
+            let _ = done.recv_timeout(Duration::from_secs(10));
+        }
+        self.server.unblock();
+    }
 }
 
 /// What the simulation thread publishes for the event streams.
@@ -47,11 +67,14 @@ const STYLE: &str = include_str!("../page/style.css");
 /// The largest command body read.
 const MAX_BODY: usize = 16 * 1024;
 
-/// Serves the lab until the process ends; `ready` gets the URL once the server listens.
-pub fn serve(options: Options, ready: impl FnOnce(&str)) -> anyhow::Result<()> {
+/// Serves the lab until [`Stopper::stop`]; `ready` gets the URL once the server listens, and
+/// the stopper.
+pub fn serve(options: Options, ready: impl FnOnce(&str, Stopper)) -> anyhow::Result<()> {
     let address = format!("{}:{}", options.host, options.port);
-    let server = tiny_http::Server::http(&address)
-        .map_err(|e| anyhow!("cannot listen on {address}: {e}"))?;
+    let server = Arc::new(
+        tiny_http::Server::http(&address)
+            .map_err(|e| anyhow!("cannot listen on {address}: {e}"))?,
+    );
     let url = match server.server_addr() {
         tiny_http::ListenAddr::IP(a) => format!("http://{a}/"),
         #[allow(unreachable_patterns)]
@@ -71,7 +94,13 @@ pub fn serve(options: Options, ready: impl FnOnce(&str)) -> anyhow::Result<()> {
     start_result
         .recv()
         .map_err(|_| anyhow!("the simulation thread ended"))??;
-    ready(&url);
+    ready(
+        &url,
+        Stopper {
+            server: server.clone(),
+            jobs: jobs.clone(),
+        },
+    );
     for request in server.incoming_requests() {
         let jobs = jobs.clone();
         let published = published.clone();
@@ -102,6 +131,11 @@ fn simulate(
         let wall = clock.elapsed().as_secs_f64();
         while let Ok((job, reply)) = inbox.try_recv() {
             let answer = match job {
+                Job::Quit => {
+                    drop(lab);
+                    let _ = reply.send(Ok(String::new()));
+                    return;
+                }
                 Job::Command(c) => {
                     let start = c == Command::Start && !lab.status().running;
                     let r = lab.apply(c, wall).map(|()| "{\"ok\":true}".to_string());
