@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # valgrind memcheck on the Task 9.2 closed loop (heli run: extraction, loading, both FMUs,
-# results) and on the fuzzer against both FMUs (CALLS calls each, default 20000). Exits 1 on
+# results) and on the fuzzer against the FMUs (model exchange included) (CALLS calls each, default 20000). Exits 1 on
 # any memcheck error or definitely lost byte.
 #   bash scripts/valgrind.sh [CALLS]
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
@@ -16,7 +16,7 @@ memcheck=(valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-lea
           --show-leak-kinds=definite)
 echo "memcheck: heli run scenarios/task9_2_nonlinear.toml"
 "${memcheck[@]}" ./target/release/heli run --quiet --out "$out" scenarios/task9_2_nonlinear.toml >/dev/null
-for pkg in heli-plant heli-controller; do
+for pkg in heli-plant heli-controller heli-signal; do
     bin=$(cargo test --release -p "$pkg" --test fuzz --no-run 2>&1 | grep -o 'target/release/deps/fuzz-[0-9a-f]*' | head -1)
     echo "memcheck: the fuzzer on $pkg (${1:-20000} calls)"
     HELI_FUZZ_CALLS="${1:-20000}" "${memcheck[@]}" "$bin" --test-threads=1 >/dev/null
