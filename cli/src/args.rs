@@ -81,6 +81,21 @@ pub enum Command {
         #[arg(long = "var", value_name = "NAME=ABS,REL")]
         vars: Vec<String>,
     },
+    /// Run a sweep (TOML): many runs of one scenario with varied parameters on every core; write
+    /// the table of their summary figures, the envelope of the angles and histograms.
+    Sweep {
+        /// The sweep file (.toml).
+        sweep: PathBuf,
+        /// Where the table and the plots go.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// The virtual lab (Tasks 10-15): HeliPlant.fmu and HeliController.fmu in real time behind
     /// the lab's GUI, served to a browser on this machine.
     Lab {

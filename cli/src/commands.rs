@@ -118,3 +118,102 @@ pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
         }
     })
 }
+
+pub fn sweep(path: &Path, out: &Path, workers: Option<usize>, quiet: bool) -> Result<()> {
+    use harness::sweep;
+    let file = sweep::SweepFile::load(path)?;
+    let scenario_path = file.dir.join(&file.scenario);
+    let base = scenario::Scenario::load(&scenario_path)?;
+    // Base values for relative variations: the scenario's, else the FMU's start value.
+    let probe = master::System::build(&base, false)?;
+    let base_value = |name: &str| -> Result<f64> {
+        let (instance, parameter) = name
+            .split_once('.')
+            .ok_or_else(|| anyhow!("[[vary]] \"{name}\" is not instance.parameter"))?;
+        let spec = base
+            .fmus
+            .iter()
+            .find(|f| f.name == instance)
+            .ok_or_else(|| anyhow!("[[vary]] \"{name}\": there is no instance \"{instance}\""))?;
+        if let Some(scenario::Value::Float(x)) = spec.parameters.get(parameter) {
+            return Ok(*x);
+        }
+        let member = probe
+            .members
+            .iter()
+            .find(|m| m.name == instance)
+            .expect("built from the same scenario");
+        member
+            .fmu
+            .variable(parameter)
+            .and_then(|v| v.start.as_deref())
+            .and_then(|s| s.parse::<f64>().ok())
+            .ok_or_else(|| {
+                anyhow!(
+                    "[[vary]] \"{name}\" is relative, but the parameter has no numeric start value"
+                )
+            })
+    };
+    let plan = sweep::plan(&file, base_value)?;
+    drop(probe);
+    let workers =
+        workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(plan.runs.len() as u64)
+    };
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
+    {
+        bar.set_style(style);
+    }
+    let started = std::time::Instant::now();
+    let outcomes = sweep::run(&base, &plan, workers, &|done| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().trim_end_matches(".sweep").to_string())
+        .unwrap_or_else(|| "sweep".into());
+    std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
+    let table = out.join(format!("{stem}.csv"));
+    results::write_atomically(&table, |w| {
+        use std::io::Write;
+        w.write_all(sweep::table(&plan, &outcomes, &base).as_bytes())
+    })?;
+    let envelope = sweep::envelope(&outcomes, &base);
+    let units = vec!["rad".to_string(); envelope.columns.len()];
+    let envelope_svg = out.join(format!("{stem}.envelope.svg"));
+    harness::plot::write_svg(
+        &envelope,
+        &units,
+        &format!("{stem}: the angles' envelope over {} runs", outcomes.len()),
+        &envelope_svg,
+    )?;
+    for (a, axis) in base.summary.axis.iter().enumerate() {
+        let settling: Vec<f64> = outcomes
+            .iter()
+            .filter_map(|o| o.summary.as_ref()?.axes.get(a)?.settling_time)
+            .collect();
+        sweep::write_histogram(
+            &settling,
+            &format!("settling time of {} (2 %) [s]", axis.name),
+            &format!("{stem}: settling time of {}", axis.name),
+            &out.join(format!("{stem}.{}.settling.svg", axis.name)),
+        )?;
+    }
+    let converged = outcomes.iter().filter(|o| o.converged).count();
+    let failed = outcomes
+        .iter()
+        .filter(|o| o.status == "failed" || o.status == "discarded")
+        .count();
+    println!(
+        "{} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded",
+        outcomes.len(),
+        outcomes.len() as f64 / seconds,
+        100.0 * converged as f64 / outcomes.len().max(1) as f64
+    );
+    println!("wrote {} and {}", table.display(), envelope_svg.display());
+    Ok(())
+}

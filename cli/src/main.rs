@@ -17,6 +17,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Dist { out, host_only } => commands::dist(&out, host_only),
         Command::Design { json, plots } => commands::design(json, &plots),
+        Command::Sweep {
+            sweep,
+            out,
+            workers,
+            quiet,
+        } => commands::sweep(&sweep, &out, workers, quiet),
         Command::Lab {
             port,
             host,

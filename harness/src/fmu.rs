@@ -461,6 +461,11 @@ impl Instance {
         })
     }
 
+    /// Back to the state after instantiation, with the start values (fmi2Reset).
+    pub fn reset(&self) -> Result<(), CallError> {
+        self.call("fmi2Reset", |b| unsafe { b.fmi2Reset(self.component) })
+    }
+
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
         self.call("fmi2DoStep", |b| unsafe {
             b.fmi2DoStep(self.component, t, h, 1)

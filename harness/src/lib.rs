@@ -8,6 +8,7 @@
 //!   feedthrough, from the descriptions alone; [`master`]: the loaded system and its run.
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
+//! - [`sweep`]: many runs of one scenario with varied parameters, on every core.
 //! - [`pack`]: building and packing FMUs made with `fmi2-export`.
 
 pub mod archive;
@@ -23,3 +24,4 @@ pub mod scenario;
 pub mod signal;
 pub mod ssp;
 pub mod summary;
+pub mod sweep;

@@ -47,6 +47,16 @@ pub struct System {
 }
 
 impl System {
+    /// Resets every instance (fmi2Reset), for another run of the same system.
+    pub fn reset(&mut self) -> anyhow::Result<()> {
+        for m in &self.members {
+            m.instance
+                .reset()
+                .map_err(|e| anyhow!("{}: fmi2Reset: {e}", m.name))?;
+        }
+        Ok(())
+    }
+
     /// The variable each of the scenario's external inputs drives, in the scenario's order.
     pub fn input_targets(&self) -> impl Iterator<Item = &VarRef> {
         self.inputs.iter().map(|(to, _)| to)

@@ -1041,3 +1041,164 @@ fn instances_of_one_fmu_file_share_one_library_unless_it_can_be_instantiated_onl
         assert_eq!(sys.run(&s, |_| {}).unwrap().end, End::Complete);
     }
 }
+
+/// A sweep over the Gain FMU's gain: x integrates k*u with u = 1, so x(1) = k.
+const SWEEP_SCENARIO: &str = "stop = 1.0\nstep = 0.1\nrecord = [\"a.x\", \"a.y\"]\n\
+    [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = { k = 2.0 }\n\
+    [[input]]\nto = \"a.u\"\nsignal = { kind = \"constant\", value = 1.0 }\n\
+    [summary]\naxis = [{ name = \"x\", output = \"a.x\" }]\n\
+    limit = [{ signal = \"a.y\", limit = 3.0 }]\n";
+
+fn sweep_of(dir: &Path, body: &str) -> (harness::sweep::Plan, Scenario) {
+    let s = scenario(dir, SWEEP_SCENARIO).unwrap();
+    std::fs::write(dir.join("w.toml"), body).unwrap();
+    let file = harness::sweep::SweepFile::load(&dir.join("w.toml")).unwrap();
+    let plan = harness::sweep::plan(&file, |_| Ok(2.0)).unwrap();
+    (plan, s)
+}
+
+#[test]
+fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plan, s) = sweep_of(
+        dir.path(),
+        "scenario = \"s.toml\"\nsamples = 3\nseed = 5\n\
+         [[vary]]\nparameter = \"a.k\"\nvalues = [1.0, 4.0]\n\
+         [[vary]]\nparameter = \"a.c\"\nuniform = { low = 0.9, high = 1.1 }\nrelative = true\n",
+    );
+    assert_eq!(plan.runs.len(), 6);
+    assert!(
+        plan.runs[..3].iter().all(|r| r[0] == 1.0) && plan.runs[3..].iter().all(|r| r[0] == 4.0)
+    );
+    assert!(
+        plan.runs.iter().all(|r| (1.8..=2.2).contains(&r[1])),
+        "{:?}",
+        plan.runs
+    );
+    let one = harness::sweep::run(&s, &plan, 1, &|_| {}).unwrap();
+    let three = harness::sweep::run(&s, &plan, 3, &|_| {}).unwrap();
+    assert_eq!(
+        harness::sweep::table(&plan, &one, &s),
+        harness::sweep::table(&plan, &three, &s)
+    );
+    for (values, o) in plan.runs.iter().zip(&one) {
+        // The same variation as a scenario of its own, in a fresh system.
+        let alone = harness::sweep::scenario_of(&s, &plan.names, values).unwrap();
+        let run = System::build(&alone, false)
+            .unwrap()
+            .run(&alone, |_| {})
+            .unwrap();
+        let summary = harness::summary::summarize(&run, &alone.summary).unwrap();
+        assert_eq!(o.summary.as_ref(), Some(&summary));
+        assert_eq!(o.traces[0], run.column("a.x").unwrap());
+        assert_eq!(o.status, "complete");
+    }
+}
+
+#[test]
+fn a_failing_run_is_a_row_with_its_message_and_the_sweep_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plan, s) = sweep_of(
+        dir.path(),
+        "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.error_at\"\nvalues = [0.5, 100.0, 0.3]\n",
+    );
+    let outcomes = harness::sweep::run(&s, &plan, 2, &|_| {}).unwrap();
+    let status: Vec<&str> = outcomes.iter().map(|o| o.status).collect();
+    assert_eq!(status, ["failed", "complete", "failed"]);
+    assert!(
+        outcomes[0].message.contains("t = 0.5"),
+        "{}",
+        outcomes[0].message
+    );
+    let table = harness::sweep::table(&plan, &outcomes, &s);
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(
+        lines[0],
+        "run,a.error_at,status,x.rise_time,x.overshoot_percent,x.settling_time,\
+         x.steady_state_error,a.y.peak,a.y.time_beyond,converged,message"
+    );
+    assert!(lines[2].starts_with("1,100.0,complete,"), "{}", lines[2]);
+}
+
+#[test]
+fn sweep_files_are_checked_with_the_entry_that_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), SWEEP_SCENARIO).unwrap();
+    let plan = |body: &str| {
+        std::fs::write(dir.path().join("w.toml"), body).unwrap();
+        harness::sweep::SweepFile::load(&dir.path().join("w.toml"))
+            .and_then(|f| harness::sweep::plan(&f, |_| Ok(2.0)))
+            .map(|p| (p.names, p.runs.len()))
+            .map_err(|e| e.to_string())
+    };
+    let head = "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.k\"\n";
+    for (body, why) in [
+        (
+            format!("{head}values = [1.0]\nuniform = {{ low = 1.0, high = 2.0 }}\n"),
+            "exactly one of",
+        ),
+        (
+            format!("{head}uniform = {{ low = 2.0, high = 1.0 }}\n"),
+            "low must be below high",
+        ),
+        (
+            format!("{head}log_uniform = {{ low = 0.0, high = 1.0 }}\n"),
+            "needs low > 0",
+        ),
+        (
+            format!("{head}normal = {{ mean = 5.0, sd = 1.0, low = 0.0, high = 1.0 }}\n"),
+            "mean must lie in",
+        ),
+        (
+            format!("{head}grid = {{ from = 0.0, to = 1.0, count = 0 }}\n"),
+            "count = 0",
+        ),
+        (
+            format!("{head}values = [1.0]\nspread = 2\n"),
+            "unknown field `spread`",
+        ),
+    ] {
+        let e = plan(&body).unwrap_err();
+        assert!(e.contains(why), "{body}: {e}");
+    }
+    assert_eq!(
+        plan(&format!(
+            "{head}grid = {{ from = 1.0, to = 3.0, count = 3 }}\n"
+        ))
+        .unwrap()
+        .1,
+        3
+    );
+    // A name the FMU does not have is refused before anything runs.
+    let (p, _) = sweep_of(
+        dir.path(),
+        "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.gain\"\nvalues = [1.0]\n",
+    );
+    let e = harness::sweep::run(&s, &p, 1, &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("gain"), "{e}");
+}
+
+#[test]
+fn random_draws_depend_on_the_seed_and_the_run_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = |seed: u64, samples: usize| {
+        format!(
+            "scenario = \"s.toml\"\nsamples = {samples}\nseed = {seed}\n[[vary]]\nparameter = \"a.k\"\n\
+             normal = {{ mean = 1.0, sd = 0.5, low = 0.5, high = 1.5 }}\n"
+        )
+    };
+    let (a, _) = sweep_of(dir.path(), &body(1, 100));
+    let (b, _) = sweep_of(dir.path(), &body(1, 200));
+    let (c, _) = sweep_of(dir.path(), &body(2, 100));
+    assert_eq!(
+        a.runs[..],
+        b.runs[..100],
+        "more samples extend, they do not reshuffle"
+    );
+    assert_ne!(a.runs, c.runs);
+    assert!(a.runs.iter().all(|r| (0.5..=1.5).contains(&r[0])));
+    let mean = a.runs.iter().map(|r| r[0]).sum::<f64>() / 100.0;
+    assert!((mean - 1.0).abs() < 0.1, "{mean}");
+}
