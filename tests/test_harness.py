@@ -178,3 +178,16 @@ def test_each_run_writes_its_plot_and_summary(results, name):
     svg = (out / f'{name}.svg').read_text()
     assert svg.startswith('<svg') and svg.rstrip().endswith('</svg>') and 'time [s]' in svg
     assert (out / f'{name}.summary.txt').read_text() == results[name][1].split('wrote ')[0]
+
+
+def test_output_into_a_closed_pipe_ends_quietly_without_a_panic():
+    """`heli design --json | true`: the reader is gone before heli writes; heli stops as other
+    tools do (killed by SIGPIPE) instead of panicking in println!."""
+    import subprocess
+    p = subprocess.Popen([str(HELI), 'design', '--json', '--plots', '/tmp/heli-pipe-plots'],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # before the design is done and printed
+    err = p.stderr.read().decode()
+    p.wait(timeout=120)
+    assert 'panicked' not in err, err
+    assert p.returncode == -13, p.returncode

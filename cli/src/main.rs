@@ -14,6 +14,14 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     harness::fmu_log::set_verbose(cli.verbose);
+    if !matches!(cli.command, Command::Lab { .. }) {
+        // Output into a closed pipe (`heli run --json | head`) ends the process quietly, as
+        // other command-line tools do, instead of a panic in println!. The lab keeps Rust's
+        // default (ignored), so that a browser closing its connection is an error to handle.
+        // SAFETY: setting a signal's disposition to the default is async-signal-safe and
+        // done before any thread starts.
+        unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    }
     let result = match cli.command {
         Command::Dist { out, host_only } => commands::dist(&out, host_only),
         Command::Design { json, plots } => commands::design(json, &plots),

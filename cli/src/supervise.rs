@@ -62,6 +62,8 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
     drop(folder);
     match outcome? {
         Ended::Exited(status) => Ok(ExitCode::from(status.code().unwrap_or(1) as u8)),
+        // The reader of the output went away (`heli run --json | head`): no crash.
+        Ended::Signaled(libc::SIGPIPE) => Ok(ExitCode::from(141)),
         Ended::Signaled(signal) => Err(anyhow!(
             "the run died of signal {signal} ({}); an FMU crashed (its call is named above); \
              the temporary folders of the run are removed",
