@@ -92,6 +92,9 @@ pub enum Command {
         /// Worker threads (default: one per core).
         #[arg(long)]
         workers: Option<usize>,
+        /// Also write each run's recording, as <out>/<stem>/run<index>.csv.
+        #[arg(long)]
+        runs: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,

@@ -119,11 +119,17 @@ pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
     })
 }
 
-pub fn sweep(path: &Path, out: &Path, workers: Option<usize>, quiet: bool) -> Result<()> {
+pub fn sweep(
+    path: &Path,
+    out: &Path,
+    workers: Option<usize>,
+    runs: bool,
+    quiet: bool,
+) -> Result<()> {
     use harness::sweep;
     let file = sweep::SweepFile::load(path)?;
     let scenario_path = file.dir.join(&file.scenario);
-    let base = scenario::Scenario::load(&scenario_path)?;
+    let base = file.with_flags(&scenario::Scenario::load(&scenario_path)?);
     // Base values for relative variations: the scenario's, else the FMU's start value.
     let probe = master::System::build(&base, false)?;
     let base_value = |name: &str| -> Result<f64> {
@@ -168,14 +174,25 @@ pub fn sweep(path: &Path, out: &Path, workers: Option<usize>, quiet: bool) -> Re
     {
         bar.set_style(style);
     }
-    let started = std::time::Instant::now();
-    let outcomes = sweep::run(&base, &plan, workers, &|done| bar.set_position(done as u64))?;
-    bar.finish_and_clear();
-    let seconds = started.elapsed().as_secs_f64();
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().trim_end_matches(".sweep").to_string())
         .unwrap_or_else(|| "sweep".into());
+    let runs_folder = out.join(&stem);
+    if runs {
+        std::fs::create_dir_all(&runs_folder)
+            .map_err(|e| anyhow!("cannot create {}: {e}", runs_folder.display()))?;
+    }
+    let started = std::time::Instant::now();
+    let outcomes = sweep::run(
+        &base,
+        &plan,
+        workers,
+        runs.then_some(runs_folder.as_path()),
+        &|done| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let table = out.join(format!("{stem}.csv"));
     results::write_atomically(&table, |w| {

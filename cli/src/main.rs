@@ -29,8 +29,9 @@ fn main() -> ExitCode {
             sweep,
             out,
             workers,
+            runs,
             quiet,
-        } => commands::sweep(&sweep, &out, workers, quiet),
+        } => commands::sweep(&sweep, &out, workers, runs, quiet),
         Command::Lab {
             port,
             host,

@@ -37,6 +37,10 @@ pub struct SweepFile {
     pub seed: u64,
     #[serde(default, rename = "vary")]
     pub vary: Vec<Vary>,
+    /// Boolean signals whose time true is added to the table (and to the base scenario's
+    /// record and summary for the sweep), e.g. "plant.at_stop_H".
+    #[serde(default)]
+    pub flag: Vec<String>,
     /// The folder of the sweep file.
     #[serde(skip)]
     pub dir: PathBuf,
@@ -103,6 +107,20 @@ enum Kind {
 }
 
 impl SweepFile {
+    /// The base scenario with the sweep's flags recorded and summarized.
+    pub fn with_flags(&self, base: &Scenario) -> Scenario {
+        let mut s = base.clone();
+        for f in &self.flag {
+            if !s.summary.flag.contains(f) {
+                s.summary.flag.push(f.clone());
+            }
+            if !s.record.is_empty() && !s.record.contains(f) {
+                s.record.push(f.clone());
+            }
+        }
+        s
+    }
+
     pub fn load(path: &Path) -> anyhow::Result<SweepFile> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| anyhow!("{}: cannot read: {e}", path.display()))?;
@@ -403,11 +421,13 @@ fn settled(times: &[f64], traces: &[Vec<f64>], summary: &Summary) -> bool {
 /// Runs every run of `plan` on `workers` threads. Each worker builds the system once (one
 /// extraction and library per FMU file) and resets its instances between runs; a run that
 /// fails is a row with its message. The outcomes are in the plan's order whatever the number
-/// of workers. `progress(done)` is called after each run.
+/// of workers. `progress(done)` is called after each run. With `runs_folder`, each run's
+/// recording is written there too, as `run<index>.csv`.
 pub fn run(
     base: &Scenario,
     plan: &Plan,
     workers: usize,
+    runs_folder: Option<&Path>,
     progress: &(dyn Fn(usize) + Sync),
 ) -> anyhow::Result<Vec<Outcome>> {
     // The base with every varied parameter, so that building checks their names.
@@ -446,6 +466,9 @@ pub fn run(
                     // anew for the next.
                     if result.as_ref().map_or(true, |r| !r.end.is_complete()) {
                         system = None;
+                    }
+                    if let (Some(folder), Ok(r)) = (runs_folder, &result) {
+                        crate::results::write_csv(r, &folder.join(format!("run{i}.csv")))?;
                     }
                     let o = outcome(values, &s, result);
                     results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(o);

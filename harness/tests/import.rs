@@ -1075,8 +1075,8 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
         "{:?}",
         plan.runs
     );
-    let one = harness::sweep::run(&s, &plan, 1, &|_| {}).unwrap();
-    let three = harness::sweep::run(&s, &plan, 3, &|_| {}).unwrap();
+    let one = harness::sweep::run(&s, &plan, 1, None, &|_| {}).unwrap();
+    let three = harness::sweep::run(&s, &plan, 3, Some(dir.path()), &|_| {}).unwrap();
     assert_eq!(
         harness::sweep::table(&plan, &one, &s),
         harness::sweep::table(&plan, &three, &s)
@@ -1091,6 +1091,13 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
         let summary = harness::summary::summarize(&run, &alone.summary).unwrap();
         assert_eq!(o.summary.as_ref(), Some(&summary));
         assert_eq!(o.traces[0], run.column("a.x").unwrap());
+        // The per-run CSV of the three-worker sweep is the run's.
+        let i = plan.runs.iter().position(|r| r == values).unwrap();
+        let written = harness::results::read_csv(&dir.path().join(format!("run{i}.csv"))).unwrap();
+        assert_eq!(
+            written.column("a.x").unwrap(),
+            run.column("a.x").unwrap().as_slice()
+        );
         assert_eq!(o.status, "complete");
     }
 }
@@ -1102,7 +1109,7 @@ fn a_failing_run_is_a_row_with_its_message_and_the_sweep_goes_on() {
         dir.path(),
         "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.error_at\"\nvalues = [0.5, 100.0, 0.3]\n",
     );
-    let outcomes = harness::sweep::run(&s, &plan, 2, &|_| {}).unwrap();
+    let outcomes = harness::sweep::run(&s, &plan, 2, None, &|_| {}).unwrap();
     let status: Vec<&str> = outcomes.iter().map(|o| o.status).collect();
     assert_eq!(status, ["failed", "complete", "failed"]);
     assert!(
@@ -1174,7 +1181,7 @@ fn sweep_files_are_checked_with_the_entry_that_is_wrong() {
         dir.path(),
         "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.gain\"\nvalues = [1.0]\n",
     );
-    let e = harness::sweep::run(&s, &p, 1, &|_| {})
+    let e = harness::sweep::run(&s, &p, 1, None, &|_| {})
         .unwrap_err()
         .to_string();
     assert!(e.contains("gain"), "{e}");

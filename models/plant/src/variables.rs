@@ -44,6 +44,8 @@ pub static VARIABLES: &[V] = &[
     V::output("i_S", 69, Access::real(|m| m.currents().1)).unit("A").depends_on(&["U_S"]).text("Rear motor current (U~_S - c_GS*omega_S)/R_S, (B.16)"),
     V::output("overcurrent", 70, Access::boolean(|m| m.overcurrent())).depends_on(&["U_R", "U_S"]).text("True while |i_R| or |i_S| exceeds i_max"),
     V::output("tripped_R", 71, Access::boolean(|m| m.tripped()[0])).text("Over Current Error of the main motor: the bridge has switched it off (U~_R = 0) until clear_error rises"),
+    V::output("at_stop_H", 73, Access::boolean(|m| m.contacts()[0] != crate::plant::Contact::Free)).text("True while the horizontal axis rests on one of its stops"),
+    V::output("at_stop_V", 74, Access::boolean(|m| m.contacts()[1] != crate::plant::Contact::Free)).text("True while the vertical axis rests on one of its stops"),
     V::output("tripped_S", 72, Access::boolean(|m| m.tripped()[1])).text("Over Current Error of the rear motor: the bridge has switched it off (U~_S = 0) until clear_error rises"),
     // The state derivatives (model exchange), in the manual's order of the states
     V::derivative("der(omega_R)", 100, "omega_R", Access::real(|m| m.state_derivative()[OMEGA_R])).unit("rad/s2").depends_on(&["omega_R", "U_R"]).text("(1.1): main rotor acceleration"),
