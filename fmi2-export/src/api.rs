@@ -724,7 +724,7 @@ pub unsafe fn new_discrete_states<M: Model>(
                 if info.is_null() {
                     return Err(null("eventInfo"));
                 }
-                let changed = inst.new_discrete_states()?;
+                let changed = inst.new_discrete_states();
                 // SAFETY: non-null, and points to the importer's fmi2EventInfo.
                 let info = &mut *info;
                 let (yes, no) = (fmi2True as fmi2Boolean, fmi2False as fmi2Boolean);

@@ -387,7 +387,9 @@ impl Continuous {
     }
 }
 
-/// Model exchange and directional derivatives.
+/// Model exchange and directional derivatives. The model-exchange methods are called through
+/// `api::with_me`, which has refused a co-simulation instance (with [`Instance::model_exchange`])
+/// before the state machine is asked.
 impl<M: Model> Instance<M> {
     /// Refuses a model exchange function in a co-simulation instance.
     pub fn model_exchange(&self, function: &str) -> Outcome {
@@ -407,26 +409,22 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Outcome {
-        self.model_exchange("fmi2EnterEventMode")?;
         self.state = State::EventMode;
         Ok(())
     }
 
     /// Handles the event at the current time; whether the continuous states changed.
-    pub fn new_discrete_states(&mut self) -> Result<bool, Refusal> {
-        self.model_exchange("fmi2NewDiscreteStates")?;
+    pub fn new_discrete_states(&mut self) -> bool {
         let t = self.time;
-        Ok(self.in_context(|model, ctx| model.event_update(t, ctx)))
+        self.in_context(|model, ctx| model.event_update(t, ctx))
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Outcome {
-        self.model_exchange("fmi2EnterContinuousTimeMode")?;
         self.state = State::ContinuousTimeMode;
         Ok(())
     }
 
     pub fn set_time(&mut self, t: f64) -> Outcome {
-        self.model_exchange("fmi2SetTime")?;
         if !t.is_finite() {
             return error(format!("time = {t}; it must be a finite number"));
         }
@@ -435,7 +433,6 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
-        self.model_exchange("fmi2SetContinuousStates")?;
         let n = crate::model::state_count::<M>();
         if x.len() != n {
             return error(format!(
@@ -465,7 +462,6 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_continuous(&mut self, what: Continuous, out: &mut [f64]) -> Outcome {
-        self.model_exchange(what.function())?;
         let n = match what {
             Continuous::EventIndicators => M::EVENT_INDICATORS,
             _ => crate::model::state_count::<M>(),

@@ -164,17 +164,11 @@ impl<M> Variable<M> {
         state: &'static str,
         access: Access<M>,
     ) -> Self {
+        // A computed local like a state, that names its state.
         Variable {
-            initial: Some(Initial::Calculated),
             dependencies: Dependencies::StatesOnly,
             derivative_of: Some(state),
-            ..Self::new(
-                name,
-                value_reference,
-                Causality::Local,
-                Variability::Continuous,
-                access,
-            )
+            ..Self::state(name, value_reference, access)
         }
     }
 
@@ -436,6 +430,45 @@ pub trait Model: Clone + Default + Send + 'static {
 /// Whether the model offers model exchange: its table has derivatives.
 pub fn has_model_exchange<M: Model>() -> bool {
     M::variables().iter().any(|v| v.derivative_of.is_some())
+}
+
+/// The position of continuous state `name` in the state vector (the table's order of the
+/// derivatives), if it is one.
+pub fn state_index<M: Model>(name: &str) -> Option<usize> {
+    M::variables()
+        .iter()
+        .filter_map(|v| v.derivative_of)
+        .position(|s| s == name)
+}
+
+/// The direction of a [`Model::directional_derivative`] call: `seed` on `knowns` (table
+/// indices), split into the continuous states (see [`state_index`]) and the inputs named in
+/// `inputs` (in that order); a known that is neither is refused, with what is allowed.
+pub fn direction<M: Model>(
+    knowns: &[usize],
+    seed: &[f64],
+    inputs: &[&str],
+) -> Result<(Vec<f64>, Vec<f64>), ModelError> {
+    let (mut dx, mut du) = (vec![0.0; state_count::<M>()], vec![0.0; inputs.len()]);
+    for (&k, &s) in knowns.iter().zip(seed) {
+        let name = M::variables()[k].name;
+        if let Some(i) = state_index::<M>(name) {
+            dx[i] += s;
+        } else if let Some(i) = inputs.iter().position(|n| *n == name) {
+            du[i] += s;
+        } else {
+            let states: Vec<&str> = M::variables()
+                .iter()
+                .filter_map(|v| v.derivative_of)
+                .collect();
+            return Err(ModelError(format!(
+                "vKnown_ref names {name}; the knowns must be continuous states ({}) or inputs ({})",
+                states.join(", "),
+                inputs.join(", ")
+            )));
+        }
+    }
+    Ok((dx, du))
 }
 
 /// The number of continuous states.

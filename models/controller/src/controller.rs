@@ -177,35 +177,25 @@ impl fmi2_export::Model for HeliController {
         out: &mut [f64],
     ) -> Result<(), ModelError> {
         let vars = Self::variables();
-        let states: Vec<&str> = vars.iter().filter_map(|v| v.derivative_of).collect();
         // w = [phi_ref, psi_ref, y_H, y_V], as in `inputs`.
-        let inputs = ["phi_ref", "psi_ref", "y_H", "y_V"];
-        let (mut dz, mut dw) = (SVector::<f64, NZ>::zeros(), SVector::<f64, NW>::zeros());
-        for (&k, &s) in knowns.iter().zip(seed) {
-            let name = vars[k].name;
-            if let Some(i) = states.iter().position(|n| *n == name) {
-                dz[i] += s;
-            } else if let Some(i) = inputs.iter().position(|n| *n == name) {
-                dw[i] += s;
-            } else {
-                return Err(ModelError(format!(
-                    "vKnown_ref names {name}; the knowns must be continuous states ({}) or \
-                     inputs (y_H, y_V, phi_ref, psi_ref)",
-                    states.join(", ")
-                )));
-            }
-        }
+        let (dz, dw) =
+            fmi2_export::direction::<Self>(knowns, seed, &["phi_ref", "psi_ref", "y_H", "y_V"])?;
+        let (dz, dw) = (
+            SVector::<f64, NZ>::from_column_slice(&dz),
+            SVector::<f64, NW>::from_column_slice(&dw),
+        );
         let ddz = self.sys.A * dz + self.sys.B * dw;
         let dy = self.sys.C * dz + self.sys.D * dw;
         for (o, &u) in out.iter_mut().zip(unknowns) {
             let v = &vars[u];
-            *o = match (v.derivative_of, v.name) {
-                (Some(state), _) => ddz[states.iter().position(|n| *n == state).expect("a state")],
+            let state = fmi2_export::state_index::<Self>;
+            *o = match (v.derivative_of.and_then(state), v.name) {
+                (Some(i), _) => ddz[i],
                 (None, "U_R") => self.sign_phi * dy[0],
                 (None, "U_S") => self.sign_psi * dy[1],
                 (None, "e_phi") => dy[2],
                 (None, "e_psi") => dy[3],
-                (None, name) => match states.iter().position(|n| *n == name) {
+                (None, name) => match state(name) {
                     Some(i) => dz[i],
                     None => {
                         return Err(ModelError(format!(

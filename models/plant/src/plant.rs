@@ -39,9 +39,6 @@ struct Axis {
     omega: usize,
 }
 
-/// The continuous states by name, in the order of [`ix`] (the manual's).
-const STATE_NAMES: [&str; 6] = ["omega_R", "phi_H", "omega_H", "omega_S", "phi_V", "omega_V"];
-
 /// Event functions: per axis the upper and the lower stop, then the zero crossings of
 /// omega_R and omega_S, where sign(w)*w^2 has a kink.
 const N_EVENTS: usize = 6;
@@ -667,27 +664,12 @@ impl fmi2_export::Model for HeliPlant {
         out: &mut [f64],
     ) -> Result<(), ModelError> {
         let vars = Self::variables();
-        let (mut dx, mut du_r, mut du_s) = ([0.0; 6], 0.0, 0.0);
-        for (&k, &s) in knowns.iter().zip(seed) {
-            match vars[k].name {
-                "U_R" => du_r += s,
-                "U_S" => du_s += s,
-                name => match STATE_NAMES.iter().position(|n| *n == name) {
-                    Some(i) => dx[i] += s,
-                    None => {
-                        return Err(ModelError(format!(
-                            "vKnown_ref names {name}; the knowns must be continuous states ({}) \
-                             or inputs (U_R, U_S)",
-                            STATE_NAMES.join(", ")
-                        )))
-                    }
-                },
-            }
-        }
-        let (ddx, du_r, du_s) = self.derivative_along(&dx, du_r, du_s);
+        let (dx, du) = fmi2_export::direction::<Self>(knowns, seed, &["U_R", "U_S"])?;
+        let dx: State = dx.try_into().expect("six states");
+        let (ddx, du_r, du_s) = self.derivative_along(&dx, du[0], du[1]);
+        let state = fmi2_export::state_index::<Self>;
         for (o, &u) in out.iter_mut().zip(unknowns) {
             let v = &vars[u];
-            let state = |name: &str| STATE_NAMES.iter().position(|n| *n == name);
             *o = match (v.derivative_of.and_then(state), v.name) {
                 (Some(i), _) => ddx[i],
                 (None, "y_H") => self.p.k_messH * dx[ix::PHI_H],
