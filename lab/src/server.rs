@@ -137,7 +137,7 @@ fn simulate(
                     return;
                 }
                 Job::Command(c) => {
-                    let start = c == Command::Start && !lab.status().running;
+                    let start = c == Command::Start && !lab.running();
                     let r = lab.apply(c, wall).map(|()| "{\"ok\":true}".to_string());
                     if start && r.is_ok() {
                         let mut p = published.lock().unwrap_or_else(|e| e.into_inner());
@@ -241,10 +241,8 @@ fn handle(
                 Ok(_) => serde_json::from_slice::<Command>(&body)
                     .map_err(|e| format!("not a command: {e}")),
             };
-            match parsed.and_then(|c| {
-                c.check()?;
-                ask(Job::Command(c))
-            }) {
+            // The simulation thread checks the command (Lab::apply) and answers why not.
+            match parsed.and_then(|c| ask(Job::Command(c))) {
                 Ok(ok) => respond(request, 200, "application/json", ok),
                 Err(e) => respond(request, 400, "application/json", error_json(&e)),
             }

@@ -591,10 +591,15 @@ impl Lab {
         }
     }
 
+    /// Whether an experiment runs (between START and STOP).
+    pub fn running(&self) -> bool {
+        self.flight.is_some()
+    }
+
     /// The page's status.
     pub fn status(&self) -> Status {
         Status {
-            running: self.flight.is_some(),
+            running: self.running(),
             mode: self.mode,
             t: self.flight.as_ref().map_or(0.0, |f| f.t),
             parameters: self.parameters.clone(),
