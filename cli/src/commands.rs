@@ -130,38 +130,7 @@ pub fn sweep(
     let file = sweep::SweepFile::load(path)?;
     let scenario_path = file.dir.join(&file.scenario);
     let base = file.with_flags(&scenario::Scenario::load(&scenario_path)?);
-    // Base values for relative variations: the scenario's, else the FMU's start value.
-    let probe = master::System::build(&base, false)?;
-    let base_value = |name: &str| -> Result<f64> {
-        let (instance, parameter) = name
-            .split_once('.')
-            .ok_or_else(|| anyhow!("[[vary]] \"{name}\" is not instance.parameter"))?;
-        let spec = base
-            .fmus
-            .iter()
-            .find(|f| f.name == instance)
-            .ok_or_else(|| anyhow!("[[vary]] \"{name}\": there is no instance \"{instance}\""))?;
-        if let Some(scenario::Value::Float(x)) = spec.parameters.get(parameter) {
-            return Ok(*x);
-        }
-        let member = probe
-            .members
-            .iter()
-            .find(|m| m.name == instance)
-            .expect("built from the same scenario");
-        member
-            .fmu
-            .variable(parameter)
-            .and_then(|v| v.start.as_deref())
-            .and_then(|s| s.parse::<f64>().ok())
-            .ok_or_else(|| {
-                anyhow!(
-                    "[[vary]] \"{name}\" is relative, but the parameter has no numeric start value"
-                )
-            })
-    };
-    let plan = sweep::plan(&file, base_value)?;
-    drop(probe);
+    let plan = sweep::plan_for(&file, &base)?;
     let workers =
         workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let bar = if quiet {

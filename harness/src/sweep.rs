@@ -312,13 +312,17 @@ pub fn plan(sweep: &SweepFile, base: impl Fn(&str) -> anyhow::Result<f64>) -> an
     })
 }
 
+/// "instance.parameter" split at its first dot.
+fn split(name: &str) -> anyhow::Result<(&str, &str)> {
+    name.split_once('.')
+        .ok_or_else(|| anyhow!("\"{name}\" is not instance.parameter"))
+}
+
 /// The scenario of one run: `base` with the run's values.
 pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow::Result<Scenario> {
     let mut s = base.clone();
     for (name, value) in names.iter().zip(values) {
-        let (instance, parameter) = name
-            .split_once('.')
-            .ok_or_else(|| anyhow!("\"{name}\" is not instance.parameter"))?;
+        let (instance, parameter) = split(name)?;
         let spec = s
             .fmus
             .iter_mut()
@@ -328,6 +332,34 @@ pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow:
             .insert(parameter.to_string(), Value::Float(*value));
     }
     Ok(s)
+}
+
+/// The plan of `sweep` on `base`, relative variations taken from each parameter's base value:
+/// the scenario's, else the FMU's start value (the FMUs are opened once for it).
+pub fn plan_for(sweep: &SweepFile, base: &Scenario) -> anyhow::Result<Plan> {
+    let probe = System::build(base, false)?;
+    plan(sweep, |name| {
+        let (instance, parameter) = split(name).map_err(|e| anyhow!("[[vary]] {e}"))?;
+        let member = probe
+            .members
+            .iter()
+            .find(|m| m.name == instance)
+            .ok_or_else(|| anyhow!("[[vary]] \"{name}\": there is no instance \"{instance}\""))?;
+        let spec = base.fmus.iter().find(|f| f.name == instance);
+        if let Some(Value::Float(x)) = spec.and_then(|f| f.parameters.get(parameter)) {
+            return Ok(*x);
+        }
+        member
+            .fmu
+            .variable(parameter)
+            .and_then(|v| v.start.as_deref())
+            .and_then(|s| s.parse::<f64>().ok())
+            .ok_or_else(|| {
+                anyhow!(
+                    "[[vary]] \"{name}\" is relative, but the parameter has no numeric start value"
+                )
+            })
+    })
 }
 
 /// What one run gave.
@@ -430,13 +462,13 @@ pub fn run(
     runs_folder: Option<&Path>,
     progress: &(dyn Fn(usize) + Sync),
 ) -> anyhow::Result<Vec<Outcome>> {
-    // The base with every varied parameter, so that building checks their names.
+    // The base with every varied parameter, so that building checks their names: each
+    // worker's first build refuses a wrong one before it runs anything.
     let template = scenario_of(
         base,
         &plan.names,
         plan.runs.first().map_or(&[][..], |r| r.as_slice()),
     )?;
-    System::build(&template, false).map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; plan.runs.len()]);
@@ -456,7 +488,8 @@ pub fn run(
                     let result = match &mut system {
                         Some(sys) => sys.reset().and_then(|()| sys.run(&s, |_| {})),
                         None => {
-                            let mut sys = System::build(&template, false)?;
+                            let mut sys = System::build(&template, false)
+                                .map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;
                             let r = sys.run(&s, |_| {});
                             system = Some(sys);
                             r
