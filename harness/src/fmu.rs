@@ -37,43 +37,42 @@ required!(
     fmi2GetVersion,
 );
 
-/// The FMI call in progress, so that a supervisor can say which FMU and which call died. It is
-/// read from a signal handler, so it is kept in plain atomics: where the instance name and the
-/// function name are, and how long. Only the thread that runs the system writes it.
+/// The FMI call in progress on this thread, so that a supervisor can say which FMU and which
+/// call died. It is read from a signal handler on the thread that faulted, so it is kept in
+/// plain thread-local cells (const-initialized, no destructor: no lazy registration): where
+/// the instance name and the function name are, and how long. Each thread of a sweep has its
+/// own.
 pub mod in_progress {
-    use std::sync::atomic::{AtomicPtr, AtomicUsize, Ordering::Relaxed};
+    use std::cell::Cell;
 
-    static INSTANCE: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
-    static INSTANCE_LEN: AtomicUsize = AtomicUsize::new(0);
-    static FUNCTION: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
-    static FUNCTION_LEN: AtomicUsize = AtomicUsize::new(0);
+    thread_local! {
+        static INSTANCE: Cell<(*const u8, usize)> = const { Cell::new((std::ptr::null(), 0)) };
+        static FUNCTION: Cell<(*const u8, usize)> = const { Cell::new((std::ptr::null(), 0)) };
+    }
 
     /// Marks `function` of `instance` as the call in progress.
     #[inline]
     pub fn mark(instance: &str, function: &'static str) {
-        INSTANCE_LEN.store(0, Relaxed);
-        INSTANCE.store(instance.as_ptr() as *mut u8, Relaxed);
-        FUNCTION.store(function.as_ptr() as *mut u8, Relaxed);
-        FUNCTION_LEN.store(function.len(), Relaxed);
-        INSTANCE_LEN.store(instance.len(), Relaxed);
+        INSTANCE.set((instance.as_ptr(), instance.len()));
+        FUNCTION.set((function.as_ptr(), function.len()));
     }
 
     /// No call is in progress.
     #[inline]
     pub fn clear() {
-        FUNCTION.store(std::ptr::null_mut(), Relaxed);
-        INSTANCE.store(std::ptr::null_mut(), Relaxed);
+        FUNCTION.set((std::ptr::null(), 0));
+        INSTANCE.set((std::ptr::null(), 0));
     }
 
-    /// The bytes of the instance name and the function of the call in progress (empty if
-    /// none).
+    /// The bytes of the instance name and the function of this thread's call in progress
+    /// (empty if none).
     ///
     /// # Safety
     /// The instance whose call was marked is still alive (true while that call runs, and in a
     /// signal handler on the thread that made it).
     pub unsafe fn current() -> (&'static [u8], &'static [u8]) {
-        let (i, il) = (INSTANCE.load(Relaxed), INSTANCE_LEN.load(Relaxed));
-        let (f, fl) = (FUNCTION.load(Relaxed), FUNCTION_LEN.load(Relaxed));
+        let (i, il) = INSTANCE.get();
+        let (f, fl) = FUNCTION.get();
         if i.is_null() || f.is_null() {
             return (&[], &[]);
         }
@@ -666,5 +665,32 @@ mod tests {
             file_uri(Path::new("/home/a b/100%#/Grüße")),
             "file:///home/a%20b/100%25%23/Gr%C3%BC%C3%9Fe"
         );
+    }
+
+    #[test]
+    fn the_call_in_progress_is_each_threads_own() {
+        in_progress::mark("plant", "fmi2DoStep");
+        let other = std::thread::spawn(|| {
+            // SAFETY: nothing is marked on this thread, so nothing is dereferenced.
+            let (i, f) = unsafe { in_progress::current() };
+            let seen_before = (i.to_vec(), f.to_vec());
+            in_progress::mark("controller", "fmi2GetReal");
+            // SAFETY: "controller" is a 'static string.
+            let (i, f) = unsafe { in_progress::current() };
+            (seen_before, i.to_vec(), f.to_vec())
+        })
+        .join()
+        .unwrap();
+        assert_eq!(other.0, (vec![], vec![]));
+        assert_eq!(
+            (&other.1[..], &other.2[..]),
+            (&b"controller"[..], &b"fmi2GetReal"[..])
+        );
+        // SAFETY: "plant" is a 'static string.
+        let (i, f) = unsafe { in_progress::current() };
+        assert_eq!((i, f), (&b"plant"[..], &b"fmi2DoStep"[..]));
+        in_progress::clear();
+        // SAFETY: cleared: nothing is dereferenced.
+        assert_eq!(unsafe { in_progress::current() }, (&[][..], &[][..]));
     }
 }
