@@ -128,15 +128,14 @@ pub fn sweep(
 ) -> Result<()> {
     use harness::sweep;
     let file = sweep::SweepFile::load(path)?;
-    let scenario_path = file.dir.join(&file.scenario);
-    let base = file.with_flags(&scenario::Scenario::load(&scenario_path)?);
-    let plan = sweep::plan_for(&file, &base)?;
     let workers =
         workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let mut sweep = sweep::Sweep::load(&file, workers)?;
+    let all = sweep.all();
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::new(plan.runs.len() as u64)
+        indicatif::ProgressBar::new(all.len() as u64)
     };
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
@@ -153,22 +152,19 @@ pub fn sweep(
             .map_err(|e| anyhow!("cannot create {}: {e}", runs_folder.display()))?;
     }
     let started = std::time::Instant::now();
-    let outcomes = sweep::run(
-        &base,
-        &plan,
-        workers,
-        runs.then_some(runs_folder.as_path()),
-        &|done| bar.set_position(done as u64),
-    )?;
+    let outcomes = sweep.run(&all, runs.then_some(runs_folder.as_path()), &|done| {
+        bar.set_position(done as u64)
+    })?;
+    let (base, plan) = (&sweep.base, &sweep.plan);
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let table = out.join(format!("{stem}.csv"));
     results::write_atomically(&table, |w| {
         use std::io::Write;
-        w.write_all(sweep::table(&plan, &outcomes, &base).as_bytes())
+        w.write_all(sweep::table(plan, &outcomes, base).as_bytes())
     })?;
-    let envelope = sweep::envelope(&outcomes, &base);
+    let envelope = sweep::envelope(&outcomes, base);
     let units = vec!["rad".to_string(); envelope.columns.len()];
     let envelope_svg = out.join(format!("{stem}.envelope.svg"));
     harness::plot::write_svg(

@@ -360,6 +360,11 @@ pub struct Instance {
     freed: bool,
 }
 
+// SAFETY: an Instance is used by one thread at a time (&mut or its owner), and FMI 2.0 lets an
+// instance be called from any thread as long as its calls do not overlap; the library it
+// points into is kept loaded by `inner`. A sweep moves each worker's system to its thread.
+unsafe impl Send for Instance {}
+
 const STATUS: [&str; 6] = [
     "fmi2OK",
     "fmi2Warning",

@@ -365,6 +365,8 @@ pub fn plan_for(sweep: &SweepFile, base: &Scenario) -> anyhow::Result<Plan> {
 /// What one run gave.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
+    /// The run's index in the plan.
+    pub index: usize,
     pub values: Vec<f64>,
     pub summary: Option<Summary>,
     /// complete, terminated, discarded or failed.
@@ -378,11 +380,17 @@ pub struct Outcome {
     pub traces: Vec<Vec<f64>>,
 }
 
-fn outcome(values: Vec<f64>, s: &Scenario, result: anyhow::Result<crate::results::Run>) -> Outcome {
+fn outcome(
+    index: usize,
+    values: Vec<f64>,
+    s: &Scenario,
+    result: anyhow::Result<crate::results::Run>,
+) -> Outcome {
     let run = match result {
         Ok(run) => run,
         Err(e) => {
             return Outcome {
+                index,
                 values,
                 summary: None,
                 status: "failed",
@@ -410,6 +418,7 @@ fn outcome(values: Vec<f64>, s: &Scenario, result: anyhow::Result<crate::results
         Ok(summary) => {
             let converged = status == "complete" && settled(&times, &traces, &summary);
             Outcome {
+                index,
                 values,
                 summary: Some(summary),
                 status,
@@ -420,6 +429,7 @@ fn outcome(values: Vec<f64>, s: &Scenario, result: anyhow::Result<crate::results
             }
         }
         Err(e) => Outcome {
+            index,
             values,
             summary: None,
             status: "failed",
@@ -450,11 +460,132 @@ fn settled(times: &[f64], traces: &[Vec<f64>], summary: &Summary) -> bool {
     })
 }
 
-/// Runs every run of `plan` on `workers` threads. Each worker builds the system once (one
-/// extraction and library per FMU file) and resets its instances between runs; a run that
-/// fails is a row with its message. The outcomes are in the plan's order whatever the number
-/// of workers. `progress(done)` is called after each run. With `runs_folder`, each run's
-/// recording is written there too, as `run<index>.csv`.
+/// A sweep ready to run: its base scenario, its plan, and one system per worker, kept from one
+/// call of [`Sweep::run`] to the next (one extraction and library per FMU file; instances
+/// reset between runs with fmi2Reset).
+pub struct Sweep {
+    pub base: Scenario,
+    pub plan: Plan,
+    systems: Vec<Option<System>>,
+    builds: usize,
+}
+
+impl Sweep {
+    /// The sweep of `file`: its scenario with the file's flags, and its plan.
+    pub fn load(file: &SweepFile, workers: usize) -> anyhow::Result<Sweep> {
+        let base = file.with_flags(&Scenario::load(&file.dir.join(&file.scenario))?);
+        let plan = plan_for(file, &base)?;
+        Ok(Sweep::new(base, plan, workers))
+    }
+
+    pub fn new(base: Scenario, plan: Plan, workers: usize) -> Sweep {
+        Sweep {
+            base,
+            plan,
+            systems: (0..workers.max(1)).map(|_| None).collect(),
+            builds: 0,
+        }
+    }
+
+    /// How many systems the sweep has built so far (one per worker, unless a run broke its
+    /// instances).
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+
+    /// Runs the plan's runs `which` (indices into `plan.runs`) on the workers' threads; a run
+    /// that fails is a row with its message. The outcomes are in the order of `which` whatever
+    /// the number of workers. `progress(done)` is called after each run. With `runs_folder`,
+    /// each run's recording is written there too, as `run<index>.csv`.
+    pub fn run(
+        &mut self,
+        which: &[usize],
+        runs_folder: Option<&Path>,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> anyhow::Result<Vec<Outcome>> {
+        let Sweep {
+            base,
+            plan,
+            systems,
+            ..
+        } = self;
+        if let Some(i) = which.iter().find(|i| **i >= plan.runs.len()) {
+            return Err(anyhow!(
+                "run {i}: the sweep has runs 0 to {}",
+                plan.runs.len().saturating_sub(1)
+            ));
+        }
+        // The base with every varied parameter, so that building checks their names: each
+        // worker's first build refuses a wrong one before it runs anything.
+        let template = scenario_of(
+            base,
+            &plan.names,
+            plan.runs.first().map_or(&[][..], |r| r.as_slice()),
+        )?;
+        let next = AtomicUsize::new(0);
+        let done = AtomicUsize::new(0);
+        let builds = AtomicUsize::new(0);
+        let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
+        let workers = systems.len().min(which.len().max(1));
+        let (base, plan, template) = (&*base, &*plan, &template);
+        std::thread::scope(|scope| -> anyhow::Result<()> {
+            let mut handles = Vec::new();
+            for system in systems.iter_mut().take(workers) {
+                let (next, done, builds, results) = (&next, &done, &builds, &results);
+                handles.push(scope.spawn(move || -> anyhow::Result<()> {
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(&i) = which.get(k) else {
+                            return Ok(());
+                        };
+                        let values = plan.runs[i].clone();
+                        let s = scenario_of(base, &plan.names, &values)?;
+                        let result = match system {
+                            Some(sys) => sys.reset().and_then(|()| sys.run(&s, |_| {})),
+                            None => {
+                                let mut sys = System::build(template, false)
+                                    .map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;
+                                builds.fetch_add(1, Ordering::Relaxed);
+                                let r = sys.run(&s, |_| {});
+                                *system = Some(sys);
+                                r
+                            }
+                        };
+                        // A run that broke its instances (a failure mid-run) leaves them to be
+                        // made anew for the next.
+                        if result.as_ref().map_or(true, |r| !r.end.is_complete()) {
+                            *system = None;
+                        }
+                        if let (Some(folder), Ok(r)) = (runs_folder, &result) {
+                            crate::results::write_csv(r, &folder.join(format!("run{i}.csv")))?;
+                        }
+                        let o = outcome(i, values, &s, result);
+                        results.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(o);
+                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                    }
+                }));
+            }
+            for h in handles {
+                h.join().map_err(|_| anyhow!("a sweep worker panicked"))??;
+            }
+            Ok(())
+        })?;
+        self.builds += builds.into_inner();
+        Ok(results
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner())
+            .into_iter()
+            .map(|o| o.expect("every run ran"))
+            .collect())
+    }
+
+    /// Every run's index, for [`Sweep::run`].
+    pub fn all(&self) -> Vec<usize> {
+        (0..self.plan.runs.len()).collect()
+    }
+}
+
+/// Runs every run of `plan` on `workers` threads (see [`Sweep::run`]).
 pub fn run(
     base: &Scenario,
     plan: &Plan,
@@ -462,70 +593,20 @@ pub fn run(
     runs_folder: Option<&Path>,
     progress: &(dyn Fn(usize) + Sync),
 ) -> anyhow::Result<Vec<Outcome>> {
-    // The base with every varied parameter, so that building checks their names: each
-    // worker's first build refuses a wrong one before it runs anything.
-    let template = scenario_of(
-        base,
-        &plan.names,
-        plan.runs.first().map_or(&[][..], |r| r.as_slice()),
-    )?;
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; plan.runs.len()]);
-    let workers = workers.clamp(1, plan.runs.len().max(1));
-    std::thread::scope(|scope| -> anyhow::Result<()> {
-        let mut handles = Vec::new();
-        for _ in 0..workers {
-            handles.push(scope.spawn(|| -> anyhow::Result<()> {
-                let mut system: Option<System> = None;
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= plan.runs.len() {
-                        return Ok(());
-                    }
-                    let values = plan.runs[i].clone();
-                    let s = scenario_of(base, &plan.names, &values)?;
-                    let result = match &mut system {
-                        Some(sys) => sys.reset().and_then(|()| sys.run(&s, |_| {})),
-                        None => {
-                            let mut sys = System::build(&template, false)
-                                .map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;
-                            let r = sys.run(&s, |_| {});
-                            system = Some(sys);
-                            r
-                        }
-                    };
-                    // A run that broke its instances (a failure mid-run) leaves them to be made
-                    // anew for the next.
-                    if result.as_ref().map_or(true, |r| !r.end.is_complete()) {
-                        system = None;
-                    }
-                    if let (Some(folder), Ok(r)) = (runs_folder, &result) {
-                        crate::results::write_csv(r, &folder.join(format!("run{i}.csv")))?;
-                    }
-                    let o = outcome(values, &s, result);
-                    results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(o);
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                }
-            }));
-        }
-        for h in handles {
-            h.join().map_err(|_| anyhow!("a sweep worker panicked"))??;
-        }
-        Ok(())
-    })?;
-    Ok(results
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner())
-        .into_iter()
-        .map(|o| o.expect("every run ran"))
-        .collect())
+    let mut sweep = Sweep::new(base.clone(), plan.clone(), workers);
+    let all = sweep.all();
+    sweep.run(&all, runs_folder, progress)
 }
 
 /// The table of a sweep as CSV: the run, the varied values, the status, then per axis rise
 /// time, overshoot, settling time and steady-state error, per limit peak and time beyond, per
 /// flag the time it is true, whether it converged, and the message.
 pub fn table(plan: &Plan, outcomes: &[Outcome], base: &Scenario) -> String {
+    header(plan, base) + &rows(outcomes, base)
+}
+
+/// The header line of [`table`].
+pub fn header(plan: &Plan, base: &Scenario) -> String {
     let mut header: Vec<String> = vec!["run".into()];
     header.extend(plan.names.iter().cloned());
     header.push("status".into());
@@ -548,10 +629,16 @@ pub fn table(plan: &Plan, outcomes: &[Outcome], base: &Scenario) -> String {
     }
     header.push("converged".into());
     header.push("message".into());
-    let mut out = header.join(",") + "\n";
+    header.join(",") + "\n"
+}
+
+/// The lines of [`table`] for `outcomes`, each named by its run's index: the rows of a sweep's
+/// parts, joined, are the rows of the whole.
+pub fn rows(outcomes: &[Outcome], base: &Scenario) -> String {
+    let mut out = String::new();
     let number = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:?}"));
-    for (i, o) in outcomes.iter().enumerate() {
-        let mut row: Vec<String> = vec![i.to_string()];
+    for o in outcomes {
+        let mut row: Vec<String> = vec![o.index.to_string()];
         row.extend(o.values.iter().map(|v| format!("{v:?}")));
         row.push(o.status.into());
         let figures =

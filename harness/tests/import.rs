@@ -1103,6 +1103,53 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
 }
 
 #[test]
+fn a_sweep_run_in_parts_keeps_its_systems_and_its_parts_rows_join_to_the_whole_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plan, s) = sweep_of(
+        dir.path(),
+        "scenario = \"s.toml\"\nsamples = 7\nseed = 3\n\
+         [[vary]]\nparameter = \"a.k\"\nuniform = { low = 1.0, high = 3.0 }\n",
+    );
+    let whole = harness::sweep::table(
+        &plan,
+        &harness::sweep::run(&s, &plan, 2, None, &|_| {}).unwrap(),
+        &s,
+    );
+    // One worker: it must build its system once for both parts.
+    let mut sweep = harness::sweep::Sweep::new(s.clone(), plan.clone(), 1);
+    let first = sweep.run(&[0, 1, 2], None, &|_| {}).unwrap();
+    let rest = sweep.run(&[3, 4, 5, 6], None, &|_| {}).unwrap();
+    assert_eq!(
+        sweep.builds(),
+        1,
+        "the system is kept from one part to the next"
+    );
+    let joined = harness::sweep::header(&plan, &s)
+        + &harness::sweep::rows(&first, &s)
+        + &harness::sweep::rows(&rest, &s);
+    assert_eq!(joined, whole);
+    // Two workers (each builds at most once), out of order: the rows name their runs.
+    let mut sweep = harness::sweep::Sweep::new(s.clone(), plan.clone(), 2);
+    let parts = [
+        sweep.run(&[5, 3], None, &|_| {}).unwrap(),
+        sweep.run(&[4], None, &|_| {}).unwrap(),
+    ];
+    assert!(sweep.builds() <= 2, "{} builds", sweep.builds());
+    let lines: Vec<&str> = whole.lines().collect();
+    assert_eq!(
+        harness::sweep::rows(&parts[0], &s) + &harness::sweep::rows(&parts[1], &s),
+        format!("{}\n{}\n{}\n", lines[6], lines[4], lines[5])
+    );
+    let six = sweep.run(&[6], None, &|_| {}).unwrap();
+    assert_eq!(
+        harness::sweep::rows(&six, &s),
+        whole.lines().last().unwrap().to_string() + "\n"
+    );
+    let e = sweep.run(&[7], None, &|_| {}).unwrap_err().to_string();
+    assert_eq!(e, "run 7: the sweep has runs 0 to 6");
+}
+
+#[test]
 fn a_failing_run_is_a_row_with_its_message_and_the_sweep_goes_on() {
     let dir = tempfile::tempdir().unwrap();
     let (plan, s) = sweep_of(
