@@ -279,6 +279,7 @@ impl Fmu {
         let uri = file_uri(&resources);
         let (n, g, r) = (cstr(name), cstr(&self.md.guid), cstr(&uri));
         let b = &self.inner.binding;
+        fmu_log::forget(name);
         in_progress::mark(name, "fmi2Instantiate");
         let c = unsafe {
             b.fmi2Instantiate(
@@ -467,6 +468,7 @@ impl Instance {
 
     /// Back to the state after instantiation, with the start values (fmi2Reset).
     pub fn reset(&self) -> Result<(), CallError> {
+        fmu_log::forget(&self.name);
         self.call("fmi2Reset", |b| unsafe { b.fmi2Reset(self.component) })
     }
 

@@ -1,15 +1,20 @@
 //! Where FMUs' log lines go: fmi-sys's C shim formats each message and hands it to the `log`
 //! crate with the instance name as target; this sink prints problems to stderr (everything
-//! with `verbose`) and keeps each instance's last lines for error messages.
+//! with `verbose`) and keeps each instance's last lines for error messages. The lines are kept
+//! per thread: an FMU logs during the call that went wrong, on the caller's thread, and the
+//! workers of a sweep run instances of the same names side by side.
 
+use std::cell::RefCell;
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
 
 const KEEP: usize = 8;
 
 static VERBOSE: AtomicBool = AtomicBool::new(false);
-static LAST: Mutex<Option<HashMap<String, VecDeque<String>>>> = Mutex::new(None);
+
+thread_local! {
+    static LAST: RefCell<HashMap<String, VecDeque<String>>> = RefCell::new(HashMap::new());
+}
 
 struct Sink;
 
@@ -24,15 +29,15 @@ impl log::Log for Sink {
         if r.level() <= log::Level::Warn || VERBOSE.load(Ordering::Relaxed) {
             eprintln!("[{who}] {}: {line}", r.level().as_str().to_lowercase());
         }
-        let mut last = LAST.lock().unwrap_or_else(|e| e.into_inner());
-        let lines = last
-            .get_or_insert_with(HashMap::new)
-            .entry(who.to_string())
-            .or_default();
-        if lines.len() == KEEP {
-            lines.pop_front();
-        }
-        lines.push_back(line);
+        // try_with: a line logged while the thread ends is printed only.
+        let _ = LAST.try_with(|last| {
+            let mut last = last.borrow_mut();
+            let lines = last.entry(who.to_string()).or_default();
+            if lines.len() == KEEP {
+                lines.pop_front();
+            }
+            lines.push_back(line);
+        });
     }
 
     fn flush(&self) {}
@@ -57,10 +62,21 @@ pub fn verbose() -> bool {
     VERBOSE.load(Ordering::Relaxed)
 }
 
-/// The last log lines of `instance`, formatted to end an error message ("" if none).
+/// Forgets the lines kept of `instance` on this thread: a new instance, or a reset one, starts
+/// a run of its own.
+pub fn forget(instance: &str) {
+    let _ = LAST.try_with(|last| last.borrow_mut().remove(instance));
+}
+
+/// The last log lines of `instance` on this thread, formatted to end an error message ("" if
+/// none).
 pub fn last_lines(instance: &str) -> String {
-    let last = LAST.lock().unwrap_or_else(|e| e.into_inner());
-    match last.as_ref().and_then(|m| m.get(instance)) {
+    LAST.try_with(|last| lines_of(last.borrow().get(instance), instance))
+        .unwrap_or_default()
+}
+
+fn lines_of(lines: Option<&VecDeque<String>>, instance: &str) -> String {
+    match lines {
         Some(lines) if !lines.is_empty() => {
             let body: Vec<String> = lines
                 .iter()
@@ -69,5 +85,47 @@ pub fn last_lines(instance: &str) -> String {
             format!("; its last log lines:{}", body.concat())
         }
         _ => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn say(instance: &str, line: &str) {
+        install();
+        log::logger().log(
+            &log::Record::builder()
+                .target(instance)
+                .level(log::Level::Info)
+                .args(format_args!("{line}"))
+                .build(),
+        );
+    }
+
+    #[test]
+    fn an_instance_s_lines_are_its_thread_s_and_go_when_it_is_made_anew_or_reset() {
+        say("plant", "step discarded");
+        assert_eq!(
+            last_lines("plant"),
+            "; its last log lines:\n  [plant] step discarded"
+        );
+        let other = std::thread::spawn(|| {
+            let before = last_lines("plant");
+            say("plant", "fine");
+            (before, last_lines("plant"))
+        })
+        .join()
+        .unwrap();
+        assert_eq!(
+            other,
+            (
+                String::new(),
+                "; its last log lines:\n  [plant] fine".into()
+            )
+        );
+        assert!(last_lines("plant").ends_with("step discarded"));
+        forget("plant");
+        assert_eq!(last_lines("plant"), "");
     }
 }
