@@ -3,6 +3,8 @@
 # - Debian's libtbb12: the C++ engine in the ecospy wheel (a second SSP master in the tests).
 # - ensure_venv: the pinned Python environment of tests/requirements.txt in .venv (fmpy, scipy,
 #   python-control, ecospy, pytest), for the tests only.
+# - ensure_python_package: the harness's Python package (python/: PyO3, built by maturin from
+#   the venv) installed into .venv, editable, so the tests import the tree's own build.
 # - ensure_tools: zig and cargo-zigbuild (pinned, from PyPI, in ~/.cache/heli-fmu/tools: outside
 #   the work tree, since zig names its library folder relative to the working directory when it
 #   lies below it, which bindgen's include paths then miss), on PATH: heli dist cross-builds
@@ -32,6 +34,18 @@ ensure_venv() {
         python3 -m venv "$VENV"
         "$VENV/bin/pip" install -q --disable-pip-version-check -r "$ROOT/tests/requirements.txt"
         cp "$ROOT/tests/requirements.txt" "$stamp"
+    fi
+}
+
+ensure_python_package() {
+    # Rebuilt every time (cargo makes it a no-op when nothing changed); its output only if it
+    # fails.
+    local log
+    if ! log=$(VIRTUAL_ENV="$VENV" PATH="$VENV/bin:$PATH" "$VENV/bin/maturin" develop --release \
+        -q -m "$ROOT/python/Cargo.toml" 2>&1); then
+        echo "$log" >&2
+        echo "setup: building the Python package (python/) failed" >&2
+        return 1
     fi
 }
 

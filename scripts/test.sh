@@ -10,4 +10,5 @@ cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 cargo test --workspace --release
 cargo run --release -q -p heli -- dist
+ensure_python_package
 "$PYTHON" -m pytest tests -q

@@ -1,0 +1,138 @@
+"""The 2-DoF helicopter lab's co-simulation harness from Python.
+
+    import heli
+    r = heli.run("scenarios/task9_2_nonlinear.toml", {"plant.m_H": 1.1})
+    r.time, r["plant.phi_H"], r.summary, r.frame()
+    table = heli.sweep("scenarios/sweeps/task7_robustness.toml")   # a pandas DataFrame
+
+The runs are heli's own (the same code as the `heli` command, bit for bit); errors are
+`heli.HeliError` with heli's messages. `heli.dask.sweep` runs a sweep on a Dask cluster.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from . import _native
+from ._native import HeliError
+
+__all__ = ["HeliError", "Result", "Sweep", "run", "sweep"]
+
+
+@dataclass
+class Result:
+    """A run's recording: `time` and one array per recorded variable ("instance.variable"),
+    how it ended ("complete", "terminated", "discarded", "failed") and its summary (the
+    dict `heli run --json` prints), None if the scenario summarizes nothing."""
+
+    columns: list[str]
+    time: np.ndarray
+    values: dict[str, np.ndarray]
+    end: str
+    message: str
+    summary: dict | None = field(default=None)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.values[name]
+        except KeyError:
+            raise KeyError(f"{name!r} is not recorded; recorded: {', '.join(self.columns)}") from None
+
+    def frame(self) -> pd.DataFrame:
+        """The recording as a DataFrame with the CSV's columns: time, then each variable."""
+        return pd.DataFrame({"time": self.time, **{c: self.values[c] for c in self.columns}})
+
+
+def run(scenario: str | os.PathLike, parameters: dict | None = None) -> Result:
+    """Runs a scenario file with `parameters` ({"instance.parameter": value}) replacing or
+    adding to its own. A run that an FMU discards or that fails raises HeliError; the rows up
+    to there are its `partial` attribute."""
+    columns, data, texts, end, message, summary = _native.run(os.fspath(scenario), parameters)
+    rows = np.frombuffer(data, dtype=np.float64).reshape(-1, len(columns) + 1)
+    values = {c: rows[:, j + 1].copy() for j, c in enumerate(columns)}
+    values.update({c: np.array(t, dtype=object) for c, t in texts.items()})
+    result = Result(
+        columns=columns,
+        time=rows[:, 0].copy(),
+        values=values,
+        end=end,
+        message=message,
+        summary=json.loads(summary) if summary is not None else None,
+    )
+    if end in ("discarded", "failed"):
+        e = HeliError(message)
+        e.partial = result
+        raise e
+    return result
+
+
+class Sweep:
+    """A sweep file ready to run; its FMUs are loaded once and their instances reset between
+    runs, from one call of `run` to the next."""
+
+    def __init__(self, path: str | os.PathLike, workers: int | None = None):
+        self._native = _native.Sweep(os.fspath(path), workers)
+
+    @property
+    def runs(self) -> int:
+        """The number of runs in the sweep's plan."""
+        return self._native.runs
+
+    @property
+    def names(self) -> list[str]:
+        """The varied parameters."""
+        return self._native.names
+
+    @property
+    def columns(self) -> list[str]:
+        """The table's columns, those of `heli sweep`'s CSV."""
+        return self._native.columns
+
+    @property
+    def header(self) -> str:
+        return self._native.header
+
+    @property
+    def builds(self) -> int:
+        """How many systems (FMU loads) this sweep has made so far."""
+        return self._native.builds
+
+    def rows(self, which=None) -> tuple[str, pd.DataFrame]:
+        """Runs the runs `which` (indices, default all): their lines of `heli sweep`'s CSV, and
+        the same as a DataFrame."""
+        which = list(range(self.runs)) if which is None else [int(i) for i in which]
+        text, columns = self._native.run(which)
+        return text, _frame(self.columns, columns)
+
+    def frame(self, which=None) -> pd.DataFrame:
+        """Runs the runs `which` (default all) and returns their rows of the table."""
+        return self.rows(which)[1]
+
+    def table(self, which=None) -> str:
+        """Runs the runs `which` (default all) and returns the table as `heli sweep` writes it."""
+        return self.header + self.rows(which)[0]
+
+
+def _frame(names: list[str], columns: list[list]) -> pd.DataFrame:
+    data = {}
+    for name, values in zip(names, columns):
+        if name == "run":
+            data[name] = np.array(values, dtype=np.int64)
+        elif name in ("status", "message"):
+            data[name] = pd.array(values, dtype=object)
+        elif name == "converged":
+            data[name] = np.array(values, dtype=bool)
+        else:
+            data[name] = np.array([np.nan if v is None else v for v in values], dtype=np.float64)
+    return pd.DataFrame(data, columns=names)
+
+
+def sweep(path: str | os.PathLike, workers: int | None = None) -> pd.DataFrame:
+    """Runs every run of a sweep file on `workers` threads (default: every core) and returns
+    its table as a DataFrame with the columns of `heli sweep`'s CSV."""
+    return Sweep(path, workers).frame()

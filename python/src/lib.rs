@@ -1,0 +1,240 @@
+//! `heli._native`: the harness as a Python extension. Only conversion lives here; the Python
+//! package (`heli/__init__.py`) makes numpy arrays and pandas DataFrames of what it returns.
+//! Every error is a `heli.HeliError` with the message `heli` would print; the runs release the
+//! GIL.
+use harness::master::{End, System};
+use harness::scenario::{split_name, Scenario, Value};
+use harness::sweep::{self, Cell};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+create_exception!(
+    _native,
+    HeliError,
+    PyException,
+    "What heli reports as an error."
+);
+
+fn error(e: anyhow::Error) -> PyErr {
+    HeliError::new_err(format!("{e:#}"))
+}
+
+/// A parameter value from Python: bool, int, float or str, as a scenario file would type it.
+fn value(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if let Ok(b) = v.extract::<bool>() {
+        Ok(Value::Bool(b))
+    } else if let Ok(i) = v.extract::<i64>() {
+        Ok(Value::Integer(i))
+    } else if let Ok(x) = v.extract::<f64>() {
+        Ok(Value::Float(x))
+    } else if let Ok(t) = v.extract::<String>() {
+        Ok(Value::Text(t))
+    } else {
+        Err(HeliError::new_err(format!(
+            "parameter \"{name}\": {} is not a bool, int, float or str",
+            v.repr()?
+        )))
+    }
+}
+
+/// `scenario` with `parameters` ("instance.parameter" to a value) given to its instances.
+fn with_parameters(mut s: Scenario, parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
+    for (k, v) in parameters.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k.extract().map_err(|_| {
+            HeliError::new_err(format!(
+                "parameter name {}: not a str",
+                k.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })?;
+        let (instance, parameter) = split_name(&name).map_err(error)?;
+        let value = value(&name, &v)?;
+        let spec = s
+            .fmus
+            .iter_mut()
+            .find(|f| f.name == instance)
+            .ok_or_else(|| {
+                HeliError::new_err(format!(
+                    "parameter \"{name}\": the scenario has no instance \"{instance}\""
+                ))
+            })?;
+        spec.parameters.insert(parameter.to_string(), value);
+    }
+    Ok(s)
+}
+
+fn end_name(end: &End) -> &'static str {
+    match end {
+        End::Complete => "complete",
+        End::Terminated(_) => "terminated",
+        End::Discarded(_) => "discarded",
+        End::Failed(_) => "failed",
+    }
+}
+
+/// Runs the scenario file `scenario` with `parameters`. Returns the recorded columns' names,
+/// the rows as native-endian f64 (time first), the String columns' values, how the run ended,
+/// the end's message and the summary as JSON (`heli run --json`'s), or None without one.
+#[pyfunction]
+#[pyo3(signature = (scenario, parameters=None))]
+#[allow(clippy::type_complexity)]
+fn run<'py>(
+    py: Python<'py>,
+    scenario: PathBuf,
+    parameters: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(
+    Vec<String>,
+    Bound<'py, PyBytes>,
+    Bound<'py, PyDict>,
+    &'static str,
+    String,
+    Option<String>,
+)> {
+    let s = with_parameters(Scenario::load(&scenario).map_err(error)?, parameters)?;
+    let (run, summary) = py
+        .detach(|| -> anyhow::Result<_> {
+            let mut system = System::build(&s, harness::fmu_log::verbose())?;
+            let run = system.run(&s, |_| {})?;
+            let summary = harness::summary::summarize(&run, &s.summary)
+                .ok()
+                .map(|sum| serde_json::to_string(&sum))
+                .transpose()?;
+            Ok((run, summary))
+        })
+        .map_err(error)?;
+    let bytes: Vec<u8> = run.rows.iter().flat_map(|x| x.to_ne_bytes()).collect();
+    let texts = PyDict::new(py);
+    let per_row = run.text_columns.len();
+    for (j, &c) in run.text_columns.iter().enumerate() {
+        let column: Vec<&str> = run
+            .texts
+            .iter()
+            .skip(j)
+            .step_by(per_row.max(1))
+            .map(String::as_str)
+            .collect();
+        texts.set_item(&run.columns[c], column)?;
+    }
+    Ok((
+        run.columns.clone(),
+        PyBytes::new(py, &bytes),
+        texts,
+        end_name(&run.end),
+        run.end.message().unwrap_or_default().to_string(),
+        summary,
+    ))
+}
+
+/// A sweep file ready to run, its systems kept from one call of `run` to the next.
+#[pyclass(module = "heli._native")]
+struct Sweep {
+    inner: Mutex<sweep::Sweep>,
+    columns: Vec<String>,
+    header: String,
+    runs: usize,
+    names: Vec<String>,
+}
+
+#[pymethods]
+impl Sweep {
+    #[new]
+    #[pyo3(signature = (path, workers=None))]
+    fn new(py: Python<'_>, path: PathBuf, workers: Option<usize>) -> PyResult<Sweep> {
+        let workers =
+            workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let inner = py
+            .detach(|| {
+                let file = sweep::SweepFile::load(&path)?;
+                sweep::Sweep::load(&file, workers)
+            })
+            .map_err(error)?;
+        Ok(Sweep {
+            columns: sweep::columns(&inner.plan, &inner.base),
+            header: sweep::header(&inner.plan, &inner.base),
+            runs: inner.plan.runs.len(),
+            names: inner.plan.names.clone(),
+            inner: Mutex::new(inner),
+        })
+    }
+
+    /// The number of runs in the plan.
+    #[getter]
+    fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// The varied parameters, "instance.parameter".
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// The table's column names.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.columns.clone()
+    }
+
+    /// The table's header line, as `heli sweep` writes it.
+    #[getter]
+    fn header(&self) -> String {
+        self.header.clone()
+    }
+
+    /// How many systems this sweep has built (one per worker that ran, unless a run broke its
+    /// instances).
+    #[getter]
+    fn builds(&self) -> usize {
+        self.inner
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .builds()
+    }
+
+    /// Runs the runs `which` (indices of the plan). Returns their table rows as `heli sweep`
+    /// writes them, and the table's columns as lists (None for an empty number).
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        which: Vec<usize>,
+    ) -> PyResult<(String, Vec<Bound<'py, PyList>>)> {
+        let (rows, cells) = py
+            .detach(|| -> anyhow::Result<_> {
+                let mut inner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+                let outcomes = inner.run(&which, None, &|_| {})?;
+                let rows = sweep::rows(&outcomes, &inner.base);
+                let cells: Vec<Vec<Cell>> = outcomes
+                    .iter()
+                    .map(|o| sweep::cells(o, &inner.base))
+                    .collect();
+                Ok((rows, cells))
+            })
+            .map_err(error)?;
+        let mut columns = Vec::with_capacity(self.columns.len());
+        for c in 0..self.columns.len() {
+            let list = PyList::empty(py);
+            for row in &cells {
+                match &row[c] {
+                    Cell::Run(i) => list.append(*i)?,
+                    Cell::Number(x) => list.append(*x)?,
+                    Cell::Status(s) => list.append(*s)?,
+                    Cell::Converged(b) => list.append(*b)?,
+                    Cell::Message(m) => list.append(sweep::one_line(m))?,
+                }
+            }
+            columns.push(list);
+        }
+        Ok((rows, columns))
+    }
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("HeliError", m.py().get_type::<HeliError>())?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_class::<Sweep>()?;
+    Ok(())
+}
