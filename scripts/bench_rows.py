@@ -48,9 +48,11 @@ def main():
         print(f'{h}: per row min {min(r) * 1e9:7.0f} ns, median {statistics.median(r) * 1e9:7.0f} ns '
               f'({1 / statistics.median(r):,.0f} rows/s)')
     if len(helis) > 1:
-        base = statistics.median(per_row[helis[-1]])
         for h in helis[:-1]:
-            print(f'{h}: {base / statistics.median(per_row[h]):.1f}x faster per row than {helis[-1]}')
+            ratios = [b / a for a, b in zip(per_row[h], per_row[helis[-1]])]
+            print(f'{h}: faster per row than {helis[-1]} by {min(ratios):.1f}x (min of the rounds), '
+                  f'{statistics.median(ratios):.1f}x (median), {min(per_row[helis[-1]]) / min(per_row[h]):.1f}x best '
+                  'against best')
 
 
 if __name__ == '__main__':

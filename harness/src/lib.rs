@@ -16,6 +16,7 @@ pub mod check;
 pub mod fmu;
 pub mod fmu_log;
 pub mod master;
+pub mod number;
 pub mod pack;
 pub mod plan;
 pub mod plot;

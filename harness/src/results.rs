@@ -106,6 +106,7 @@ pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
             .collect();
         writeln!(w, "{}", header.join(","))?;
         // Written value by value into the buffered writer: no string per value or per row.
+        let mut numbers = crate::number::Numbers::default();
         let per_row = run.text_columns.len();
         for (r, row) in run.rows.chunks(run.width()).enumerate() {
             let mut texts = run
@@ -122,7 +123,7 @@ pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
                         write!(w, "\"{}\"", text.replace('"', "\"\""))?;
                         texts.next();
                     }
-                    _ => write!(w, "{x:?}")?,
+                    _ => numbers.write(w, *x)?,
                 }
             }
             w.write_all(b"\n")?;
@@ -146,9 +147,16 @@ pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> anyhow::Res
     ];
     write_atomically(path, |w| {
         writeln!(w, "PHI_desired,PHI_actual,PSI_desired,PSI_actual")?;
+        let mut numbers = crate::number::Numbers::default();
         let [a, b, c, d] = &cols;
         for (((a, b), c), d) in a.iter().zip(b).zip(c).zip(d) {
-            writeln!(w, "{a:?},{b:?},{c:?},{d:?}")?;
+            for (i, x) in [a, b, c, d].into_iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                numbers.write(w, *x)?;
+            }
+            w.write_all(b"\n")?;
         }
         Ok(())
     })
