@@ -1,5 +1,6 @@
 """HeliPlant.fmu in fmpy, against an independent scipy solution of the manual's equations."""
 
+import bisect
 import ctypes
 from math import pi
 
@@ -117,6 +118,73 @@ def test_at_the_stop_the_axis_rests_as_documented(plant):
     assert phi_H == pytest.approx(60 * pi / 180, abs=0) and omega_H == 0.0
     p.run_to(3.0, 0.05)
     assert p.get('phi_H', 'omega_H') == [phi_H, 0.0]
+
+
+def _held(schedule, t):
+    """The entry of `schedule` [(t_from, U_R, U_S), ...] in force at t."""
+    return schedule[bisect.bisect_right([s[0] for s in schedule], t + 1e-12) - 1]
+
+
+def _worst_angle_error(plant, tolerance, schedule, traj, h, span, phistart_H=0.0):
+    """Drives the plant through `schedule` at communication step h over `span` (the inputs
+    set at each communication point) and returns the largest distance of phi_H, phi_V from
+    `traj` at the communication points."""
+    p = plant().initialize(tolerance=tolerance, phistart_H=phistart_H)
+    worst = 0.0
+    for k in range(round(span / h)):
+        _, U_R, U_S = _held(schedule, k * h)
+        p.set(U_R=U_R, U_S=U_S)
+        p.step(h)
+        got = np.array(p.get('phi_H', 'phi_V'))
+        worst = max(worst, np.max(np.abs(got - traj((k + 1) * h)[[1, 4]])))
+    return worst
+
+
+@pytest.mark.parametrize('tolerance, bound', [(None, 1e-9), (1e-12, 2e-10), (1e-6, 5e-6)])
+def test_task3_angles_stay_near_scipy_at_every_communication_step(plant, tolerance, bound):
+    """The default tolerance 1e-10 (Runge-Kutta 4(3)) keeps the angles within 1e-9 rad of
+    scipy over Task 3, both stops included, from h = 1e-5 s to 1 s; 1e-12 (Dormand-Prince 5(4))
+    within 2e-10 rad (the floor here is the contacts' location); 1e-6 within five times the tolerance."""
+    eq = ref.equilibrium()
+    schedule = [(0.0, eq[0], 10.0), (4.0, eq[0], 8.0)]
+    traj = ref.simulate(schedule, [eq[2], 0, 0, eq[3], 0, 0], 10.0)
+    worst = {h: _worst_angle_error(plant, tolerance, schedule, traj, h, span)
+             for h, span in [(1e-5, 0.05), (1e-4, 0.5), (1e-3, 10.0), (1e-2, 10.0), (0.1, 10.0), (1.0, 10.0)]}
+    assert max(worst.values()) < bound, worst
+
+
+@pytest.mark.parametrize('tolerance, bound', [(None, 1e-9), (1e-12, 2e-10), (1e-6, 5e-6)])
+def test_task9_2_closed_loop_angles_stay_near_scipy_at_every_communication_step(plant, controller, tolerance,
+                                                                                 bound):
+    """Task 9.2 from phi_H = 10 deg: the plant FMU in closed loop with HeliController against
+    the same loop with scipy's solution of the manual's equations in its place (a second
+    controller instance, exact in itself). The angles within 1e-9 rad at the default tolerance,
+    2e-10 rad at 1e-12 and five times the tolerance at 1e-6, from h = 1e-5 s to 1e-2 s. (At 0.1 s and more the sampled
+    loop of this design is unstable, and any difference grows; Task 3 covers those steps.)"""
+    from scipy.integrate import solve_ivp
+    p_ = ref.HELIPAR
+    eq = ref.equilibrium()
+    x0 = [eq[2], 10 * pi / 180, 0, eq[3], 0, 0]
+    worst = {}
+    for h, span in [(1e-5, 0.02), (1e-4, 0.2), (1e-3, 3.0), (1e-2, 3.0)]:
+        fmu_plant = plant().initialize(tolerance=tolerance, phistart_H=x0[1])
+        fmu_controller, ref_controller = controller().initialize(), controller().initialize()
+        x = np.array(x0)
+        worst[h] = 0.0
+        for k in range(round(span / h)):
+            fmu_controller.set(**dict(zip(['y_H', 'y_V'], fmu_plant.get('y_H', 'y_V'))))
+            fmu_plant.set(**dict(zip(['U_R', 'U_S'], fmu_controller.get('U_R', 'U_S'))))
+            ref_controller.set(y_H=p_['k_messH'] * x[1], y_V=p_['k_messV'] * x[4])
+            U_R, U_S = ref_controller.get('U_R', 'U_S')
+            U_R, U_S = ref.sat(U_R, p_['u_max_phi']), ref.sat(U_S, p_['u_max_psi'])
+            x = solve_ivp(lambda t, y: ref.rhs(p_, y, U_R, U_S), (k * h, (k + 1) * h), x, method='DOP853',
+                          rtol=1e-12, atol=1e-13).y[:, -1]
+            for d in (fmu_plant, fmu_controller, ref_controller):
+                d.step(h)
+            got = np.array(fmu_plant.get('phi_H', 'phi_V'))
+            worst[h] = max(worst[h], np.max(np.abs(got - x[[1, 4]])))
+            assert p_['phi_minH'] < x[1] < p_['phi_maxH'] and p_['phi_minV'] < x[4] < p_['phi_maxV']
+    assert max(worst.values()) < bound, worst
 
 
 @pytest.mark.parametrize('steps', [[1e-3], [1e-5, 1e-2], [0.1], [1.0], [0.3, 0.007, 0.05]])

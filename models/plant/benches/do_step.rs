@@ -1,8 +1,9 @@
 //! fmi2DoStep of HeliPlant at h = 1 ms through the C entry point, in free flight and resting
-//! on a stop, next to its peer measured in the same run: seven evaluations of the bare
-//! right-hand side (1.1)-(1.7) with libm's sin and cos, the work of one Dormand-Prince step done
-//! naively. The ratio is the cost of the FMI layer, error control and events, less what the
-//! step saves (one libm sincos per step instead of seven).
+//! on a stop at the default tolerance (Kutta 3(2)) and in free flight at 1e-10 (Dormand-Prince
+//! 5(4)), next to their peers measured in the same run: three and seven evaluations of the bare
+//! right-hand side (1.1)-(1.7) with libm's sin and cos, the stages of one step of each method
+//! done naively. The ratio is the cost of the FMI layer, error control and events, less what
+//! the step saves (one libm sincos per step instead of one per stage).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::testing::Instance;
@@ -11,26 +12,45 @@ use heli_plant::HeliPlant;
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("heli_plant");
-    // Swinging freely near the equilibrium, at the default tolerance 1e-10; started over every
-    // 0.2 s, before the unstable pitch axis reaches a stop.
-    let i = Instance::<HeliPlant>::new("bench");
-    let start = |i: &Instance<HeliPlant>| {
-        assert_eq!(i.reset(), 0);
-        assert_eq!(i.set_real(&[40], &[0.17]), 0); // phistart_H = 10 deg
-        i.initialize();
-    };
-    start(&i);
-    let mut t = 0.0;
-    g.bench_function("fmi2DoStep h=1ms, free flight", |b| {
-        b.iter(|| {
-            if t >= 0.2 {
-                start(&i);
-                t = 0.0;
-            }
-            assert_eq!(i.do_step(black_box(t), 1e-3), 0);
-            t += 1e-3;
-        })
-    });
+    // Swinging freely near the equilibrium; started over every 0.2 s, before the unstable pitch
+    // axis reaches a stop.
+    for (name, tolerance) in [
+        ("fmi2DoStep h=1ms, free flight (default)", None),
+        (
+            "fmi2DoStep h=1ms, free flight (tolerance 1e-12)",
+            Some(1e-12),
+        ),
+        (
+            "fmi2DoStep h=1ms, free flight (tolerance 1e-11)",
+            Some(1e-11),
+        ),
+        (
+            "fmi2DoStep h=1ms, free flight (tolerance 3e-11)",
+            Some(3e-11),
+        ),
+        ("fmi2DoStep h=1ms, free flight (tolerance 1e-6)", Some(1e-6)),
+    ] {
+        let i = Instance::<HeliPlant>::new("bench");
+        let start = |i: &Instance<HeliPlant>| {
+            assert_eq!(i.reset(), 0);
+            assert_eq!(i.set_real(&[40], &[0.17]), 0); // phistart_H = 10 deg
+            assert_eq!(i.setup(tolerance, 0.0, None), 0);
+            assert_eq!(i.enter_init(), 0);
+            assert_eq!(i.exit_init(), 0);
+        };
+        start(&i);
+        let mut t = 0.0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                if t >= 0.2 {
+                    start(&i);
+                    t = 0.0;
+                }
+                assert_eq!(i.do_step(black_box(t), 1e-3), 0);
+                t += 1e-3;
+            })
+        });
+    }
     // Resting on the lower stop of phi_H (the rotors off): the contact mode's event functions
     // need the torques.
     let rest = Instance::<HeliPlant>::new("rest");
@@ -40,33 +60,54 @@ fn bench(c: &mut Criterion) {
     );
     rest.initialize();
     let mut t = 0.0;
-    g.bench_function("fmi2DoStep h=1ms, on a stop", |b| {
+    g.bench_function("fmi2DoStep h=1ms, on a stop (default)", |b| {
         b.iter(|| {
             assert_eq!(rest.do_step(black_box(t), 1e-3), 0);
             t += 1e-3;
+        })
+    });
+    // The FMI layer's set and get of one closed-loop step: the voltages in, the sensor voltages
+    // out (the get allocates its result Vec in the test wrapper; the set does not).
+    let io = Instance::<HeliPlant>::new("io");
+    io.initialize();
+    let mut u = 7.0;
+    g.bench_function("fmi2SetReal U_R, U_S", |b| {
+        b.iter(|| {
+            u = if u > 8.0 { 7.0 } else { u + 1e-3 };
+            assert_eq!(io.set_real(&[50, 51], &[black_box(u), 4.0]), 0);
+        })
+    });
+    g.bench_function("fmi2GetReal y_H, y_V", |b| {
+        b.iter(|| {
+            let (s, v) = io.get_real(black_box(&[66, 67]));
+            assert_eq!(s, 0);
+            v
         })
     });
     let p = Params::default();
     let co = Coefficients::new(&p);
     let eq = equilibrium(&p).unwrap();
     let x = [eq.omega_R, 0.17, 0.0, eq.omega_S, 0.0, 0.0];
-    g.bench_function("peer: 7 x rhs", |b| {
-        b.iter(|| {
-            let mut y = black_box(x);
-            for _ in 0..7 {
-                let d = rhs(
-                    &p,
-                    &co,
-                    &y,
-                    black_box(eq.U_R),
-                    black_box(eq.U_S),
-                    SinCos::of(y[1]),
-                );
-                y[2] += 1e-9 * d[2];
-            }
-            y
-        })
-    });
+    for stages in [3, 5, 7] {
+        g.bench_function(format!("peer: {stages} x rhs"), |b| {
+            b.iter(|| {
+                let mut y = black_box(x);
+                for _ in 0..stages {
+                    let d = rhs(
+                        &p,
+                        &co,
+                        &y,
+                        black_box(eq.U_R),
+                        black_box(eq.U_S),
+                        SinCos::of(y[1]),
+                    );
+                    // Every component moves, as between stages: no sin or cos can be hoisted.
+                    y = std::array::from_fn(|i| y[i] + 1e-9 * d[i]);
+                }
+                y
+            })
+        });
+    }
     g.finish();
 }
 

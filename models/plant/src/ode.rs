@@ -1,7 +1,8 @@
-//! An embedded Runge-Kutta method of Dormand and Prince, order 5(4), with the continuous
-//! extension of Hairer, Norsett and Wanner (Solving ODEs I, section II.6), for dense output
-//! and event location; and [`integrate`], the loop of step control, rejection and event
-//! location over a [`Hybrid`] system, which knows nothing of the model beyond that trait.
+//! Two embedded Runge-Kutta methods: Dormand and Prince's, order 5(4), with the continuous
+//! extension of Hairer, Norsett and Wanner (Solving ODEs I, section II.6), and the classical
+//! fourth-order method with a third-order solution embedded through its last stage, order
+//! 4(3), with a cubic Hermite continuous extension; and [`integrate`], the loop of step control, rejection and event location over a
+//! [`Hybrid`] system, which knows nothing of the model beyond that trait.
 //!
 //! Written here rather than taken from a crate because the plant needs, all at once: state
 //! events located on the dense output with a change of the right-hand side after each, fixed-
@@ -189,6 +190,74 @@ pub fn step<const N: usize>(
     }
 }
 
+/// One step of the classical fourth-order method (c = 0, 1/2, 1/2, 1; b = 1/6, 1/3, 1/3, 1/6)
+/// from `x` with `k1 = f(t, x)`, with the third-order solution b^ = (1/6, 1/3, 1/3, 0, 1/6)
+/// embedded through k5 = f(t + h, x1), first same as last: the error estimate is
+/// h (k4 - k5) / 6, of order h^4. The new state, k5 and the weighted RMS norm of the estimate.
+pub fn rk4_step<const N: usize>(
+    f: &mut impl Rhs<N>,
+    t: f64,
+    x: &[f64; N],
+    k1: &[f64; N],
+    h: f64,
+    rtol: f64,
+    atol: &[f64; N],
+) -> ([f64; N], [f64; N], f64) {
+    let k2 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, k1)]));
+    let k3 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, &k2)]));
+    let k4 = f.eval(t + h, &stage(x, [(h, &k3)]));
+    let x1: [f64; N] = std::array::from_fn(|i| {
+        x[i] + h * ((k1[i] + k4[i]) * (1.0 / 6.0) + (k2[i] + k3[i]) * (1.0 / 3.0))
+    });
+    let k5 = f.eval(t + h, &x1);
+    let mut sum = 0.0;
+    for i in 0..N {
+        let e = h * (1.0 / 6.0) * (k4[i] - k5[i]);
+        let scale = atol[i] + rtol * x[i].abs().max(x1[i].abs());
+        sum += (e / scale) * (e / scale);
+    }
+    (x1, k5, (sum / N as f64).sqrt())
+}
+
+/// The cubic Hermite interpolant of a step from (t, x0, f0) to (t + h, x1, f1): third order,
+/// as the fourth-order step's own; only events need it.
+#[derive(Debug, Clone, Copy)]
+pub struct Hermite<const N: usize> {
+    t: f64,
+    h: f64,
+    x0: [f64; N],
+    x1: [f64; N],
+    f0: [f64; N],
+    f1: [f64; N],
+}
+
+impl<const N: usize> Hermite<N> {
+    pub fn at(&self, time: f64) -> [f64; N] {
+        let s = ((time - self.t) / self.h).clamp(0.0, 1.0);
+        let (s2, s3) = (s * s, s * s * s);
+        let (h00, h10, h01, h11) = (
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            s3 - 2.0 * s2 + s,
+            -2.0 * s3 + 3.0 * s2,
+            s3 - s2,
+        );
+        std::array::from_fn(|i| {
+            h00 * self.x0[i] + h01 * self.x1[i] + self.h * (h10 * self.f0[i] + h11 * self.f1[i])
+        })
+    }
+}
+
+/// The integration method of [`integrate`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand-Prince 5(4): seven right-hand sides per step where the inputs change, six where
+    /// they do not.
+    DormandPrince54,
+    /// The classical fourth-order method with a third-order solution embedded, 4(3): five
+    /// right-hand sides per step where the inputs change, four where they do not.
+    RungeKutta43,
+}
+
 /// The step size after a step with weighted error `error`: the usual controller with safety
 /// factor 0.9, growth at most 5 and shrinkage at most 0.2 per step.
 pub fn next_step_size(h: f64, error: f64) -> f64 {
@@ -198,6 +267,17 @@ pub fn next_step_size(h: f64, error: f64) -> f64 {
         5.0
     } else {
         0.9 * error.powf(-0.2)
+    };
+    h * factor.clamp(0.2, 5.0)
+}
+
+/// [`next_step_size`] for a method whose error estimate is of order 3 (h^4): exponent -1/4.
+pub fn next_step_size_4(h: f64, error: f64) -> f64 {
+    // 0.9 * error^(-1/4) >= 5 for error <= (0.9/5)^4.
+    let factor = if error <= 0.001_049_76 {
+        5.0
+    } else {
+        0.9 / error.sqrt().sqrt()
     };
     h * factor.clamp(0.2, 5.0)
 }
@@ -324,18 +404,175 @@ impl<const N: usize> std::fmt::Display for Failure<N> {
     }
 }
 
-/// How [`integrate`] steps: tolerances and the first step size.
+/// How [`integrate`] steps: the method, tolerances and the first step size.
 pub struct Control<const N: usize> {
+    pub method: Method,
     pub rtol: f64,
     pub atol: [f64; N],
     /// The step size to try first.
     pub h: f64,
 }
 
-/// Integrates `system` from `x` at `t0` to `t_end` with Dormand-Prince steps under `control`,
-/// locating each event on the dense output and letting the system handle it there. `local` is
-/// the system's precomputation at `x` (a caller may have it from the previous call).
+/// A step's continuous extension.
+pub trait Continuous<const N: usize> {
+    /// The solution at `time` inside the step.
+    fn at(&self, time: f64) -> [f64; N];
+}
+
+impl<const N: usize> Continuous<N> for Dense<N> {
+    fn at(&self, time: f64) -> [f64; N] {
+        Dense::at(self, time)
+    }
+}
+
+impl<const N: usize> Continuous<N> for Hermite<N> {
+    fn at(&self, time: f64) -> [f64; N] {
+        Hermite::at(self, time)
+    }
+}
+
+/// One attempted step of a method, as [`integrate`] uses it.
+trait Attempt<const N: usize>: Sized {
+    fn attempt(
+        f: &mut impl Rhs<N>,
+        t: f64,
+        x: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        rtol: f64,
+        atol: &[f64; N],
+    ) -> Self;
+    fn error(&self) -> f64;
+    fn x1(&self) -> &[f64; N];
+    /// The next step's first stage at `x` (after the step, without an event), given `f`
+    /// inside the step.
+    fn next_k1(&self, f: impl FnOnce() -> [f64; N]) -> [f64; N];
+    type Dense: Continuous<N>;
+    /// The solution inside the step; `f1` is f at the step's end, inside the step.
+    fn dense(&self, f1: impl FnOnce() -> [f64; N]) -> Self::Dense;
+    fn next_step_size(h: f64, error: f64) -> f64;
+}
+
+impl<const N: usize> Attempt<N> for Step<N> {
+    #[inline(always)]
+    fn attempt(
+        f: &mut impl Rhs<N>,
+        t: f64,
+        x: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        rtol: f64,
+        atol: &[f64; N],
+    ) -> Self {
+        step(f, t, x, k1, h, rtol, atol)
+    }
+    #[inline(always)]
+    fn error(&self) -> f64 {
+        self.error
+    }
+    #[inline(always)]
+    fn x1(&self) -> &[f64; N] {
+        &self.x1
+    }
+    #[inline(always)]
+    fn next_k1(&self, _: impl FnOnce() -> [f64; N]) -> [f64; N] {
+        self.k7 // first same as last
+    }
+    type Dense = Dense<N>;
+    fn dense(&self, _: impl FnOnce() -> [f64; N]) -> Dense<N> {
+        Step::dense(self)
+    }
+    #[inline(always)]
+    fn next_step_size(h: f64, error: f64) -> f64 {
+        next_step_size(h, error)
+    }
+}
+
+/// An attempted step of the classical fourth-order method.
+struct Rk4Step<const N: usize> {
+    t: f64,
+    h: f64,
+    x0: [f64; N],
+    k1: [f64; N],
+    x1: [f64; N],
+    k5: [f64; N],
+    error: f64,
+}
+
+impl<const N: usize> Attempt<N> for Rk4Step<N> {
+    #[inline(always)]
+    fn attempt(
+        f: &mut impl Rhs<N>,
+        t: f64,
+        x: &[f64; N],
+        k1: &[f64; N],
+        h: f64,
+        rtol: f64,
+        atol: &[f64; N],
+    ) -> Self {
+        let (x1, k5, error) = rk4_step(f, t, x, k1, h, rtol, atol);
+        Rk4Step {
+            t,
+            h,
+            x0: *x,
+            k1: *k1,
+            x1,
+            k5,
+            error,
+        }
+    }
+    #[inline(always)]
+    fn error(&self) -> f64 {
+        self.error
+    }
+    #[inline(always)]
+    fn x1(&self) -> &[f64; N] {
+        &self.x1
+    }
+    #[inline(always)]
+    fn next_k1(&self, _: impl FnOnce() -> [f64; N]) -> [f64; N] {
+        self.k5 // first same as last
+    }
+    type Dense = Hermite<N>;
+    fn dense(&self, _: impl FnOnce() -> [f64; N]) -> Hermite<N> {
+        Hermite {
+            t: self.t,
+            h: self.h,
+            x0: self.x0,
+            x1: self.x1,
+            f0: self.k1,
+            f1: self.k5,
+        }
+    }
+    #[inline(always)]
+    fn next_step_size(h: f64, error: f64) -> f64 {
+        next_step_size_4(h, error)
+    }
+}
+
+/// Integrates `system` from `x` at `t0` to `t_end` with steps of `control.method`, locating
+/// each event on the step's continuous extension and letting the system handle it there.
+/// `local` is the system's precomputation at `x` (a caller may have it from the previous
+/// call).
 pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
+    system: &mut S,
+    t0: f64,
+    t_end: f64,
+    x: [f64; N],
+    local: S::Local,
+    control: &Control<N>,
+) -> Result<Integrated<N, S::Local>, Failure<N>> {
+    match control.method {
+        Method::DormandPrince54 => {
+            integrate_with::<Step<N>, S, N, E>(system, t0, t_end, x, local, control)
+        }
+        Method::RungeKutta43 => {
+            integrate_with::<Rk4Step<N>, S, N, E>(system, t0, t_end, x, local, control)
+        }
+    }
+}
+
+fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize>(
     system: &mut S,
     t0: f64,
     t_end: f64,
@@ -355,7 +592,7 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
         let remaining = t_end - t;
         let last = h_proposed >= remaining;
         let h = if last { remaining } else { h_proposed };
-        let s = step(
+        let s = A::attempt(
             &mut InStep {
                 system: &*system,
                 local: &local,
@@ -372,10 +609,11 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
             return Err(Failure::TooManySteps { t });
         }
         // NaN counts as a failed step.
-        let accepted = s.error <= 1.0;
+        let error = s.error();
+        let accepted = error <= 1.0;
         if !accepted {
-            h_proposed = if s.error.is_finite() {
-                next_step_size(h, s.error)
+            h_proposed = if error.is_finite() {
+                A::next_step_size(h, error)
             } else {
                 0.2 * h
             };
@@ -388,21 +626,22 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
             }
             continue;
         }
-        let h_next = next_step_size(h, s.error);
+        let h_next = A::next_step_size(h, error);
         h_proposed = if last { h_proposed.max(h_next) } else { h_next };
         let t1 = if last { t_end } else { t + h };
         // The earliest sign change of an event function inside the step, if any.
         let g0 = system.events(&x);
-        let g1 = system.events(&s.x1);
+        let g1 = system.events(s.x1());
         let crosses = |i: usize| (g0[i] < 0.0 && g1[i] >= 0.0) || (g0[i] > 0.0 && g1[i] <= 0.0);
         if !(0..E).any(crosses) {
-            x = system.after_step(s.x1);
+            x = system.after_step(*s.x1());
             t = t1;
-            k1 = s.k7;
-            local = system.local(&x);
+            let new_local = system.local(&x);
+            k1 = s.next_k1(|| system.derivative(&new_local, &x));
+            local = new_local;
             continue;
         }
-        let dense = s.dense();
+        let dense = s.dense(|| system.derivative(&local, s.x1()));
         let mut first = t1;
         for i in (0..E).filter(|i| crosses(*i)) {
             let g = |time: f64| system.events(&dense.at(time))[i];
@@ -413,7 +652,7 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
             x = dense.at(first);
             t = first;
         } else {
-            x = s.x1;
+            x = *s.x1();
             t = t1;
         }
         system.on_event(t, &mut x);
@@ -470,6 +709,53 @@ mod tests {
                 ratio > 25.0 && ratio < 40.0,
                 "order ratio {ratio} from {errors:?}"
             );
+        }
+    }
+
+    #[test]
+    fn fourth_order_convergence_third_order_estimate_and_hermite_dense_output() {
+        let mut f = |t: f64, x: &[f64; 1]| [-x[0] + t.sin()];
+        let mut errors = vec![];
+        let mut estimates = vec![];
+        for n in [10, 20, 40] {
+            let h = 1.0 / n as f64;
+            let (mut t, mut x) = (0.0, [1.0]);
+            let mut k1 = f(t, &x);
+            let mut worst_dense: f64 = 0.0;
+            let mut largest_estimate: f64 = 0.0;
+            for _ in 0..n {
+                let (x1, k5, error) = rk4_step(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
+                let d = Hermite {
+                    t,
+                    h,
+                    x0: x,
+                    x1,
+                    f0: k1,
+                    f1: k5,
+                };
+                for theta in [0.0, 0.37, 1.0] {
+                    let at = t + theta * h;
+                    worst_dense = worst_dense.max((d.at(at)[0] - exact(at)).abs());
+                }
+                largest_estimate = largest_estimate.max(error);
+                t += h;
+                x = x1;
+                k1 = k5;
+            }
+            errors.push((x[0] - exact(1.0)).abs());
+            estimates.push(largest_estimate);
+            assert!(worst_dense < 1e-5, "dense output error {worst_dense}");
+        }
+        // Halving h divides the global error by about 2^4 = 16, and the error estimate (the
+        // third-order solution's local error; with atol 1 the plain difference) by 2^4 too.
+        for (e, what, (lo, hi)) in [
+            (&errors, "global error", (13.0, 19.0)),
+            (&estimates, "estimate", (13.0, 19.0)),
+        ] {
+            for w in e.windows(2) {
+                let ratio = w[0] / w[1];
+                assert!(ratio > lo && ratio < hi, "{what} ratio {ratio} from {e:?}");
+            }
         }
     }
 

@@ -8,8 +8,24 @@ use crate::physics::{self, ix, Coefficients, Equilibrium, LinearModel, Params, S
 use crate::trig::Anchor;
 use fmi2_export::{ModelError, StepContext, StepError};
 
-/// The relative tolerance when the importer gives none to fmi2SetupExperiment.
+/// The relative tolerance when the importer gives none to fmi2SetupExperiment (the parameter
+/// `tolerance`): Runge-Kutta 4(3), one step per millisecond, the angles within 1e-9 rad of an
+/// exact solution at every communication step from 1e-5 s to 1 s (tests/test_plant.py).
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// Below this relative tolerance the plant steps with Dormand-Prince 5(4), from it up with
+/// Runge-Kutta 4(3): there the fourth-order pair still takes one step per millisecond, with
+/// five right-hand sides instead of seven (docs/benchmarks.md).
+pub const FIFTH_ORDER_BELOW: f64 = 1e-11;
+
+/// The method for the relative tolerance `rtol`.
+pub fn method_for(rtol: f64) -> ode::Method {
+    if rtol < FIFTH_ORDER_BELOW {
+        ode::Method::DormandPrince54
+    } else {
+        ode::Method::RungeKutta43
+    }
+}
 
 /// Whether an axis rests against one of its mechanical stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -124,6 +140,9 @@ pub struct HeliPlant {
     /// off until `clear_error` rises.
     pub motor_bridge: bool,
     pub t_trip: f64,
+    /// The relative tolerance of the integration when the importer gives none to
+    /// fmi2SetupExperiment.
+    pub tolerance: f64,
     /// Input: a rising edge clears tripped motors.
     pub clear_error: bool,
     bridge: Bridge,
@@ -160,6 +179,7 @@ impl Default for HeliPlant {
             U_S: eq.U_S,
             motor_bridge: false,
             t_trip: 0.01,
+            tolerance: DEFAULT_TOLERANCE,
             clear_error: false,
             bridge: Bridge::default(),
             coefficients: Coefficients::new(&p),
@@ -462,6 +482,7 @@ impl HeliPlant {
         let nominal_R = self.eq.omega_R.abs().max(1.0);
         let nominal_S = self.eq.omega_S.abs().max(1.0);
         let control = ode::Control {
+            method: method_for(rtol),
             rtol,
             atol: [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol],
             h: self.h_next,
@@ -484,7 +505,7 @@ impl HeliPlant {
     }
 
     /// Advances from `t` to `t + h` with the inputs held, at the relative tolerance `rtol`
-    /// (default [`DEFAULT_TOLERANCE`]), telling `events` of each stop contact; on failure
+    /// (default: the parameter `tolerance`), telling `events` of each stop contact; on failure
     /// nothing changes.
     pub fn advance(
         &mut self,
@@ -493,7 +514,7 @@ impl HeliPlant {
         rtol: Option<f64>,
         events: &mut dyn FnMut(&str),
     ) -> Result<(), StepError> {
-        let rtol = rtol.unwrap_or(DEFAULT_TOLERANCE).max(1e-13);
+        let rtol = rtol.unwrap_or(self.tolerance).max(1e-13);
         self.integrate(t, t + h, rtol, events)
     }
 

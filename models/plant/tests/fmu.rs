@@ -17,6 +17,7 @@ const OVERCURRENT: u32 = 70;
 const THETA_R: u32 = 8;
 const PHI_MAXH: u32 = 26;
 const PHISTART_H: u32 = 40;
+const TOLERANCE: u32 = 45;
 const LINEAR: u32 = 90;
 const U_R_EQ: u32 = 80;
 const U_S_EQ: u32 = 81;
@@ -352,10 +353,13 @@ fn thirty_two_instances_on_threads_equal_serial_runs() {
 }
 
 #[test]
-fn the_tolerance_of_setup_experiment_is_honoured() {
+fn the_tolerance_of_setup_experiment_or_else_the_parameter_decides_the_accuracy() {
     // One 1 s communication step, so that the integrator's own steps decide the accuracy.
-    let phi_after = |tolerance: Option<f64>| {
+    let phi_after = |tolerance: Option<f64>, parameter: Option<f64>| {
         let i = Instance::<HeliPlant>::new("tolerance");
+        if let Some(p) = parameter {
+            assert_eq!(i.set_real(&[TOLERANCE], &[p]), OK);
+        }
         assert_eq!(i.setup(tolerance, 0.0, None), OK);
         assert_eq!(i.enter_init(), OK);
         assert_eq!(i.exit_init(), OK);
@@ -363,21 +367,28 @@ fn the_tolerance_of_setup_experiment_is_honoured() {
         assert_eq!(i.do_step(0.0, 1.0), OK);
         i.real(PHI_H)
     };
-    let reference = phi_after(Some(1e-12));
-    let default = phi_after(None); // 1e-10
-    let loose = phi_after(Some(1e-3));
-    assert!(
-        (default - reference).abs() < 1e-9,
-        "{default} vs {reference}"
-    );
+    let reference = phi_after(Some(1e-13), None); // Dormand-Prince 5(4)
+    let default = phi_after(None, None); // 1e-10: Runge-Kutta 4(3)
+    let fifth_order = phi_after(Some(1e-12), None);
+    let loose = phi_after(Some(1e-3), None);
+    for (got, bound) in [(default, 1e-9), (fifth_order, 1e-11)] {
+        assert!((got - reference).abs() < bound, "{got} vs {reference}");
+    }
+    assert_ne!(default, fifth_order);
+    // The parameter stands in for a tolerance fmi2SetupExperiment does not give, and only then.
+    assert_eq!(phi_after(None, Some(1e-12)), fifth_order);
+    assert_eq!(phi_after(Some(1e-10), Some(1e-12)), default);
     assert!(
         (loose - reference).abs() > 1e-7,
         "a loose tolerance must change the result: {loose} vs {reference}"
     );
     assert!(
-        (loose - reference).abs() < 1e-3,
-        "but stay within it: {loose} vs {reference}"
+        (loose - reference).abs() < 5e-3,
+        "but stay within a few times it: {loose} vs {reference}"
     );
+    let i = Instance::<HeliPlant>::new("tolerance 0");
+    assert_eq!(i.set_real(&[TOLERANCE], &[0.0]), ERROR);
+    assert!(i.last_line().contains("tolerance"), "{}", i.last_line());
 }
 
 #[test]
