@@ -2,7 +2,10 @@
 by the harness, by a master written with fmpy's FMU2Slave, by fmpy.ssp and by ecospy, all in
 this one run on this machine; prints the times and the ratios.
 
-    .venv/bin/python scripts/bench.py [ROUNDS]     (after `cargo run --release -p heli -- dist`)
+    .venv/bin/python scripts/bench.py [ROUNDS] [PREVIOUS_DIST]   (after `heli dist`)
+
+With PREVIOUS_DIST (the dist/ folder of an earlier build), the harness also runs the loop with
+those FMUs in every round, and the ratio of the two per round is printed (A/B, interleaved).
 
 The harness and the FMU2Slave master are timed over the same span, from fmi2SetupExperiment to
 fmi2Terminate (the harness prints it as "the run took"); loading the FMUs is left out of both.
@@ -42,6 +45,7 @@ def main():
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import read_ssd
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    previous = Path(sys.argv[2]).resolve() if len(sys.argv) > 2 else None
     out = Path(tempfile.mkdtemp())
     ssp = out / 'task9_2.ssp'
     subprocess.run([HELI, 'ssp', SCENARIO, ssp], check=True, capture_output=True)
@@ -63,6 +67,12 @@ def main():
         return {'harness run (setup to terminate)': took, 'harness process (heli run)': time.perf_counter() - t0}
 
     alone = plant_alone_scenario(out)
+    if previous:
+        earlier = out / 'previous.toml'
+        earlier.write_text(SCENARIO.read_text().replace('"../dist/', f'"{previous}/'))
+
+    def harness_previous():
+        return {'harness run, previous FMUs (setup to terminate)': run_took(earlier)}
 
     def plant_alone():
         return {'harness, plant alone (setup to terminate)': run_took(alone)}
@@ -89,15 +99,18 @@ def main():
         sim.free()
         return {'ecospy (whole)': time.perf_counter() - t0}
 
-    best, ratios = {}, []
+    best, ratios, speedups = {}, [], []
     for k in range(rounds):
         got = {}
         # The slow SSP tools run in every fourth round only; the others in every round.
-        for f in [harness, plant_alone, fmpy_loop] + ([fmpy_ssp, ecospy] if k % 4 == 0 else []):
+        for f in ([harness_previous] if previous else []) + [harness, plant_alone, fmpy_loop] + (
+                [fmpy_ssp, ecospy] if k % 4 == 0 else []):
             got.update(f())
         for name, t in got.items():
             best[name] = min(best.get(name, t), t)
         ratios.append(got['fmpy FMU2Slave master (setup to terminate)'] / got['harness run (setup to terminate)'])
+        if previous:
+            speedups.append(got['harness run, previous FMUs (setup to terminate)'] / got['harness run (setup to terminate)'])
 
     run, proc = best['harness run (setup to terminate)'], best['harness process (heli run)']
     print(f'Task 9.2, 10 s at h = 1 ms, two FMUs; best of {rounds} interleaved rounds '
@@ -107,6 +120,10 @@ def main():
     fm, eco = best['fmpy FMU2Slave master (setup to terminate)'], best['ecospy (whole)']
     print(f'harness vs the FMU2Slave master, same span: {fm / run:.1f} x (best against best); '
           f'per round: median {np.median(ratios):.1f} x, range {min(ratios):.1f}-{max(ratios):.1f} x')
+    if previous:
+        print(f'this build against the previous FMUs ({previous}), same span, per round: median '
+              f'{np.median(speedups):.2f} x, range {min(speedups):.2f}-{max(speedups):.2f} x; best against best '
+              f'{best["harness run, previous FMUs (setup to terminate)"] / run:.2f} x')
     floor = best['harness, plant alone (setup to terminate)']
     print(f'the plant alone (one FMU, its voltages from a table) takes {floor / run * 100:.0f} % of the closed '
           f'loop\'s time; the FMU2Slave master over it: {fm / floor:.1f} x, the most a master of this plant '
