@@ -1,8 +1,8 @@
 //! fmi2DoStep of HeliPlant at h = 1 ms through the C entry point, in free flight and resting
-//! on a stop at the default tolerance (Kutta 3(2)) and in free flight at 1e-10 (Dormand-Prince
-//! 5(4)), next to their peers measured in the same run: three and seven evaluations of the bare
-//! right-hand side (1.1)-(1.7) with libm's sin and cos, the stages of one step of each method
-//! done naively. The ratio is the cost of the FMI layer, error control and events, less what
+//! on a stop at the default tolerance (Runge-Kutta 4(3)) and in free flight at 1e-12
+//! (Dormand-Prince 5(4)) and 1e-6, next to their peers measured in the same run: five and seven
+//! evaluations of the bare right-hand side (1.1)-(1.7) with libm's sin and cos, the stages of
+//! one step of each method done naively; and the set and get of one closed-loop step. The ratio is the cost of the FMI layer, error control and events, less what
 //! the step saves (one libm sincos per step instead of one per stage).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -15,18 +15,13 @@ fn bench(c: &mut Criterion) {
     // Swinging freely near the equilibrium; started over every 0.2 s, before the unstable pitch
     // axis reaches a stop.
     for (name, tolerance) in [
-        ("fmi2DoStep h=1ms, free flight (default)", None),
         (
-            "fmi2DoStep h=1ms, free flight (tolerance 1e-12)",
+            "fmi2DoStep h=1ms, free flight (default 1e-10, Runge-Kutta 4(3))",
+            None,
+        ),
+        (
+            "fmi2DoStep h=1ms, free flight (tolerance 1e-12, Dormand-Prince 5(4))",
             Some(1e-12),
-        ),
-        (
-            "fmi2DoStep h=1ms, free flight (tolerance 1e-11)",
-            Some(1e-11),
-        ),
-        (
-            "fmi2DoStep h=1ms, free flight (tolerance 3e-11)",
-            Some(3e-11),
         ),
         ("fmi2DoStep h=1ms, free flight (tolerance 1e-6)", Some(1e-6)),
     ] {
@@ -88,7 +83,7 @@ fn bench(c: &mut Criterion) {
     let co = Coefficients::new(&p);
     let eq = equilibrium(&p).unwrap();
     let x = [eq.omega_R, 0.17, 0.0, eq.omega_S, 0.0, 0.0];
-    for stages in [3, 5, 7] {
+    for stages in [5, 7] {
         g.bench_function(format!("peer: {stages} x rhs"), |b| {
             b.iter(|| {
                 let mut y = black_box(x);
