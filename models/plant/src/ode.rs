@@ -193,7 +193,7 @@ pub fn step<const N: usize>(
 /// One step of the classical fourth-order method (c = 0, 1/2, 1/2, 1; b = 1/6, 1/3, 1/3, 1/6)
 /// from `x` with `k1 = f(t, x)`, with the third-order solution b^ = (1/6, 1/3, 1/3, 0, 1/6)
 /// embedded through k5 = f(t + h, x1), first same as last: the error estimate is
-/// h (k4 - k5) / 6, of order h^4. The new state, k5 and the weighted RMS norm of the estimate.
+/// h (k4 - k5) / 6, of order h^4, weighted with `atol + rtol*|x|`.
 pub fn rk4_step<const N: usize>(
     f: &mut impl Rhs<N>,
     t: f64,
@@ -202,7 +202,7 @@ pub fn rk4_step<const N: usize>(
     h: f64,
     rtol: f64,
     atol: &[f64; N],
-) -> ([f64; N], [f64; N], f64) {
+) -> Rk4Step<N> {
     let k2 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, k1)]));
     let k3 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, &k2)]));
     let k4 = f.eval(t + h, &stage(x, [(h, &k3)]));
@@ -216,7 +216,15 @@ pub fn rk4_step<const N: usize>(
         let scale = atol[i] + rtol * x[i].abs().max(x1[i].abs());
         sum += (e / scale) * (e / scale);
     }
-    (x1, k5, (sum / N as f64).sqrt())
+    Rk4Step {
+        t,
+        h,
+        x0: *x,
+        k1: *k1,
+        x1,
+        k5,
+        error: (sum / N as f64).sqrt(),
+    }
 }
 
 /// The cubic Hermite interpolant of a step from (t, x0, f0) to (t + h, x1, f1): third order,
@@ -444,12 +452,12 @@ trait Attempt<const N: usize>: Sized {
     ) -> Self;
     fn error(&self) -> f64;
     fn x1(&self) -> &[f64; N];
-    /// The next step's first stage at `x` (after the step, without an event), given `f`
-    /// inside the step.
-    fn next_k1(&self, f: impl FnOnce() -> [f64; N]) -> [f64; N];
+    /// f at the step's end: the next step's first stage (both methods are first same as
+    /// last).
+    fn last_stage(&self) -> &[f64; N];
     type Dense: Continuous<N>;
-    /// The solution inside the step; `f1` is f at the step's end, inside the step.
-    fn dense(&self, f1: impl FnOnce() -> [f64; N]) -> Self::Dense;
+    /// The solution inside the step.
+    fn dense(&self) -> Self::Dense;
     fn next_step_size(h: f64, error: f64) -> f64;
 }
 
@@ -475,11 +483,11 @@ impl<const N: usize> Attempt<N> for Step<N> {
         &self.x1
     }
     #[inline(always)]
-    fn next_k1(&self, _: impl FnOnce() -> [f64; N]) -> [f64; N] {
-        self.k7 // first same as last
+    fn last_stage(&self) -> &[f64; N] {
+        &self.k7
     }
     type Dense = Dense<N>;
-    fn dense(&self, _: impl FnOnce() -> [f64; N]) -> Dense<N> {
+    fn dense(&self) -> Dense<N> {
         Step::dense(self)
     }
     #[inline(always)]
@@ -488,15 +496,33 @@ impl<const N: usize> Attempt<N> for Step<N> {
     }
 }
 
-/// An attempted step of the classical fourth-order method.
-struct Rk4Step<const N: usize> {
-    t: f64,
-    h: f64,
-    x0: [f64; N],
-    k1: [f64; N],
-    x1: [f64; N],
-    k5: [f64; N],
-    error: f64,
+/// One attempted step of the classical fourth-order method from `t` to `t + h`: the new state,
+/// f there (the next step's first stage), the error estimate, and what the dense output needs.
+#[derive(Debug, Clone, Copy)]
+pub struct Rk4Step<const N: usize> {
+    pub t: f64,
+    pub h: f64,
+    pub x0: [f64; N],
+    pub k1: [f64; N],
+    pub x1: [f64; N],
+    /// f(t + h, x1).
+    pub k5: [f64; N],
+    /// The weighted RMS norm of the local error estimate; the step is acceptable if <= 1.
+    pub error: f64,
+}
+
+impl<const N: usize> Rk4Step<N> {
+    /// The cubic Hermite continuous extension; only events need it.
+    pub fn dense(&self) -> Hermite<N> {
+        Hermite {
+            t: self.t,
+            h: self.h,
+            x0: self.x0,
+            x1: self.x1,
+            f0: self.k1,
+            f1: self.k5,
+        }
+    }
 }
 
 impl<const N: usize> Attempt<N> for Rk4Step<N> {
@@ -510,16 +536,7 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
         rtol: f64,
         atol: &[f64; N],
     ) -> Self {
-        let (x1, k5, error) = rk4_step(f, t, x, k1, h, rtol, atol);
-        Rk4Step {
-            t,
-            h,
-            x0: *x,
-            k1: *k1,
-            x1,
-            k5,
-            error,
-        }
+        rk4_step(f, t, x, k1, h, rtol, atol)
     }
     #[inline(always)]
     fn error(&self) -> f64 {
@@ -530,19 +547,12 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
         &self.x1
     }
     #[inline(always)]
-    fn next_k1(&self, _: impl FnOnce() -> [f64; N]) -> [f64; N] {
-        self.k5 // first same as last
+    fn last_stage(&self) -> &[f64; N] {
+        &self.k5
     }
     type Dense = Hermite<N>;
-    fn dense(&self, _: impl FnOnce() -> [f64; N]) -> Hermite<N> {
-        Hermite {
-            t: self.t,
-            h: self.h,
-            x0: self.x0,
-            x1: self.x1,
-            f0: self.k1,
-            f1: self.k5,
-        }
+    fn dense(&self) -> Hermite<N> {
+        Rk4Step::dense(self)
     }
     #[inline(always)]
     fn next_step_size(h: f64, error: f64) -> f64 {
@@ -636,12 +646,11 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
         if !(0..E).any(crosses) {
             x = system.after_step(*s.x1());
             t = t1;
-            let new_local = system.local(&x);
-            k1 = s.next_k1(|| system.derivative(&new_local, &x));
-            local = new_local;
+            k1 = *s.last_stage();
+            local = system.local(&x);
             continue;
         }
-        let dense = s.dense(|| system.derivative(&local, s.x1()));
+        let dense = s.dense();
         let mut first = t1;
         for i in (0..E).filter(|i| crosses(*i)) {
             let g = |time: f64| system.events(&dense.at(time))[i];
@@ -724,15 +733,8 @@ mod tests {
             let mut worst_dense: f64 = 0.0;
             let mut largest_estimate: f64 = 0.0;
             for _ in 0..n {
-                let (x1, k5, error) = rk4_step(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
-                let d = Hermite {
-                    t,
-                    h,
-                    x0: x,
-                    x1,
-                    f0: k1,
-                    f1: k5,
-                };
+                let s = rk4_step(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
+                let (x1, k5, error, d) = (s.x1, s.k5, s.error, s.dense());
                 for theta in [0.0, 0.37, 1.0] {
                     let at = t + theta * h;
                     worst_dense = worst_dense.max((d.at(at)[0] - exact(at)).abs());
