@@ -1,10 +1,13 @@
 """heli lab in a real browser: Debian's chromium, headless, driven by Playwright. The lab's
 Tasks 11-15 on the simulated helicopter: START, Automatic from phi_H = 10 deg, a gain changed
 while flying, an Over Current Error and Clear Error, Record and heli_record.csv, refused input.
-Screenshots go to docs/screenshots/ (the README shows them)."""
+Screenshots go to a temporary folder; with HELI_SCREENSHOTS=docs/screenshots they renew the
+README's."""
 
 import csv
 import io
+import os
+import pathlib
 import re
 import shutil
 import subprocess
@@ -16,7 +19,13 @@ from conftest import HELI, ROOT
 
 sync_api = pytest.importorskip('playwright.sync_api')
 CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
-SHOTS = ROOT / 'docs' / 'screenshots'
+
+
+@pytest.fixture(scope='module')
+def shots(tmp_path_factory):
+    """Where the screenshots go: HELI_SCREENSHOTS if set, else a temporary folder."""
+    folder = os.environ.get('HELI_SCREENSHOTS')
+    return pathlib.Path(folder) if folder else tmp_path_factory.mktemp('screenshots')
 
 
 @pytest.fixture(scope='module')
@@ -77,7 +86,7 @@ def test_the_page_is_the_lab_s_gui_in_the_manual_s_words(page):
     assert not s['running'] and s['mode'] == 'idle'
 
 
-def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page):
+def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page, shots):
     page.click('#page-settings')
     page.fill('#start-angle', '10')
     page.click('#apply-start')
@@ -91,10 +100,10 @@ def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page):
     assert abs(s['now']['phi']) < 1e-3 and abs(s['now']['psi']) < 2e-3, s['now']
     assert s['tripped'] == [False, False]
     assert 0.8 < s['real_time_factor'] < 1.2, s['real_time_factor']
-    page.screenshot(path=str(SHOTS / 'lab-run.png'))
+    page.screenshot(path=str(shots / 'lab-run.png'))
 
 
-def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page):
+def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page, shots):
     k = parameter(page, 'K_phi')
     apply_parameter(page, 'K_phi', str(round(1.2 * k, 6)))
     wait_until(page, lambda s: dict(s['parameters'])['K_phi'] == round(1.2 * k, 6), 5, 'K_phi applied')
@@ -107,11 +116,11 @@ def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(p
     apply_parameter(page, 'alpha_phi', '1.5')
     page.wait_for_function("document.getElementById('message').textContent.includes('alpha_phi')")
     assert parameter(page, 'K_phi') == round(1.2 * k, 6) and parameter(page, 'alpha_phi') < 1
-    page.screenshot(path=str(SHOTS / 'lab-controller.png'))
+    page.screenshot(path=str(shots / 'lab-controller.png'))
     page.click('#page-run')
 
 
-def test_an_overcurrent_shows_over_current_error_until_clear_error(page):
+def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.keyboard.press('Space')  # STOP, as in the lab
     wait_until(page, lambda s: not s['running'] and s['mode'] == 'idle', 5, 'STOP')
     page.click('#start')
@@ -123,7 +132,7 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page):
     s = wait_until(page, lambda s: s['tripped'][0], 5, 'Over Current Error')
     page.keyboard.up('ArrowUp')
     assert page.is_visible('#error-banner') and page.inner_text('#error-banner') == 'Over Current Error'
-    page.screenshot(path=str(SHOTS / 'lab-overcurrent.png'))
+    page.screenshot(path=str(shots / 'lab-overcurrent.png'))
     page.click('#page-settings')
     assert page.inner_text('#motor-r') == 'Over Current Error'
     apply_parameter(page, 'U_FF_phi', '3')
