@@ -10,6 +10,7 @@ use std::process::Command;
 /// One FMU made with `fmi2-export`: the crate of its shared library, that library's name as
 /// cargo writes it (`heli_plant_fmu` for `libheli_plant_fmu.so`, `heli_plant_fmu.dll`), and the
 /// binary that writes its modelDescription.xml and documentation.
+#[derive(Debug, Clone, Copy)]
 pub struct FmuCrate {
     pub package: &'static str,
     pub library: &'static str,
@@ -17,6 +18,37 @@ pub struct FmuCrate {
     pub describe_package: &'static str,
     pub describe: &'static str,
     pub model_identifier: &'static str,
+}
+
+/// The FMUs this repository ships: each a thin cdylib crate under `fmus/` over its model crate
+/// under `models/`, whose describe binary writes modelDescription.xml and the documentation.
+pub const REPOSITORY_FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        package: "heli-plant-fmu",
+        library: "heli_plant_fmu",
+        describe_package: "heli-plant",
+        describe: "heli-plant-describe",
+        model_identifier: "HeliPlant",
+    },
+    FmuCrate {
+        package: "heli-controller-fmu",
+        library: "heli_controller_fmu",
+        describe_package: "heli-controller",
+        describe: "heli-controller-describe",
+        model_identifier: "HeliController",
+    },
+    FmuCrate {
+        package: "heli-signal-fmu",
+        library: "heli_signal_fmu",
+        describe_package: "heli-signal",
+        describe: "heli-signal-describe",
+        model_identifier: "HeliSignal",
+    },
+];
+
+/// The repository's FMU whose modelIdentifier is `id`.
+pub fn repository_fmu(id: &str) -> Option<&'static FmuCrate> {
+    REPOSITORY_FMUS.iter().find(|f| f.model_identifier == id)
 }
 
 fn run(cmd: &mut Command) -> anyhow::Result<()> {

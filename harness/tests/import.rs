@@ -21,13 +21,7 @@ fn test_fmus() -> &'static [PathBuf] {
                 describe: "test-fmu-gain-describe",
                 model_identifier: "Gain",
             },
-            harness::pack::FmuCrate {
-                package: "heli-signal-fmu",
-                library: "heli_signal_fmu",
-                describe_package: "heli-signal",
-                describe: "heli-signal-describe",
-                model_identifier: "HeliSignal",
-            },
+            *harness::pack::repository_fmu("HeliSignal").expect("a repository FMU"),
         ];
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus");

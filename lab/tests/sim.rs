@@ -9,31 +9,8 @@ use std::sync::OnceLock;
 fn fmus() -> &'static (PathBuf, PathBuf) {
     static FMUS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
     FMUS.get_or_init(|| {
-        let fmu = |package, library, describe_package, describe, model_identifier| {
-            harness::pack::FmuCrate {
-                package,
-                library,
-                describe_package,
-                describe,
-                model_identifier,
-            }
-        };
-        let crates = [
-            fmu(
-                "heli-plant-fmu",
-                "heli_plant_fmu",
-                "heli-plant",
-                "heli-plant-describe",
-                "HeliPlant",
-            ),
-            fmu(
-                "heli-controller-fmu",
-                "heli_controller_fmu",
-                "heli-controller",
-                "heli-controller-describe",
-                "HeliController",
-            ),
-        ];
+        let crates = ["HeliPlant", "HeliController"]
+            .map(|id| *harness::pack::repository_fmu(id).expect("a repository FMU"));
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("lab-test-fmus");
         let built =
