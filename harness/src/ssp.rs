@@ -118,7 +118,7 @@ fn signal_components(
     s: &Scenario,
     system: &System,
 ) -> anyhow::Result<(Vec<SignalComponent>, Vec<TableCopy>)> {
-    use crate::scenario::{Interpolation, Signal};
+    use crate::scenario::Signal;
     let mut taken: std::collections::BTreeSet<String> =
         system.members.iter().map(|m| m.name.clone()).collect();
     let (mut components, mut tables) = (Vec::new(), Vec::<TableCopy>::new());
@@ -138,80 +138,41 @@ fn signal_components(
         while !taken.insert(name.clone()) {
             name.push('_');
         }
-        let real = |k: &'static str, x: f64| (k, Given::Real(x));
-        let kind = |k: i32| ("kind", Given::Integer(k));
         let mut source = format!("resources/{SIGNAL_FMU}.fmu");
-        let parameters = match &inp.signal {
-            Signal::Constant { value } => vec![kind(0), real("value", *value)],
-            Signal::Step {
-                time,
-                before,
-                after,
-            } => vec![
-                kind(1),
-                real("step_time", *time),
-                real("before", *before),
-                real("after", *after),
-            ],
-            Signal::Ramp {
-                start,
-                end,
-                from,
-                to,
-            } => vec![
-                kind(2),
-                real("ramp_start", *start),
-                real("ramp_end", *end),
-                real("ramp_from", *from),
-                real("ramp_to", *to),
-            ],
-            Signal::Sine {
-                amplitude,
-                frequency,
-                phase,
-                offset,
-            } => vec![
-                kind(3),
-                real("amplitude", *amplitude),
-                real("frequency", *frequency),
-                real("phase", *phase),
-                real("offset", *offset),
-            ],
-            Signal::Table {
-                path,
-                time,
-                column,
-                interpolation,
-            } => {
-                let file = s.resolve(path);
-                let n = match tables.iter().position(|(_, f)| *f == file) {
-                    Some(n) => n,
-                    None => {
-                        tables.push((
-                            format!("resources/{SIGNAL_FMU}_table{}.fmu", tables.len() + 1),
-                            file.clone(),
-                        ));
-                        tables.len() - 1
-                    }
-                };
-                source = tables[n].0.clone();
-                let index = |c: &str| {
-                    column_index(&file, c)
-                        .map_err(|e| anyhow!("input {} (-> {}): {e}", i + 1, inp.to))
-                };
-                let mut parameters = vec![
-                    kind(4),
-                    ("table_time_column", Given::Integer(index(time)? as i32)),
-                    ("table_column", Given::Integer(index(column)? as i32)),
-                ];
-                // Only when true: fmpy.ssp (0.3.32) sets a Boolean parameter to true whatever
-                // its value's text, and the FMU's default is false.
-                if *interpolation == Interpolation::Hold {
-                    parameters.push(("hold", Given::Boolean(true)));
+        let mut columns = (0, 0);
+        if let Signal::Table {
+            path, time, column, ..
+        } = &inp.signal
+        {
+            let file = s.resolve(path);
+            let n = match tables.iter().position(|(_, f)| *f == file) {
+                Some(n) => n,
+                None => {
+                    tables.push((
+                        format!("resources/{SIGNAL_FMU}_table{}.fmu", tables.len() + 1),
+                        file.clone(),
+                    ));
+                    tables.len() - 1
                 }
-                parameters
-            }
-        };
+            };
+            source = tables[n].0.clone();
+            let index = |c: &str| {
+                column_index(&file, c).map_err(|e| anyhow!("input {} (-> {}): {e}", i + 1, inp.to))
+            };
+            columns = (index(time)? as i32, index(column)? as i32);
+        }
+        let shape = crate::signal::shape_of(&inp.signal, &s.dir, false)?;
+        let parameters = heli_signal::parameters(&shape, columns)
+            .into_iter()
+            .map(|(name, p)| {
+                let given = match p {
+                    heli_signal::Parameter::Real(x) => Given::Real(x),
+                    heli_signal::Parameter::Integer(k) => Given::Integer(k),
+                    heli_signal::Parameter::Boolean(b) => Given::Boolean(b),
+                };
+                (name, given)
+            })
+            .collect();
         components.push(SignalComponent {
             name,
             source,

@@ -9,4 +9,4 @@ pub mod source;
 pub mod variables;
 
 pub use shape::{read_table, Column, Shape};
-pub use source::HeliSignal;
+pub use source::{parameters, HeliSignal, Parameter};

@@ -14,6 +14,70 @@ pub const TABLE: i32 = 4;
 /// The table of a table signal, in the FMU's resources folder.
 pub const TABLE_FILE: &str = "table.csv";
 
+/// A value of one of HeliSignal's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Parameter {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// HeliSignal's parameters, by name, that make it produce `shape`. A table's rows are the
+/// resources' file, so for a table its columns in that file are given, and the rows of `shape`
+/// are not used. A Boolean is given only where it is true: its default is false, and fmpy.ssp
+/// (0.3.32) reads any Boolean parameter's text as true.
+pub fn parameters(shape: &Shape, table_columns: (i32, i32)) -> Vec<(&'static str, Parameter)> {
+    use Parameter::{Integer, Real};
+    match *shape {
+        Shape::Constant { value } => vec![("kind", Integer(CONSTANT)), ("value", Real(value))],
+        Shape::Step {
+            time,
+            before,
+            after,
+        } => vec![
+            ("kind", Integer(STEP)),
+            ("step_time", Real(time)),
+            ("before", Real(before)),
+            ("after", Real(after)),
+        ],
+        Shape::Ramp {
+            start,
+            end,
+            from,
+            to,
+        } => vec![
+            ("kind", Integer(RAMP)),
+            ("ramp_start", Real(start)),
+            ("ramp_end", Real(end)),
+            ("ramp_from", Real(from)),
+            ("ramp_to", Real(to)),
+        ],
+        Shape::Sine {
+            amplitude,
+            frequency,
+            phase,
+            offset,
+        } => vec![
+            ("kind", Integer(SINE)),
+            ("amplitude", Real(amplitude)),
+            ("frequency", Real(frequency)),
+            ("phase", Real(phase)),
+            ("offset", Real(offset)),
+        ],
+        Shape::Table { hold, .. } => {
+            let mut p = vec![
+                ("kind", Integer(TABLE)),
+                ("table_time_column", Integer(table_columns.0)),
+                ("table_column", Integer(table_columns.1)),
+            ];
+            if hold {
+                p.push(("hold", Parameter::Boolean(true)));
+            }
+            p
+        }
+    }
+}
+
 /// A signal source; the parameters of the kinds it is not are unused.
 #[derive(Debug, Clone)]
 pub struct HeliSignal {

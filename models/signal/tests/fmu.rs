@@ -91,3 +91,81 @@ fn a_table_without_a_resources_folder_or_an_unknown_kind_is_refused_with_the_rea
     assert_eq!(s.set_integer(&[KIND], &[7]), ERROR);
     assert!(s.last_line().contains("kind"), "{}", s.last_line());
 }
+
+/// Sets `parameters` (by name, from the variable table) on `s`.
+fn set_parameters(s: &Instance<HeliSignal>, parameters: &[(&str, heli_signal::Parameter)]) {
+    use fmi2_export::Model;
+    for (name, p) in parameters {
+        let vr = HeliSignal::variables()
+            .iter()
+            .find(|v| v.name == *name)
+            .unwrap_or_else(|| panic!("HeliSignal has no parameter {name}"))
+            .value_reference;
+        let status = match *p {
+            heli_signal::Parameter::Real(x) => s.set_real(&[vr], &[x]),
+            heli_signal::Parameter::Integer(k) => s.set_integer(&[vr], &[k]),
+            heli_signal::Parameter::Boolean(b) => s.set_boolean(&[vr], &[b]),
+        };
+        assert_eq!(status, OK, "{name}: {}", s.last_line());
+    }
+}
+
+#[test]
+fn the_parameters_of_a_shape_make_the_fmu_produce_that_shape() {
+    use heli_signal::Shape;
+    let shapes = [
+        Shape::Constant { value: -2.5 },
+        Shape::Step {
+            time: 0.3,
+            before: 1.0,
+            after: -4.0,
+        },
+        Shape::Ramp {
+            start: 0.2,
+            end: 0.7,
+            from: 3.0,
+            to: 5.0,
+        },
+        Shape::Sine {
+            amplitude: 2.0,
+            frequency: 1.5,
+            phase: 0.4,
+            offset: -1.0,
+        },
+    ];
+    for (k, shape) in shapes.iter().enumerate() {
+        let s = Instance::<HeliSignal>::new(&format!("shape{k}"));
+        set_parameters(&s, &heli_signal::parameters(shape, (0, 1)));
+        let y = run(&s, 0.1, 10, false);
+        let want: Vec<f64> = (0..=10).map(|i| shape.at(i as f64 * 0.1)).collect();
+        assert_eq!(y, want, "{shape:?}");
+    }
+    // A table's: its columns, and hold only when true.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("table.csv"), "t,a,b\n0,0,5\n1,10,6\n").unwrap();
+    let uri = format!("file://{}", dir.path().display());
+    for hold in [false, true] {
+        let table = Shape::Table {
+            times: vec![],
+            values: vec![],
+            hold,
+        };
+        let parameters = heli_signal::parameters(&table, (0, 2));
+        assert_eq!(parameters.iter().any(|(n, _)| *n == "hold"), hold);
+        let s = instantiate_at::<HeliSignal>(
+            &format!("table{hold}"),
+            &fmi2_export::guid::<HeliSignal>(),
+            fmi2Type_fmi2CoSimulation,
+            false,
+            Some(&uri),
+        )
+        .unwrap();
+        set_parameters(&s, &parameters);
+        let want = if hold {
+            [5.0, 5.0, 6.0]
+        } else {
+            [5.0, 5.5, 6.0]
+        };
+        assert_eq!(run(&s, 0.5, 2, false), want);
+    }
+}
