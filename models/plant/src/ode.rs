@@ -126,6 +126,24 @@ impl<const N: usize, F: FnMut(f64, &[f64; N]) -> [f64; N]> Rhs<N> for F {
     }
 }
 
+/// The RMS norm of a step's error estimate `e(i)` per component, each weighted with
+/// `atol + rtol*|x|` (the larger of the step's two ends): the step is acceptable if <= 1.
+#[inline(always)]
+fn weighted_rms<const N: usize>(
+    x0: &[f64; N],
+    x1: &[f64; N],
+    rtol: f64,
+    atol: &[f64; N],
+    e: impl Fn(usize) -> f64,
+) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        let scaled = e(i) / (atol[i] + rtol * x0[i].abs().max(x1[i].abs()));
+        sum += scaled * scaled;
+    }
+    (sum / N as f64).sqrt()
+}
+
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
 pub fn step<const N: usize>(
     f: &mut impl Rhs<N>,
@@ -172,13 +190,9 @@ pub fn step<const N: usize>(
         x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
     });
     let k7 = f.eval(t + h, &x1);
-    let mut sum = 0.0;
-    for i in 0..N {
-        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        let scale = atol[i] + rtol * x[i].abs().max(x1[i].abs());
-        sum += (e / scale) * (e / scale);
-    }
-    let error = (sum / N as f64).sqrt();
+    let error = weighted_rms(x, &x1, rtol, atol, |i| {
+        h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+    });
     Step {
         t,
         h,
@@ -210,12 +224,7 @@ pub fn rk4_step<const N: usize>(
         x[i] + h * ((k1[i] + k4[i]) * (1.0 / 6.0) + (k2[i] + k3[i]) * (1.0 / 3.0))
     });
     let k5 = f.eval(t + h, &x1);
-    let mut sum = 0.0;
-    for i in 0..N {
-        let e = h * (1.0 / 6.0) * (k4[i] - k5[i]);
-        let scale = atol[i] + rtol * x[i].abs().max(x1[i].abs());
-        sum += (e / scale) * (e / scale);
-    }
+    let error = weighted_rms(x, &x1, rtol, atol, |i| h * (1.0 / 6.0) * (k4[i] - k5[i]));
     Rk4Step {
         t,
         h,
@@ -223,7 +232,7 @@ pub fn rk4_step<const N: usize>(
         k1: *k1,
         x1,
         k5,
-        error: (sum / N as f64).sqrt(),
+        error,
     }
 }
 
