@@ -220,18 +220,13 @@ fn stub_fmu(dir: &Path, to: &Path, do_step: &str) {
          void* fmi2Instantiate(void) { return (void*)(intptr_t)1; }\n\
          void fmi2FreeInstance(void* c) { (void)c; }\n",
     );
-    for f in [
-        "fmi2SetupExperiment",
-        "fmi2EnterInitializationMode",
-        "fmi2ExitInitializationMode",
-        "fmi2Terminate",
-        "fmi2GetReal",
-        "fmi2SetReal",
-        "fmi2GetInteger",
-        "fmi2SetInteger",
-        "fmi2GetBoolean",
-        "fmi2SetBoolean",
-    ] {
+    let defined = [
+        "fmi2GetVersion",
+        "fmi2Instantiate",
+        "fmi2FreeInstance",
+        "fmi2DoStep",
+    ];
+    for f in harness::fmu::required_functions().filter(|f| !defined.contains(f)) {
         src += &format!("int {f}(void) {{ return 0; }}\n");
     }
     src += &format!("int fmi2DoStep(void) {{ {do_step} return 0; }}\n");

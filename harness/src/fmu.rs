@@ -37,6 +37,11 @@ required!(
     fmi2GetVersion,
 );
 
+/// The names of the functions a co-simulation master calls: an FMU's binary must have them all.
+pub fn required_functions() -> impl Iterator<Item = &'static str> {
+    REQUIRED.iter().map(|(name, _)| *name)
+}
+
 /// The FMI call in progress on this thread, so that a supervisor can say which FMU and which
 /// call died. It is read from a signal handler on the thread that faulted, so it is kept in
 /// plain thread-local cells (const-initialized, no destructor: no lazy registration): where

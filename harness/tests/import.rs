@@ -60,6 +60,13 @@ const HEAD: &str = "stop = 1.0\nstep = 0.1\n";
 
 /// A shared library compiled from C `source`, in which every function name in `stubs` returns
 /// `status` (the rest of an FMU's functions a test writes itself); its bytes.
+/// The functions a master needs, but `defined` (which the C source defines itself).
+fn required_except(defined: &[&str]) -> Vec<&'static str> {
+    harness::fmu::required_functions()
+        .filter(|f| !defined.contains(f))
+        .collect()
+}
+
 fn c_library(dir: &Path, source: &str, stubs: &[&str], status: i32) -> Vec<u8> {
     let mut src = String::from(source);
     for f in stubs {
@@ -797,21 +804,7 @@ fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
     let lib = c_library(
         dir.path(),
         "#include <stddef.h>\nconst char* fmi2GetVersion(void) { return NULL; }\n",
-        &[
-            "fmi2Instantiate",
-            "fmi2FreeInstance",
-            "fmi2SetupExperiment",
-            "fmi2EnterInitializationMode",
-            "fmi2ExitInitializationMode",
-            "fmi2Terminate",
-            "fmi2GetReal",
-            "fmi2SetReal",
-            "fmi2GetInteger",
-            "fmi2SetInteger",
-            "fmi2GetBoolean",
-            "fmi2SetBoolean",
-            "fmi2DoStep",
-        ],
+        &required_except(&["fmi2GetVersion"]),
         3,
     );
     let fmu = rewritten(
@@ -881,19 +874,7 @@ fn strings_travel_as_parameters_connections_and_records() {
            return 0; }\n\
          int fmi2SetString(void* c, const unsigned* vr, size_t n, const char** v) {\n\
            if (n > 0) { strncpy(text, v[0], 255); } return 0; }\n",
-        &[
-            "fmi2SetupExperiment",
-            "fmi2EnterInitializationMode",
-            "fmi2ExitInitializationMode",
-            "fmi2Terminate",
-            "fmi2GetReal",
-            "fmi2SetReal",
-            "fmi2GetInteger",
-            "fmi2SetInteger",
-            "fmi2GetBoolean",
-            "fmi2SetBoolean",
-            "fmi2DoStep",
-        ],
+        &required_except(&["fmi2GetVersion", "fmi2Instantiate", "fmi2FreeInstance"]),
         0,
     );
     let xml = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
