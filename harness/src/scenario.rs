@@ -365,6 +365,21 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// Gives `value` to the parameter "instance.parameter" `name`, replacing the scenario's
+    /// own value if it has one.
+    pub fn set_parameter(&mut self, name: &str, value: Value) -> anyhow::Result<()> {
+        let (instance, parameter) = split_name(name)?;
+        let spec = self
+            .fmus
+            .iter_mut()
+            .find(|f| f.name == instance)
+            .ok_or_else(|| anyhow!("\"{name}\": the scenario has no instance \"{instance}\""))?;
+        spec.parameters.insert(parameter.to_string(), value);
+        Ok(())
+    }
+}
+
 /// Splits "instance.variable" at the first '.'.
 pub fn split_name(full: &str) -> anyhow::Result<(&str, &str)> {
     full.split_once('.')

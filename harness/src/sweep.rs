@@ -313,23 +313,11 @@ pub fn plan(sweep: &SweepFile, base: impl Fn(&str) -> anyhow::Result<f64>) -> an
 }
 
 /// "instance.parameter" split at its first dot.
-fn split(name: &str) -> anyhow::Result<(&str, &str)> {
-    name.split_once('.')
-        .ok_or_else(|| anyhow!("\"{name}\" is not instance.parameter"))
-}
-
 /// The scenario of one run: `base` with the run's values.
 pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow::Result<Scenario> {
     let mut s = base.clone();
     for (name, value) in names.iter().zip(values) {
-        let (instance, parameter) = split(name)?;
-        let spec = s
-            .fmus
-            .iter_mut()
-            .find(|f| f.name == instance)
-            .ok_or_else(|| anyhow!("\"{name}\": there is no instance \"{instance}\""))?;
-        spec.parameters
-            .insert(parameter.to_string(), Value::Float(*value));
+        s.set_parameter(name, Value::Float(*value))?;
     }
     Ok(s)
 }
@@ -339,7 +327,8 @@ pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow:
 pub fn plan_for(sweep: &SweepFile, base: &Scenario) -> anyhow::Result<Plan> {
     let probe = System::build(base, false)?;
     plan(sweep, |name| {
-        let (instance, parameter) = split(name).map_err(|e| anyhow!("[[vary]] {e}"))?;
+        let (instance, parameter) =
+            crate::scenario::split_name(name).map_err(|e| anyhow!("[[vary]] {e}"))?;
         let member = probe
             .members
             .iter()

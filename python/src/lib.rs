@@ -3,7 +3,7 @@
 //! Every error is a `heli.HeliError` with the message `heli` would print; the runs release the
 //! GIL.
 use harness::master::{End, System};
-use harness::scenario::{split_name, Scenario, Value};
+use harness::scenario::{Scenario, Value};
 use harness::sweep::{self, Cell};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -45,23 +45,12 @@ fn value(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
 fn with_parameters(mut s: Scenario, parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
     for (k, v) in parameters.into_iter().flat_map(|d| d.iter()) {
         let name: String = k.extract().map_err(|_| {
-            HeliError::new_err(format!(
-                "parameter name {}: not a str",
-                k.repr().map(|r| r.to_string()).unwrap_or_default()
-            ))
+            let shown = k.repr().map(|r| r.to_string()).unwrap_or_default();
+            HeliError::new_err(format!("parameter name {shown}: not a str"))
         })?;
-        let (instance, parameter) = split_name(&name).map_err(error)?;
         let value = value(&name, &v)?;
-        let spec = s
-            .fmus
-            .iter_mut()
-            .find(|f| f.name == instance)
-            .ok_or_else(|| {
-                HeliError::new_err(format!(
-                    "parameter \"{name}\": the scenario has no instance \"{instance}\""
-                ))
-            })?;
-        spec.parameters.insert(parameter.to_string(), value);
+        s.set_parameter(&name, value)
+            .map_err(|e| HeliError::new_err(format!("parameter {e:#}")))?;
     }
     Ok(s)
 }
