@@ -58,6 +58,8 @@ impl Default for Budget {
 /// An extracted FMU in a private temporary folder, removed when this is dropped.
 pub struct Extracted {
     pub dir: tempfile::TempDir,
+    /// The names of all the archive's entries, extracted or not.
+    pub entries: Vec<String>,
 }
 
 impl Extracted {
@@ -106,6 +108,29 @@ fn directory_entries(fmu: &Path) -> Option<u64> {
 
 /// Extracts `fmu` into a new private folder after checking every entry, within `budget`.
 pub fn extract(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Extracted> {
+    extract_matching(fmu, budget, |_| true)
+}
+
+/// What an importer of an FMU on `platform` (e.g. "linux64") needs of it: its description, its
+/// binaries for that platform and its resources. Documentation, sources and the other
+/// platforms' binaries (most of a multi-platform FMU's bytes) stay in the archive.
+pub fn needed_on(platform: &str) -> impl Fn(&str) -> bool + '_ {
+    move |name| {
+        name == "modelDescription.xml"
+            || name.starts_with("resources/")
+            || name
+                .strip_prefix("binaries/")
+                .and_then(|rest| rest.strip_prefix(platform))
+                .is_some_and(|rest| rest.starts_with('/'))
+    }
+}
+
+/// [`extract`], writing only the entries `wanted` names (every entry is checked all the same).
+pub fn extract_matching(
+    fmu: &Path,
+    budget: &mut Budget,
+    wanted: impl Fn(&str) -> bool,
+) -> anyhow::Result<Extracted> {
     let limits = budget.limits;
     let file = fs::File::open(fmu).map_err(|e| bad(fmu, format!("cannot open: {e}")))?;
     let mut zip =
@@ -198,6 +223,12 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Extracted> {
         .tempdir()
         .map_err(|e| anyhow!("cannot create a temporary folder: {e}"))?;
     for i in 0..zip.len() {
+        let name = zip
+            .name_for_index(i)
+            .ok_or_else(|| bad(fmu, format!("entry {i} is unreadable")))?;
+        if !wanted(name) {
+            continue;
+        }
         let mut e = zip
             .by_index(i)
             .map_err(|e| bad(fmu, format!("entry {i} is unreadable: {e}")))?;
@@ -229,5 +260,8 @@ pub fn extract(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Extracted> {
         }
         budget.written += copied;
     }
-    Ok(Extracted { dir })
+    Ok(Extracted {
+        dir,
+        entries: names.into_iter().collect(),
+    })
 }

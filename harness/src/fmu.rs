@@ -129,7 +129,7 @@ impl Fmu {
     pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
         // The log is where the warnings below go.
         fmu_log::install();
-        let extracted = archive::extract(path, budget)?;
+        let extracted = archive::extract_matching(path, budget, archive::needed_on("linux64"))?;
         let xml_path = extracted.path().join("modelDescription.xml");
         if let Ok(meta) = std::fs::metadata(&xml_path) {
             if meta.len() > MAX_DESCRIPTION {
@@ -191,13 +191,14 @@ impl Fmu {
             .join("linux64")
             .join(format!("{}.so", cs.model_identifier));
         if !binary.is_file() {
-            let found: Vec<String> = std::fs::read_dir(extracted.path().join("binaries"))
-                .map(|d| {
-                    d.filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect()
-                })
-                .unwrap_or_default();
+            let mut found: Vec<&str> = extracted
+                .entries
+                .iter()
+                .filter_map(|e| e.strip_prefix("binaries/")?.split('/').next())
+                .filter(|platform| !platform.is_empty())
+                .collect();
+            found.sort_unstable();
+            found.dedup();
             return Err(anyhow!(
                 "{}: no binary binaries/linux64/{}.so (platforms in the archive: {})",
                 path.display(),

@@ -449,6 +449,20 @@ fn broken_archives_are_refused_with_a_reason() {
     );
     let e = Fmu::open(no_bin.path()).err().unwrap().to_string();
     assert!(e.contains("no binary binaries/linux64/Gain.so"), "{e}");
+    assert!(e.contains("(platforms in the archive: none)"), "{e}");
+    // The platforms it has are named, though they are not extracted.
+    let other = rewritten(
+        |n, b| {
+            let n = n.replace("binaries/linux64/", "binaries/win64/");
+            keep(&n, b)
+        },
+        &[("binaries/darwin64/Gain.dylib", b"x")],
+    );
+    let e = Fmu::open(other.path()).err().unwrap().to_string();
+    assert!(
+        e.contains("(platforms in the archive: darwin64, win64)"),
+        "{e}"
+    );
     // A modelIdentifier that would name a binary outside the archive.
     for id in ["../../../../tmp/x", "/usr/lib/x", "a.b", "9lives", ""] {
         let sneaky = rewritten(
@@ -609,6 +623,66 @@ fn the_extraction_folder_is_removed() {
     assert!(dir.join("modelDescription.xml").is_file());
     drop(x);
     assert!(!dir.exists());
+}
+
+#[test]
+fn an_importer_extracts_only_the_description_its_platforms_binaries_and_the_resources() {
+    let fmu = rewritten(
+        keep,
+        &[
+            ("resources/data/table.txt", b"1 2"),
+            ("binaries/win64/Gain.dll", &[0u8; 4096]),
+            ("binaries/linux64extra/Gain.so", b"not this"),
+            ("documentation/notes.html", b"<html/>"),
+            ("sources/gain.c", b"int x;"),
+        ],
+    );
+    let mut budget = Budget::default();
+    let x =
+        archive::extract_matching(fmu.path(), &mut budget, archive::needed_on("linux64")).unwrap();
+    let mut files: Vec<String> = walk(x.path())
+        .iter()
+        .map(|p| p.strip_prefix(x.path()).unwrap().display().to_string())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "binaries/linux64/Gain.so",
+            "modelDescription.xml",
+            "resources/data/table.txt"
+        ]
+    );
+    let written: u64 = walk(x.path())
+        .iter()
+        .map(|p| std::fs::metadata(p).unwrap().len())
+        .sum();
+    assert_eq!(
+        budget.written(),
+        written,
+        "the budget counts what is written"
+    );
+    // The entries left in the archive are still checked: one pointing outside refuses it.
+    let outside = rewritten(keep, &[("../evil.txt", b"x")]);
+    let e = archive::extract_matching(outside.path(), &mut budget, archive::needed_on("linux64"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("points outside the extraction folder"), "{e}");
+}
+
+/// The files below `dir`, recursively.
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
 }
 
 #[test]
