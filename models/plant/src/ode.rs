@@ -300,7 +300,10 @@ pub fn next_step_size_4(h: f64, error: f64) -> f64 {
 }
 
 /// The first time in `[t0, t1]` where `g` changes sign from `g0 = g(t0)` to `g1 = g(t1)`,
-/// by the Illinois variant of regula falsi, to within `tol` in time.
+/// by the Illinois variant of regula falsi, to within `tol` in time. The time returned is on
+/// the side `g` has crossed to, where it has `g1`'s sign, never where it is still 0: the
+/// system's event handling there must see the change (an axis at rest on a stop leaves it
+/// when its torque has turned, not where it is exactly 0).
 pub fn locate_root(
     mut g: impl FnMut(f64) -> f64,
     t0: f64,
@@ -309,6 +312,15 @@ pub fn locate_root(
     g1: f64,
     tol: f64,
 ) -> f64 {
+    let crossed = |v: f64| {
+        if g1 > 0.0 {
+            v > 0.0
+        } else if g1 < 0.0 {
+            v < 0.0
+        } else {
+            v == 0.0
+        }
+    };
     let (mut a, mut b, mut ga, mut gb) = (t0, t1, g0, g1);
     let mut side = 0;
     for _ in 0..200 {
@@ -320,26 +332,22 @@ pub fn locate_root(
             m = 0.5 * (a + b);
         }
         let gm = g(m);
-        if gm == 0.0 {
-            return m;
-        }
-        if (gm > 0.0) == (ga > 0.0) {
-            a = m;
-            ga = gm;
-            if side == -1 {
-                gb *= 0.5;
-            }
-            side = -1;
-        } else {
+        if crossed(gm) {
             b = m;
             gb = gm;
             if side == 1 {
                 ga *= 0.5;
             }
             side = 1;
+        } else {
+            a = m;
+            ga = gm;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
         }
     }
-    // The right end: g has certainly crossed there.
     b
 }
 
@@ -774,5 +782,18 @@ mod tests {
     fn root_of_a_cosine() {
         let t = locate_root(|t| t.cos(), 1.0, 2.0, 1f64.cos(), 2f64.cos(), 1e-14);
         assert!((t - std::f64::consts::FRAC_PI_2).abs() < 1e-13);
+    }
+
+    #[test]
+    fn a_root_is_located_where_the_function_has_crossed_even_where_it_is_exactly_zero() {
+        // Regula falsi's first point is the root itself, where g is exactly 0 (and -0).
+        for (g, expected) in [
+            (&(|t: f64| t - 0.5) as &dyn Fn(f64) -> f64, 1.0),
+            (&|t: f64| 0.5 - t, -1.0),
+        ] {
+            let t = locate_root(g, 0.0, 1.0, g(0.0), g(1.0), 1e-14);
+            assert!(t > 0.5 && t - 0.5 <= 1e-14, "{t}");
+            assert_eq!(g(t).signum(), expected, "g({t}) = {}", g(t));
+        }
     }
 }

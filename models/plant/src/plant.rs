@@ -767,3 +767,53 @@ impl fmi2_export::Model for HeliPlant {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::Model;
+
+    /// The plant stepped 3 s at 1 ms under voltages that change every step and push phi_H onto
+    /// its stops and off again: the states and contact modes after each doStep.
+    fn run(tolerance: f64) -> (Vec<State>, Vec<[Contact; 2]>) {
+        let mut plant = HeliPlant {
+            tolerance,
+            ..HeliPlant::default()
+        };
+        plant.update().unwrap();
+        plant.start(0.0);
+        let (eq_r, eq_s) = (plant.eq.U_R, plant.eq.U_S);
+        let (mut states, mut contacts) = (Vec::new(), Vec::new());
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            plant.U_R = eq_r - 6.0 * (3.0 * t).sin();
+            plant.U_S = eq_s + 3.0 * (7.0 * t).cos();
+            let mut ctx = StepContext {
+                tolerance: None,
+                events: &mut |_| {},
+            };
+            plant.do_step(t, 1e-3, &mut ctx).unwrap();
+            states.push(plant.state());
+            contacts.push(plant.contacts());
+        }
+        (states, contacts)
+    }
+
+    #[test]
+    fn an_axis_at_rest_on_its_stop_leaves_it_when_its_torque_turns_with_either_method() {
+        // With Dormand-Prince the located root of the torque was exactly 0 here, where the
+        // axis does not leave, and the sign change was lost for good.
+        for tolerance in [DEFAULT_TOLERANCE, 1e-12] {
+            let (_, contacts) = run(tolerance);
+            let k = contacts
+                .iter()
+                .position(|c| c[0] == Contact::AtMax)
+                .unwrap();
+            let left = k + contacts[k..]
+                .iter()
+                .position(|c| c[0] == Contact::Free)
+                .unwrap();
+            assert_eq!((k, left), (803, 1450), "tolerance {tolerance}");
+        }
+    }
+}
