@@ -45,6 +45,51 @@ fn bench(c: &mut Criterion) {
                 t += 1e-3;
             })
         });
+        // As in a closed loop: new voltages before every step (the set is measured below).
+        start(&i);
+        let mut t = 0.0;
+        g.bench_function(format!("{name}, with fmi2SetReal of new voltages"), |b| {
+            b.iter(|| {
+                if t >= 0.2 {
+                    start(&i);
+                    t = 0.0;
+                }
+                let u = [7.033 + t, 4.343 - t];
+                assert_eq!(i.set_real(&[50, 51], black_box(&u)), 0);
+                assert_eq!(i.do_step(black_box(t), 1e-3), 0);
+                t += 1e-3;
+            })
+        });
+    }
+    // The same step without the FMI layer: the model's own do_step, as the layer calls it.
+    {
+        use fmi2_export::{Model, StepContext};
+        let start = || {
+            let mut m = HeliPlant::default();
+            m.phistart_H = 0.17;
+            m.update().unwrap();
+            m.start(0.0);
+            m
+        };
+        let mut m = start();
+        let mut t = 0.0;
+        g.bench_function(
+            "HeliPlant::do_step h=1ms, free flight (default), no FMI layer",
+            |b| {
+                b.iter(|| {
+                    if t >= 0.2 {
+                        m = start();
+                        t = 0.0;
+                    }
+                    let mut ctx = StepContext {
+                        tolerance: None,
+                        events: &mut |_| {},
+                    };
+                    m.do_step(black_box(t), 1e-3, &mut ctx).unwrap();
+                    t += 1e-3;
+                })
+            },
+        );
     }
     // Resting on the lower stop of phi_H (the rotors off): the contact mode's event functions
     // need the torques.
@@ -83,7 +128,7 @@ fn bench(c: &mut Criterion) {
     let co = Coefficients::new(&p);
     let eq = equilibrium(&p).unwrap();
     let x = [eq.omega_R, 0.17, 0.0, eq.omega_S, 0.0, 0.0];
-    for stages in [5, 7] {
+    for stages in [4, 5, 7] {
         g.bench_function(format!("peer: {stages} x rhs"), |b| {
             b.iter(|| {
                 let mut y = black_box(x);

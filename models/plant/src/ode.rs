@@ -397,6 +397,9 @@ pub struct Integrated<const N: usize, L> {
     pub h_next: f64,
     /// The precomputation at `x`.
     pub local: L,
+    /// The derivative at `x` in the mode the integration ended in: the first stage of a next
+    /// call with the same inputs.
+    pub derivative: [f64; N],
 }
 
 /// Why [`integrate`] gave up; the system's state is then to be left as it was.
@@ -579,39 +582,48 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
 
 /// Integrates `system` from `x` at `t0` to `t_end` with steps of `control.method`, locating
 /// each event on the step's continuous extension and letting the system handle it there.
-/// `local` is the system's precomputation at `x` (a caller may have it from the previous
-/// call).
+/// `local` is the system's precomputation at `x`, and `derivative` the derivative there if the
+/// caller has it (both may come from the previous call: its [`Integrated`]).
 pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
     system: &mut S,
     t0: f64,
     t_end: f64,
-    x: [f64; N],
-    local: S::Local,
+    start: Start<N, S::Local>,
     control: &Control<N>,
 ) -> Result<Integrated<N, S::Local>, Failure<N>> {
     match control.method {
         Method::DormandPrince54 => {
-            integrate_with::<Step<N>, S, N, E>(system, t0, t_end, x, local, control)
+            integrate_with::<Step<N>, S, N, E>(system, t0, t_end, start, control)
         }
         Method::RungeKutta43 => {
-            integrate_with::<Rk4Step<N>, S, N, E>(system, t0, t_end, x, local, control)
+            integrate_with::<Rk4Step<N>, S, N, E>(system, t0, t_end, start, control)
         }
     }
+}
+
+/// Where [`integrate`] starts: the state, the system's precomputation there, and the
+/// derivative there if the caller knows it.
+pub struct Start<const N: usize, L> {
+    pub x: [f64; N],
+    pub local: L,
+    pub derivative: Option<[f64; N]>,
 }
 
 fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize>(
     system: &mut S,
     t0: f64,
     t_end: f64,
-    x: [f64; N],
-    local: S::Local,
+    start: Start<N, S::Local>,
     control: &Control<N>,
 ) -> Result<Integrated<N, S::Local>, Failure<N>> {
     let (rtol, atol) = (control.rtol, &control.atol);
-    let mut x = x;
+    let Start {
+        mut x,
+        mut local,
+        derivative,
+    } = start;
     let mut t = t0;
-    let mut local = local;
-    let mut k1 = system.derivative(&local, &x);
+    let mut k1 = derivative.unwrap_or_else(|| system.derivative(&local, &x));
     let mut h_proposed = control.h;
     let (mut n_steps, mut n_events) = (0u32, 0u32);
     let end_slack = 1e-14 * t_end.abs().max(1.0);
@@ -696,6 +708,7 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
         x,
         h_next: h_proposed,
         local,
+        derivative: k1,
     })
 }
 

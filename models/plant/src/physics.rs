@@ -196,8 +196,35 @@ where
     let M_V = p.k_FS * sq(w_S) * (p.r_S * co - p.r_V * s) + co * (c.kRG * w_R - c.kR * U_R)
         - p.c_muV * w_V
         + w_H * (gyro + 2.0 * m_lever_arm * w_V);
-    let theta_V = p.theta_zyl + p.theta_V1 * co * co + p.theta_V2 * s * s + p.m_G * lever * lever;
+    let theta_V = theta_V(p, trig, lever);
     AxisTorques { M_H, M_V, theta_V }
+}
+
+/// Theta_V of (1.7), with `lever` = r_H cos(phi) + r_V sin(phi).
+#[inline(always)]
+fn theta_V<T: Number>(p: &Params, trig: SinCos<T>, lever: T) -> T
+where
+    f64: Mul<T, Output = T> + Add<T, Output = T>,
+{
+    let SinCos { sin: s, cos: co } = trig;
+    p.theta_zyl + p.theta_V1 * co * co + p.theta_V2 * s * s + p.m_G * lever * lever
+}
+
+/// How [`rhs`] changes when the saturated voltages change by `dU_R`, `dU_S` at the same state
+/// (`trig` as there): it is affine in them, through the motor torques in (1.1) and (1.4) and
+/// their reactions in (1.3) and (1.6). A step's last stage, so corrected, is the next step's
+/// first for new voltages.
+#[inline]
+pub fn rhs_change(p: &Params, c: &Coefficients, trig: SinCos, dU_R: f64, dU_S: f64) -> State {
+    let lever = p.r_H * trig.cos + p.r_V * trig.sin;
+    [
+        c.kR * dU_R * c.inv_theta_R,
+        0.0,
+        c.kS * dU_S * c.inv_theta_H,
+        c.kS * dU_S * c.inv_theta_S,
+        0.0,
+        -(trig.cos * (c.kR * dU_R)) / theta_V(p, trig, lever),
+    ]
 }
 
 /// d(omega_R)/dt and d(omega_S)/dt, (1.1) and (1.4), for saturated voltages.

@@ -160,7 +160,42 @@ pub struct HeliPlant {
     /// sin and cos of phi_H where the last step ended, where the next one starts: one libm
     /// sincos per step instead of two. Derived from `x`, so never saved.
     anchor: Anchor,
+    /// The derivative where the last doStep ended, the next one's first stage.
+    carried: Option<Carried>,
+    /// The parameters and model the carried derivative is of.
+    carried_params: (Params, bool),
 }
+
+/// The derivative at the end of a doStep and what it holds for: that state and contact mode,
+/// those saturated voltages, the current parameters (a change of one clears it). The next
+/// doStep starts from it, corrected for its voltages ([`physics::rhs_change`]), instead of
+/// evaluating the right-hand side once more: one stage in five of Runge-Kutta 4(3) at one step
+/// per doStep. Saved with the FMU state, so that a restored state continues bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Carried {
+    x: State,
+    contact: [Contact; 2],
+    u_r: f64,
+    u_s: f64,
+    dx: State,
+}
+
+impl Carried {
+    /// Whether it is of this state (bit for bit) and contact mode.
+    #[inline]
+    fn holds_at(&self, x: &State, contact: &[Contact; 2]) -> bool {
+        self.x
+            .iter()
+            .zip(x)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+            && self.contact == *contact
+    }
+}
+
+/// The values [`Carried`] adds to the saved FMU state (the state and contact are saved anyway).
+const CARRIED_VALUES: usize = 9;
+/// The other internal values of the saved FMU state.
+const INTERNAL_VALUES: usize = 14;
 
 impl Default for HeliPlant {
     /// Helipar.m's parameters, inputs and rotor speeds at the equilibrium, at rest at 0 rad.
@@ -189,6 +224,8 @@ impl Default for HeliPlant {
             contact: [Contact::Free; 2],
             h_next: 1e-3,
             anchor: Anchor::new(0.0),
+            carried: None,
+            carried_params: (p, false),
         };
         fmi2_export::Model::start(&mut plant, 0.0);
         plant
@@ -470,6 +507,36 @@ impl HeliPlant {
         }
     }
 
+    /// The derivative at `x` for the saturated voltages `u_r`, `u_s`, from the last doStep's
+    /// if that ended here in this contact mode (`near`: the anchor at x's phi_H); None if it
+    /// is to be evaluated.
+    #[inline]
+    fn first_stage(&self, near: &Anchor, u_r: f64, u_s: f64) -> Option<State> {
+        let c = self.carried.as_ref()?;
+        if !c.holds_at(&self.x, &self.contact) {
+            return None;
+        }
+        let (du_r, du_s) = (u_r - c.u_r, u_s - c.u_s);
+        if du_r == 0.0 && du_s == 0.0 {
+            return Some(c.dx);
+        }
+        let change = if self.linear {
+            let b = &self.lin.B;
+            std::array::from_fn(|i| b[i][0] * du_r + b[i][1] * du_s)
+        } else {
+            let trig = near.sin_cos(self.x[ix::PHI_H]);
+            physics::rhs_change(&self.p, &self.coefficients, trig, du_r, du_s)
+        };
+        let mut dx: State = std::array::from_fn(|i| c.dx[i] + change[i]);
+        for (axis, contact) in AXES.iter().zip(&self.contact) {
+            if *contact != Contact::Free {
+                dx[axis.phi] = 0.0;
+                dx[axis.omega] = 0.0;
+            }
+        }
+        Some(dx)
+    }
+
     /// Integrates from `t0` to `t_end` with the inputs held; on failure nothing changes.
     fn integrate(
         &mut self,
@@ -488,6 +555,7 @@ impl HeliPlant {
             h: self.h_next,
         };
         let near = self.anchor.moved_to(self.x[ix::PHI_H]);
+        let derivative = self.first_stage(&near, u_r, u_s);
         let mut flight = Flight {
             plant: self,
             contact: self.contact,
@@ -495,12 +563,24 @@ impl HeliPlant {
             u_s,
             events,
         };
-        let end = ode::integrate(&mut flight, t0, t_end, self.x, near, &control)
+        let start = ode::Start {
+            x: self.x,
+            local: near,
+            derivative,
+        };
+        let end = ode::integrate(&mut flight, t0, t_end, start, &control)
             .map_err(|f| StepError::Discard(f.to_string()))?;
         self.contact = flight.contact;
         self.x = end.x;
         self.h_next = end.h_next;
         self.anchor = end.local;
+        self.carried = Some(Carried {
+            x: end.x,
+            contact: self.contact,
+            u_r,
+            u_s,
+            dx: end.derivative,
+        });
         Ok(())
     }
 
@@ -564,6 +644,10 @@ impl fmi2_export::Model for HeliPlant {
 
     fn update(&mut self) -> Result<(), ModelError> {
         self.check()?;
+        if (self.p, self.linear) != (self.carried_params.0, self.carried_params.1) {
+            self.carried = None;
+        }
+        self.carried_params = (self.p, self.linear);
         self.coefficients = Coefficients::new(&self.p);
         self.eq = physics::equilibrium(&self.p).map_err(ModelError)?;
         self.lin = physics::linear_model(&self.p, &self.eq);
@@ -582,6 +666,7 @@ impl fmi2_export::Model for HeliPlant {
             self.x[ix::OMEGA_S] -= self.eq.omega_S;
         }
         self.contact = [Contact::Free; 2];
+        self.carried = None;
         self.h_next = 1e-3;
         self.bridge = Bridge {
             clear_seen: self.clear_error,
@@ -628,6 +713,13 @@ impl fmi2_export::Model for HeliPlant {
         out.extend(b.over);
         out.extend(b.tripped.map(f64::from));
         out.push(f64::from(b.clear_seen));
+        match &self.carried {
+            Some(c) if c.holds_at(&self.x, &self.contact) => {
+                out.extend([1.0, c.u_r, c.u_s]);
+                out.extend_from_slice(&c.dx);
+            }
+            _ => out.extend([0.0; CARRIED_VALUES]),
+        }
     }
 
     const EVENT_INDICATORS: usize = N_EVENTS;
@@ -713,8 +805,12 @@ impl fmi2_export::Model for HeliPlant {
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
         let bad = |m: &str| ModelError(format!("serialized plant state: {m}"));
-        if data.len() != 14 {
-            return Err(bad(&format!("{} internal values, expected 14", data.len())));
+        let expected = INTERNAL_VALUES + CARRIED_VALUES;
+        if data.len() != expected {
+            return Err(bad(&format!(
+                "{} internal values, expected {expected}",
+                data.len()
+            )));
         }
         if data.iter().any(|v| !v.is_finite()) {
             return Err(bad("non-finite value"));
@@ -760,6 +856,20 @@ impl fmi2_export::Model for HeliPlant {
             tripped: [flag(data[11])?, flag(data[12])?],
             clear_seen: flag(data[13])?,
         };
+        let carried = &data[INTERNAL_VALUES..];
+        self.carried = match carried[0] {
+            0.0 => None,
+            1.0 => Some(Carried {
+                x,
+                contact: contacts,
+                u_r: carried[1],
+                u_s: carried[2],
+                dx: carried[3..].try_into().expect("six values"),
+            }),
+            _ => return Err(bad("the carried derivative's flag is neither 0 nor 1")),
+        };
+        // The parameters were set before: they are those of the saved state.
+        self.carried_params = (self.p, self.linear);
         self.x = x;
         self.contact = contacts;
         self.h_next = data[8];
@@ -774,8 +884,9 @@ mod tests {
     use fmi2_export::Model;
 
     /// The plant stepped 3 s at 1 ms under voltages that change every step and push phi_H onto
-    /// its stops and off again: the states and contact modes after each doStep.
-    fn run(tolerance: f64) -> (Vec<State>, Vec<[Contact; 2]>) {
+    /// its stops and off again: the states and contact modes after each doStep. With `carry`
+    /// false, each doStep evaluates its first stage.
+    fn run(tolerance: f64, carry: bool) -> (Vec<State>, Vec<[Contact; 2]>) {
         let mut plant = HeliPlant {
             tolerance,
             ..HeliPlant::default()
@@ -788,6 +899,9 @@ mod tests {
             let t = k as f64 * 1e-3;
             plant.U_R = eq_r - 6.0 * (3.0 * t).sin();
             plant.U_S = eq_s + 3.0 * (7.0 * t).cos();
+            if !carry {
+                plant.carried = None;
+            }
             let mut ctx = StepContext {
                 tolerance: None,
                 events: &mut |_| {},
@@ -804,16 +918,39 @@ mod tests {
         // With Dormand-Prince the located root of the torque was exactly 0 here, where the
         // axis does not leave, and the sign change was lost for good.
         for tolerance in [DEFAULT_TOLERANCE, 1e-12] {
-            let (_, contacts) = run(tolerance);
-            let k = contacts
-                .iter()
-                .position(|c| c[0] == Contact::AtMax)
-                .unwrap();
-            let left = k + contacts[k..]
-                .iter()
-                .position(|c| c[0] == Contact::Free)
-                .unwrap();
-            assert_eq!((k, left), (803, 1450), "tolerance {tolerance}");
+            for carry in [true, false] {
+                let (_, contacts) = run(tolerance, carry);
+                let k = contacts
+                    .iter()
+                    .position(|c| c[0] == Contact::AtMax)
+                    .unwrap();
+                let left = k + contacts[k..]
+                    .iter()
+                    .position(|c| c[0] == Contact::Free)
+                    .unwrap();
+                assert_eq!((k, left), (803, 1450), "tolerance {tolerance}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_do_step_starts_from_the_last_ones_derivative_corrected_for_new_voltages() {
+        for tolerance in [DEFAULT_TOLERANCE, 1e-12] {
+            let (carried, contacts) = run(tolerance, true);
+            let (evaluated, same_contacts) = run(tolerance, false);
+            assert_eq!(contacts, same_contacts);
+            let mut differ = 0;
+            for (a, b) in carried.iter().zip(&evaluated) {
+                for i in 0..6 {
+                    assert!(
+                        (a[i] - b[i]).abs() <= 1e-12 * b[i].abs().max(1.0),
+                        "{a:?} vs {b:?}"
+                    );
+                    differ += usize::from(a[i] != b[i]);
+                }
+            }
+            // Rounding only; but there is rounding, so the carried stage was used.
+            assert!(differ > 0);
         }
     }
 }

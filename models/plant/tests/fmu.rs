@@ -414,10 +414,10 @@ fn a_serialized_state_with_an_angle_beyond_its_stop_is_refused() {
     let i = plant("beyond");
     let (_, st) = i.get_fmu_state();
     let (_, mut bytes) = i.serialize(st);
-    // The internal state is the last 14 f64 before the checksum: omega_R, phi_H, ... ; put
+    // The internal state is the last 23 f64 before the checksum: omega_R, phi_H, ... ; put
     // phi_H at 1.2 rad, above phi_maxH, while the contact says free.
     let n = bytes.len();
-    let at = n - 4 - 14 * 8 + 8;
+    let at = n - 4 - 23 * 8 + 8;
     bytes[at..at + 8].copy_from_slice(&1.2f64.to_le_bytes());
     let crc = crc32fast::hash(&bytes[..n - 4]);
     bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());

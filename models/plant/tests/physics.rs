@@ -29,6 +29,34 @@ fn right_hand_side_matches_the_manual_at_an_off_equilibrium_state() {
 }
 
 #[test]
+fn the_right_hand_side_changes_with_the_voltages_as_rhs_change_says() {
+    let p = Params::default();
+    let c = Coefficients::new(&p);
+    for x in [
+        [190.0, 0.2, -0.3, 310.0, 0.5, 0.4],
+        [-40.0, -0.9, 2.0, -150.0, -2.5, -1.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ] {
+        let trig = SinCos::of(x[1]);
+        for (u, v) in [((7.5, 4.0), (-3.0, 6.5)), ((16.0, -8.0), (16.0, 8.0))] {
+            let before = rhs(&p, &c, &x, u.0, u.1, trig);
+            let after = rhs(&p, &c, &x, v.0, v.1, trig);
+            let change = rhs_change(&p, &c, trig, v.0 - u.0, v.1 - u.1);
+            for i in 0..6 {
+                let scale = before[i].abs().max(after[i].abs()).max(1.0);
+                assert!(
+                    (before[i] + change[i] - after[i]).abs() <= 4e-15 * scale,
+                    "x = {x:?}, {u:?} -> {v:?}: dx[{i}] {} + {} != {}",
+                    before[i],
+                    change[i],
+                    after[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn saturation_and_sign_of_the_quadratic_terms() {
     assert_eq!(sat(20.0, 16.0), 16.0);
     assert_eq!(sat(-9.0, 8.0), -8.0);
