@@ -479,6 +479,10 @@ trait Attempt<const N: usize>: Sized {
     /// The solution inside the step.
     fn dense(&self) -> Self::Dense;
     fn next_step_size(h: f64, error: f64) -> f64;
+    /// Whether `next_step_size(h, error)` may exceed `proposed`, for `proposed >= h`: false
+    /// only where it certainly does not. Multiplications only, so that the usual last step of
+    /// a doStep, whose proposal rarely grows, skips the controller's roots and division.
+    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool;
 }
 
 impl<const N: usize> Attempt<N> for Step<N> {
@@ -514,7 +518,16 @@ impl<const N: usize> Attempt<N> for Step<N> {
     fn next_step_size(h: f64, error: f64) -> f64 {
         next_step_size(h, error)
     }
+    #[inline(always)]
+    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool {
+        // 0.9 error^(-1/5) h > proposed, and the growth limit 5.
+        let (p2, h2) = (proposed * proposed, h * h);
+        proposed < 5.0 * h && error * (p2 * p2 * proposed) < 0.590_49 * (h2 * h2 * h) * MARGIN
+    }
 }
+
+/// Slack of [`Attempt::may_exceed`]'s comparisons for their rounding.
+const MARGIN: f64 = 1.0 + 1e-9;
 
 /// One attempted step of the classical fourth-order method from `t` to `t + h`: the new state,
 /// f there (the next step's first stage), the error estimate, and what the dense output needs.
@@ -577,6 +590,12 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
     #[inline(always)]
     fn next_step_size(h: f64, error: f64) -> f64 {
         next_step_size_4(h, error)
+    }
+    #[inline(always)]
+    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool {
+        // 0.9 error^(-1/4) h > proposed, and the growth limit 5.
+        let (p2, h2) = (proposed * proposed, h * h);
+        proposed < 5.0 * h && error * (p2 * p2) < 0.6561 * (h2 * h2) * MARGIN
     }
 }
 
@@ -665,8 +684,15 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
             }
             continue;
         }
-        let h_next = A::next_step_size(h, error);
-        h_proposed = if last { h_proposed.max(h_next) } else { h_next };
+        // The last step of a call keeps the larger proposal: a step shortened to end there
+        // does not shrink the next.
+        h_proposed = if !last {
+            A::next_step_size(h, error)
+        } else if A::may_exceed(h, error, h_proposed) {
+            h_proposed.max(A::next_step_size(h, error))
+        } else {
+            h_proposed
+        };
         let t1 = if last { t_end } else { t + h };
         // The earliest sign change of an event function inside the step, if any.
         let g0 = system.events(&x);
@@ -789,6 +815,30 @@ mod tests {
                 assert!(ratio > lo && ratio < hi, "{what} ratio {ratio} from {e:?}");
             }
         }
+    }
+
+    #[test]
+    fn may_exceed_is_false_only_where_the_controller_proposes_no_more() {
+        fn check<A: Attempt<1>>() {
+            let (mut exceeds, mut skipped) = (0, 0);
+            for i in 0..400 {
+                let error = 1e-6 * 1.05f64.powi(i); // 1e-6 .. 3e2
+                for j in 0..120 {
+                    let h = 1e-3;
+                    let proposed = h * 1.015f64.powi(j); // h .. 6 h
+                    let next = A::next_step_size(h, error);
+                    if A::may_exceed(h, error, proposed) {
+                        exceeds += usize::from(next > proposed);
+                    } else {
+                        assert!(next <= proposed, "{error} {proposed}: {next}");
+                        skipped += 1;
+                    }
+                }
+            }
+            assert!(exceeds > 1000 && skipped > 1000, "{exceeds} {skipped}");
+        }
+        check::<Step<1>>();
+        check::<Rk4Step<1>>();
     }
 
     #[test]
