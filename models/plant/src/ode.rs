@@ -56,8 +56,9 @@ pub struct Step<const N: usize> {
     pub x1: [f64; N],
     /// f(t + h, x1).
     pub k7: [f64; N],
-    /// The weighted RMS norm of the local error estimate; the step is acceptable if <= 1.
-    pub error: f64,
+    /// The square of the weighted RMS norm of the local error estimate; the step is
+    /// acceptable if <= 1.
+    pub error_squared: f64,
     x0: [f64; N],
     /// Stages 1, 3, 4, 5, 6 (stage 2 has weight 0 in the solution and the dense output).
     k: [[f64; N]; 5],
@@ -126,10 +127,12 @@ impl<const N: usize, F: FnMut(f64, &[f64; N]) -> [f64; N]> Rhs<N> for F {
     }
 }
 
-/// The RMS norm of a step's error estimate `e(i)` per component, each weighted with
-/// `atol + rtol*|x|` (the larger of the step's two ends): the step is acceptable if <= 1.
+/// The square of the RMS norm of a step's error estimate `e(i)` per component, each weighted
+/// with `atol + rtol*|x|` (the larger of the step's two ends): the step is acceptable if
+/// <= 1. Squared, because the square root is needed only where the step size controller is
+/// (its latency at the end of every step costs more than a tenth of the step).
 #[inline(always)]
-fn weighted_rms<const N: usize>(
+fn weighted_mean_square<const N: usize>(
     x0: &[f64; N],
     x1: &[f64; N],
     rtol: f64,
@@ -141,7 +144,7 @@ fn weighted_rms<const N: usize>(
         let scaled = e(i) / (atol[i] + rtol * x0[i].abs().max(x1[i].abs()));
         sum += scaled * scaled;
     }
-    (sum / N as f64).sqrt()
+    sum / N as f64
 }
 
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
@@ -190,7 +193,7 @@ pub fn step<const N: usize>(
         x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
     });
     let k7 = f.eval(t + h, &x1);
-    let error = weighted_rms(x, &x1, rtol, atol, |i| {
+    let error_squared = weighted_mean_square(x, &x1, rtol, atol, |i| {
         h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
     });
     Step {
@@ -198,7 +201,7 @@ pub fn step<const N: usize>(
         h,
         x1,
         k7,
-        error,
+        error_squared,
         x0: *x,
         k: [*k1, k3, k4, k5, k6],
     }
@@ -224,7 +227,8 @@ pub fn rk4_step<const N: usize>(
         x[i] + h * ((k1[i] + k4[i]) * (1.0 / 6.0) + (k2[i] + k3[i]) * (1.0 / 3.0))
     });
     let k5 = f.eval(t + h, &x1);
-    let error = weighted_rms(x, &x1, rtol, atol, |i| h * (1.0 / 6.0) * (k4[i] - k5[i]));
+    let error_squared =
+        weighted_mean_square(x, &x1, rtol, atol, |i| h * (1.0 / 6.0) * (k4[i] - k5[i]));
     Rk4Step {
         t,
         h,
@@ -232,7 +236,7 @@ pub fn rk4_step<const N: usize>(
         k1: *k1,
         x1,
         k5,
-        error,
+        error_squared,
     }
 }
 
@@ -470,7 +474,8 @@ trait Attempt<const N: usize>: Sized {
         rtol: f64,
         atol: &[f64; N],
     ) -> Self;
-    fn error(&self) -> f64;
+    /// The square of the weighted RMS norm of the error estimate.
+    fn error_squared(&self) -> f64;
     fn x1(&self) -> &[f64; N];
     /// f at the step's end: the next step's first stage (both methods are first same as
     /// last).
@@ -479,10 +484,11 @@ trait Attempt<const N: usize>: Sized {
     /// The solution inside the step.
     fn dense(&self) -> Self::Dense;
     fn next_step_size(h: f64, error: f64) -> f64;
-    /// Whether `next_step_size(h, error)` may exceed `proposed`, for `proposed >= h`: false
-    /// only where it certainly does not. Multiplications only, so that the usual last step of
-    /// a doStep, whose proposal rarely grows, skips the controller's roots and division.
-    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool;
+    /// Whether `next_step_size(h, error)` may exceed `proposed`, for `proposed >= h` (step
+    /// sizes below 1e15 s), from the square of `error`: false only where it certainly does
+    /// not. Multiplications only, so that the usual last step of a doStep, whose proposal
+    /// rarely grows, skips the controller's roots and division.
+    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool;
 }
 
 impl<const N: usize> Attempt<N> for Step<N> {
@@ -499,8 +505,8 @@ impl<const N: usize> Attempt<N> for Step<N> {
         step(f, t, x, k1, h, rtol, atol)
     }
     #[inline(always)]
-    fn error(&self) -> f64 {
-        self.error
+    fn error_squared(&self) -> f64 {
+        self.error_squared
     }
     #[inline(always)]
     fn x1(&self) -> &[f64; N] {
@@ -519,10 +525,11 @@ impl<const N: usize> Attempt<N> for Step<N> {
         next_step_size(h, error)
     }
     #[inline(always)]
-    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool {
-        // 0.9 error^(-1/5) h > proposed, and the growth limit 5.
+    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool {
+        // 0.9 error^(-1/5) h > proposed, squared, and the growth limit 5.
         let (p2, h2) = (proposed * proposed, h * h);
-        proposed < 5.0 * h && error * (p2 * p2 * proposed) < 0.590_49 * (h2 * h2 * h) * MARGIN
+        let (p10, h10) = (p2 * p2 * p2 * p2 * p2, h2 * h2 * h2 * h2 * h2);
+        proposed < 5.0 * h && error_squared * p10 < 0.348_678_440_1 * h10 * MARGIN
     }
 }
 
@@ -540,8 +547,9 @@ pub struct Rk4Step<const N: usize> {
     pub x1: [f64; N],
     /// f(t + h, x1).
     pub k5: [f64; N],
-    /// The weighted RMS norm of the local error estimate; the step is acceptable if <= 1.
-    pub error: f64,
+    /// The square of the weighted RMS norm of the local error estimate; the step is
+    /// acceptable if <= 1.
+    pub error_squared: f64,
 }
 
 impl<const N: usize> Rk4Step<N> {
@@ -572,8 +580,8 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
         rk4_step(f, t, x, k1, h, rtol, atol)
     }
     #[inline(always)]
-    fn error(&self) -> f64 {
-        self.error
+    fn error_squared(&self) -> f64 {
+        self.error_squared
     }
     #[inline(always)]
     fn x1(&self) -> &[f64; N] {
@@ -592,10 +600,10 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
         next_step_size_4(h, error)
     }
     #[inline(always)]
-    fn may_exceed(h: f64, error: f64, proposed: f64) -> bool {
-        // 0.9 error^(-1/4) h > proposed, and the growth limit 5.
-        let (p2, h2) = (proposed * proposed, h * h);
-        proposed < 5.0 * h && error * (p2 * p2) < 0.6561 * (h2 * h2) * MARGIN
+    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool {
+        // 0.9 error^(-1/4) h > proposed, squared, and the growth limit 5.
+        let (p4, h4) = ((proposed * proposed).powi(2), (h * h).powi(2));
+        proposed < 5.0 * h && error_squared * (p4 * p4) < 0.430_467_21 * (h4 * h4) * MARGIN
     }
 }
 
@@ -667,9 +675,10 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
             return Err(Failure::TooManySteps { t });
         }
         // NaN counts as a failed step.
-        let error = s.error();
-        let accepted = error <= 1.0;
+        let error_squared = s.error_squared();
+        let accepted = error_squared <= 1.0;
         if !accepted {
+            let error = error_squared.sqrt();
             h_proposed = if error.is_finite() {
                 A::next_step_size(h, error)
             } else {
@@ -687,9 +696,9 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
         // The last step of a call keeps the larger proposal: a step shortened to end there
         // does not shrink the next.
         h_proposed = if !last {
-            A::next_step_size(h, error)
-        } else if A::may_exceed(h, error, h_proposed) {
-            h_proposed.max(A::next_step_size(h, error))
+            A::next_step_size(h, error_squared.sqrt())
+        } else if A::may_exceed(h, error_squared, h_proposed) {
+            h_proposed.max(A::next_step_size(h, error_squared.sqrt()))
         } else {
             h_proposed
         };
@@ -790,7 +799,7 @@ mod tests {
             let mut largest_estimate: f64 = 0.0;
             for _ in 0..n {
                 let s = rk4_step(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
-                let (x1, k5, error, d) = (s.x1, s.k5, s.error, s.dense());
+                let (x1, k5, error, d) = (s.x1, s.k5, s.error_squared.sqrt(), s.dense());
                 for theta in [0.0, 0.37, 1.0] {
                     let at = t + theta * h;
                     worst_dense = worst_dense.max((d.at(at)[0] - exact(at)).abs());
@@ -827,7 +836,7 @@ mod tests {
                     let h = 1e-3;
                     let proposed = h * 1.015f64.powi(j); // h .. 6 h
                     let next = A::next_step_size(h, error);
-                    if A::may_exceed(h, error, proposed) {
+                    if A::may_exceed(h, error * error, proposed) {
                         exceeds += usize::from(next > proposed);
                     } else {
                         assert!(next <= proposed, "{error} {proposed}: {next}");
