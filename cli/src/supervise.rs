@@ -89,6 +89,9 @@ enum Ended {
 
 fn wait(child: &mut Child, started: Instant, timeout: Option<f64>) -> Result<Ended> {
     use std::os::unix::process::ExitStatusExt;
+    // Short naps first: a short run's end is noticed within a tenth of its time, a long run
+    // costs the parent 500 wake-ups a second.
+    let mut nap = Duration::from_micros(50);
     loop {
         let stop = STOP.load(Ordering::SeqCst);
         if let Some(status) = child
@@ -110,7 +113,8 @@ fn wait(child: &mut Child, started: Instant, timeout: Option<f64>) -> Result<End
                 _ => Ended::Stopped(stop),
             });
         }
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(nap);
+        nap = (nap * 2).min(Duration::from_millis(2));
     }
 }
 
