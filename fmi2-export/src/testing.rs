@@ -196,6 +196,11 @@ impl<M: Model> Instance<M> {
         let s = unsafe { api::get_real::<M>(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
         (s, v)
     }
+    /// fmi2GetReal into `out`, without the allocation of [`Self::get_real`] (for benchmarks).
+    pub fn get_real_into(&self, vr: &[u32], out: &mut [f64]) -> fmi2Status {
+        assert_eq!(vr.len(), out.len());
+        unsafe { api::get_real::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) }
+    }
     pub fn real(&self, vr: u32) -> f64 {
         let (s, v) = self.get_real(&[vr]);
         assert_eq!(s, fmi2Status_fmi2OK, "{}", self.last_line());

@@ -107,7 +107,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     // The FMI layer's set and get of one closed-loop step: the voltages in, the sensor voltages
-    // out (the get allocates its result Vec in the test wrapper; the set does not).
+    // out.
     let io = Instance::<HeliPlant>::new("io");
     io.initialize();
     let mut u = 7.0;
@@ -118,10 +118,10 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("fmi2GetReal y_H, y_V", |b| {
+        let mut y = [0.0; 2];
         b.iter(|| {
-            let (s, v) = io.get_real(black_box(&[66, 67]));
-            assert_eq!(s, 0);
-            v
+            assert_eq!(io.get_real_into(black_box(&[66, 67]), &mut y), 0);
+            y
         })
     });
     let p = Params::default();
