@@ -43,9 +43,15 @@ impl Budget {
         Budget { limits, written: 0 }
     }
 
-    /// Bytes written so far.
+    /// Bytes written so far (taken, for archives being extracted).
     pub fn written(&self) -> u64 {
         self.written
+    }
+
+    /// Gives back what an extraction took (the whole archive's declared size) but did not
+    /// write.
+    pub fn give_back(&mut self, bytes: u64) {
+        self.written = self.written.saturating_sub(bytes);
     }
 }
 
@@ -60,6 +66,8 @@ pub struct Extracted {
     pub dir: tempfile::TempDir,
     /// The names of all the archive's entries, extracted or not.
     pub entries: Vec<String>,
+    /// The bytes written.
+    pub written: u64,
 }
 
 impl Extracted {
@@ -131,6 +139,25 @@ pub fn extract_matching(
     budget: &mut Budget,
     wanted: impl Fn(&str) -> bool,
 ) -> anyhow::Result<Extracted> {
+    let checked = check(fmu, budget)?;
+    let declared = checked.declared;
+    let extracted = checked.extract_matching(wanted);
+    budget.give_back(declared - extracted.as_ref().map_or(0, |x| x.written));
+    extracted
+}
+
+/// An archive whose table of contents is checked, and whose unpacked size is taken from the
+/// run's budget: extracting it (on any thread) writes within what was checked.
+pub struct Checked {
+    fmu: PathBuf,
+    zip: zip::ZipArchive<fs::File>,
+    names: std::collections::HashSet<String>,
+    declared: u64,
+}
+
+/// Checks the archive `fmu`'s table of contents (names, links, sizes, ratios) and takes its
+/// unpacked size from `budget`; nothing is written.
+pub fn check(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Checked> {
     let limits = budget.limits;
     let file = fs::File::open(fmu).map_err(|e| bad(fmu, format!("cannot open: {e}")))?;
     let mut zip =
@@ -218,50 +245,77 @@ pub fn extract_matching(
             ),
         ));
     }
-    let dir = tempfile::Builder::new()
-        .prefix("heli-fmu-")
-        .tempdir()
-        .map_err(|e| anyhow!("cannot create a temporary folder: {e}"))?;
-    for i in 0..zip.len() {
-        let name = zip
-            .name_for_index(i)
-            .ok_or_else(|| bad(fmu, format!("entry {i} is unreadable")))?;
-        if !wanted(name) {
-            continue;
-        }
-        let mut e = zip
-            .by_index(i)
-            .map_err(|e| bad(fmu, format!("entry {i} is unreadable: {e}")))?;
-        let rel = safe_relative(e.name()).expect("checked above");
-        let target = dir.path().join(&rel);
-        if e.is_dir() {
-            fs::create_dir_all(&target)
-                .map_err(|err| anyhow!("cannot create {}: {err}", target.display()))?;
-            continue;
-        }
-        if let Some(parent) = target.parent() {
-            fs::create_dir_all(parent)
-                .map_err(|err| anyhow!("cannot create {}: {err}", parent.display()))?;
-        }
-        let mut out = fs::File::create(&target)
-            .map_err(|err| anyhow!("cannot write {}: {err}", target.display()))?;
-        // Sizes in the table can lie: inflate no more than the entry declares.
-        let size = e.size();
-        let copied = io::copy(&mut (&mut e).take(size + 1), &mut out)
-            .map_err(|err| bad(fmu, format!("entry \"{}\": {err}", rel.display())))?;
-        if copied > size {
-            return Err(bad(
-                fmu,
-                format!(
-                    "entry \"{}\" inflates to more than the {size} bytes it declares",
-                    rel.display()
-                ),
-            ));
-        }
-        budget.written += copied;
-    }
-    Ok(Extracted {
-        dir,
-        entries: names.into_iter().collect(),
+    budget.written += declared;
+    Ok(Checked {
+        fmu: fmu.to_path_buf(),
+        zip,
+        names,
+        declared,
     })
+}
+
+impl Checked {
+    /// The bytes the archive declares it unpacks to (taken from the budget).
+    pub fn declared(&self) -> u64 {
+        self.declared
+    }
+
+    /// Extracts the entries `wanted` names into a new private folder.
+    pub fn extract_matching(self, wanted: impl Fn(&str) -> bool) -> anyhow::Result<Extracted> {
+        let Checked {
+            fmu,
+            mut zip,
+            names,
+            ..
+        } = self;
+        let fmu = fmu.as_path();
+        let mut written = 0u64;
+        let dir = tempfile::Builder::new()
+            .prefix("heli-fmu-")
+            .tempdir()
+            .map_err(|e| anyhow!("cannot create a temporary folder: {e}"))?;
+        for i in 0..zip.len() {
+            let name = zip
+                .name_for_index(i)
+                .ok_or_else(|| bad(fmu, format!("entry {i} is unreadable")))?;
+            if !wanted(name) {
+                continue;
+            }
+            let mut e = zip
+                .by_index(i)
+                .map_err(|e| bad(fmu, format!("entry {i} is unreadable: {e}")))?;
+            let rel = safe_relative(e.name()).expect("checked above");
+            let target = dir.path().join(&rel);
+            if e.is_dir() {
+                fs::create_dir_all(&target)
+                    .map_err(|err| anyhow!("cannot create {}: {err}", target.display()))?;
+                continue;
+            }
+            if let Some(parent) = target.parent() {
+                fs::create_dir_all(parent)
+                    .map_err(|err| anyhow!("cannot create {}: {err}", parent.display()))?;
+            }
+            let mut out = fs::File::create(&target)
+                .map_err(|err| anyhow!("cannot write {}: {err}", target.display()))?;
+            // Sizes in the table can lie: inflate no more than the entry declares.
+            let size = e.size();
+            let copied = io::copy(&mut (&mut e).take(size + 1), &mut out)
+                .map_err(|err| bad(fmu, format!("entry \"{}\": {err}", rel.display())))?;
+            if copied > size {
+                return Err(bad(
+                    fmu,
+                    format!(
+                        "entry \"{}\" inflates to more than the {size} bytes it declares",
+                        rel.display()
+                    ),
+                ));
+            }
+            written += copied;
+        }
+        Ok(Extracted {
+            dir,
+            entries: names.into_iter().collect(),
+            written,
+        })
+    }
 }

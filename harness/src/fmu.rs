@@ -127,9 +127,24 @@ impl Fmu {
 
     /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
     pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
+        let checked = archive::check(path, budget)?;
+        let declared = checked.declared();
+        let fmu = Fmu::open_checked(path, checked);
+        budget.give_back(declared - fmu.as_ref().map_or(0, Fmu::extracted_bytes));
+        fmu
+    }
+
+    /// The bytes its extraction wrote.
+    pub fn extracted_bytes(&self) -> u64 {
+        self.inner.extracted.written
+    }
+
+    /// [`Fmu::open`] of an archive whose table of contents is checked (its budget taken): the
+    /// part that may run on another thread.
+    pub fn open_checked(path: &Path, checked: archive::Checked) -> anyhow::Result<Fmu> {
         // The log is where the warnings below go.
         fmu_log::install();
-        let extracted = archive::extract_matching(path, budget, archive::needed_on("linux64"))?;
+        let extracted = checked.extract_matching(archive::needed_on("linux64"))?;
         let xml_path = extracted.path().join("modelDescription.xml");
         if let Ok(meta) = std::fs::metadata(&xml_path) {
             if meta.len() > MAX_DESCRIPTION {

@@ -81,21 +81,29 @@ impl System {
     /// Opens the FMUs of `s`, resolves and checks its names and plans the exchange from their
     /// descriptions, and only then instantiates them.
     pub fn build(s: &Scenario, logging_on: bool) -> anyhow::Result<System> {
-        let mut fmus: Vec<Fmu> = Vec::new();
         let mut budget = crate::archive::Budget::default();
+        let paths: Vec<PathBuf> = s.fmus.iter().map(|spec| s.resolve(&spec.path)).collect();
+        let keys: Vec<PathBuf> = paths
+            .iter()
+            .map(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()))
+            .collect();
+        let mut opening = open_distinct(&paths, &keys, &mut budget);
+        let mut fmus: Vec<Fmu> = Vec::new();
         // Instances of one FMU file share its extraction and its library (one copy of the
         // code for the instruction cache, one extraction on disk), unless the FMU says it can
         // be instantiated only once per process.
         let mut opened: Vec<(PathBuf, Fmu)> = Vec::new();
-        for spec in &s.fmus {
-            let path = s.resolve(&spec.path);
-            let key = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
-            let fmu = match opened.iter().find(|(p, f)| *p == key && f.shareable()) {
+        for (i, spec) in s.fmus.iter().enumerate() {
+            let key = &keys[i];
+            let fmu = match opened.iter().find(|(p, f)| p == key && f.shareable()) {
                 Some((_, f)) => f.clone(),
                 None => {
-                    let fmu = Fmu::open_within(&path, &mut budget)
-                        .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
-                    opened.push((key, fmu.clone()));
+                    let fmu = match opening[i].take() {
+                        Some(first) => first,
+                        None => Fmu::open_within(&paths[i], &mut budget),
+                    }
+                    .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
+                    opened.push((key.clone(), fmu.clone()));
                     fmu
                 }
             };
@@ -377,6 +385,65 @@ impl System {
         }
         Ok(())
     }
+}
+
+/// Opens each distinct FMU file once, at the index of its first use: the archives are checked
+/// in the scenario's order (each taking its size from `budget`), then extracted and loaded
+/// on a thread each, so that a system of several FMUs starts in about the time of its largest.
+fn open_distinct(
+    paths: &[PathBuf],
+    keys: &[PathBuf],
+    budget: &mut crate::archive::Budget,
+) -> Vec<Option<anyhow::Result<Fmu>>> {
+    let first = |i: usize| !keys[..i].contains(&keys[i]);
+    let checked: Vec<Option<anyhow::Result<crate::archive::Checked>>> = (0..paths.len())
+        .map(|i| first(i).then(|| crate::archive::check(&paths[i], budget)))
+        .collect();
+    let declared: Vec<u64> = checked
+        .iter()
+        .map(|c| match c {
+            Some(Ok(c)) => c.declared(),
+            _ => 0,
+        })
+        .collect();
+    let open = |path: &PathBuf, c: anyhow::Result<crate::archive::Checked>| {
+        c.and_then(|c| Fmu::open_checked(path, c))
+    };
+    let opened: Vec<Option<anyhow::Result<Fmu>>> =
+        if declared.iter().filter(|d| **d > 0).count() < 2 {
+            checked
+                .into_iter()
+                .zip(paths)
+                .map(|(c, path)| c.map(|c| open(path, c)))
+                .collect()
+        } else {
+            std::thread::scope(|scope| {
+                let running: Vec<_> = checked
+                    .into_iter()
+                    .zip(paths)
+                    .map(|(c, path)| c.map(|c| scope.spawn(move || open(path, c))))
+                    .collect();
+                running
+                    .into_iter()
+                    .zip(paths)
+                    .map(|(r, path)| {
+                        r.map(|r| {
+                            r.join().unwrap_or_else(|_| {
+                                Err(anyhow!("{}: opening it panicked", path.display()))
+                            })
+                        })
+                    })
+                    .collect()
+            })
+        };
+    for (o, d) in opened.iter().zip(declared) {
+        let written = match o {
+            Some(Ok(f)) => f.extracted_bytes(),
+            _ => 0,
+        };
+        budget.give_back(d - written);
+    }
+    opened
 }
 
 /// An FMU that cannot handle a variable communication step size must get the scenario's

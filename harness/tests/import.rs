@@ -626,6 +626,42 @@ fn the_extraction_folder_is_removed() {
 }
 
 #[test]
+fn a_system_of_several_fmu_files_opens_them_together_and_names_the_first_that_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let not_zip = dir.path().join("broken.fmu");
+    std::fs::write(&not_zip, b"hello").unwrap();
+    let no_binary = rewritten(
+        |n, b| (!n.starts_with("binaries/")).then(|| (n.to_string(), b)),
+        &[],
+    );
+    let fmu = |name: &str, path: &Path| {
+        format!(
+            "[[fmu]]\nname = \"{name}\"\npath = \"{}\"\n",
+            path.display()
+        )
+    };
+    // Both files opened (on two threads): the run works as with one.
+    let signal = signal_fmu();
+    let both = format!("{HEAD}{}{}", fmu("a", &gain_fmu()), fmu("b", &signal));
+    let s = scenario_of(dir.path(), &both).unwrap();
+    let sys = System::build(&s, false).unwrap();
+    assert_eq!(sys.members.len(), 2);
+    drop(sys);
+    // Whatever fails first in the scenario's order is named, be it the archive or what is in it.
+    for (first, second, named) in [
+        (not_zip.as_path(), no_binary.path(), "a"),
+        (no_binary.path(), not_zip.as_path(), "a"),
+        (gain_fmu().as_path(), not_zip.as_path(), "b"),
+        (gain_fmu().as_path(), no_binary.path(), "b"),
+    ] {
+        let text = format!("{HEAD}{}{}", fmu("a", first), fmu("b", second));
+        let s = scenario_of(dir.path(), &text).unwrap();
+        let e = System::build(&s, false).err().unwrap().to_string();
+        assert!(e.starts_with(&format!("[[fmu]] \"{named}\"")), "{e}");
+    }
+}
+
+#[test]
 fn an_importer_extracts_only_the_description_its_platforms_binaries_and_the_resources() {
     let fmu = rewritten(
         keep,
