@@ -80,8 +80,6 @@ fn write_results(
     out: &Path,
     stem: &str,
 ) -> Result<summary::Summary> {
-    let csv = out.join(format!("{stem}.csv"));
-    results::write_csv(r, &csv)?;
     let units: Vec<String> = system
         .recorded
         .iter()
@@ -95,8 +93,22 @@ fn write_results(
             }
         })
         .collect();
-    let svg = out.join(format!("{stem}.svg"));
-    plot::write_svg(r, &units, &format!("{stem}: {}", s.description), &svg)?;
+    // The plot is drawn while the CSV is written; the files are written in the same order
+    // as ever (a failed CSV leaves the earlier plot).
+    let title = format!("{stem}: {}", s.description);
+    let (csv, plot) = std::thread::scope(|scope| {
+        let plot = scope.spawn(|| plot::svg(r, &units, &title));
+        let csv = results::write_csv(r, &out.join(format!("{stem}.csv")));
+        let plot = plot
+            .join()
+            .unwrap_or_else(|_| Err(anyhow!("drawing the plot panicked")));
+        (csv, plot)
+    });
+    csv?;
+    let plot = plot?;
+    results::write_atomically(&out.join(format!("{stem}.svg")), |w| {
+        w.write_all(plot.as_bytes())
+    })?;
     if let Some(lab) = &s.lab_record {
         let path = if r.end.is_complete() {
             out.join(&lab.path)

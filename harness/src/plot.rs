@@ -49,6 +49,12 @@ pub fn decimated(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
 
 /// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
 pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyhow::Result<()> {
+    let svg = svg(run, units, title)?;
+    crate::results::write_atomically(path, |w| w.write_all(svg.as_bytes()))
+}
+
+/// The SVG text of [`write_svg`].
+pub fn svg(run: &Run, units: &[String], title: &str) -> anyhow::Result<String> {
     let mut panels: Vec<(String, Vec<usize>)> = Vec::new();
     // String columns ("text") have no curve.
     for (i, u) in units.iter().enumerate().filter(|(_, u)| *u != "text") {
@@ -59,7 +65,7 @@ pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyho
     }
     let mut svg = String::new();
     draw(run, &panels, title, &mut svg)?;
-    crate::results::write_atomically(path, |w| w.write_all(svg.as_bytes()))
+    Ok(svg)
 }
 
 /// Draws the panels into `svg`.
