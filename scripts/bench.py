@@ -128,10 +128,12 @@ def main():
     print(f'the plant alone (one FMU, its voltages from a table) takes {floor / run * 100:.0f} % of the closed '
           f'loop\'s time; the FMU2Slave master over it: {fm / floor:.1f} x, the most a master of this plant '
           f'could reach here short of a faster plant step')
-    print(f'targets: faster than ecospy: {proc < eco} (process {eco / proc:.1f} x); '
-          f'>= 50 x the FMU2Slave master: {fm / run >= 50} ({fm / run:.1f} x); '
-          f'>= 2000 x real time: {10.0 / run >= 2000} ({10.0 / run:.0f} x)')
-
+    targets = [f'>= 60 x the FMU2Slave master: {fm / run >= 60} ({fm / run:.1f} x)',
+               f'heli run >= 10 x ecospy, whole processes: {eco / proc >= 10} ({eco / proc:.1f} x)']
+    if previous:
+        targets.insert(0, f'>= 1.5 x the previous build: {np.median(speedups) >= 1.5} '
+                          f'(median {np.median(speedups):.2f} x)')
+    print('targets (issue 15): ' + '; '.join(targets))
 
 def plant_alone_scenario(out):
     """Writes the plant-alone scenario (see the module's doc) and checks that the plant takes
