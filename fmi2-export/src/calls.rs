@@ -184,13 +184,18 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn set_values<T: FmiType>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
         let mut parameter_changed = false;
-        for (&r, &x) in vrs.iter().zip(values) {
+        // The variables of a short call (a master's usual one) are looked up once.
+        let mut found: [Option<&'static Variable<M>>; 8] = [None; 8];
+        for (i, (&r, &x)) in vrs.iter().zip(values).enumerate() {
             let v = self.lookup(T::TYPE, r).or_else(error)?;
             if let Some(why) = self.not_settable(v) {
                 return error(why);
             }
             T::check(v, x).or_else(error)?;
             parameter_changed |= v.causality == Causality::Parameter;
+            if let Some(slot) = found.get_mut(i) {
+                *slot = Some(v);
+            }
         }
         let recompute = match self.state {
             // Parameters are checked together when initialization mode is entered.
@@ -201,10 +206,13 @@ impl<M: Model> Instance<M> {
             _ => None,
         };
         let saved = recompute.map(|_| self.model.clone());
-        for (&r, &x) in vrs.iter().zip(values) {
-            let v = self
-                .variable(T::TYPE, r)
-                .expect("checked in the first pass");
+        for (i, (&r, &x)) in vrs.iter().zip(values).enumerate() {
+            let v = match found.get(i) {
+                Some(&Some(v)) => v,
+                _ => self
+                    .variable(T::TYPE, r)
+                    .expect("checked in the first pass"),
+            };
             T::set(&v.access, &mut self.model, x);
         }
         if let (Some(restart), Some(saved)) = (recompute, saved) {
