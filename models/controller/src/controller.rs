@@ -22,15 +22,26 @@ pub struct HeliController {
     pub phi_ref: f64,
     pub psi_ref: f64,
     sys: Lti,
+    /// The largest magnitudes in C and in D of `sys`, and of the feed-forward voltages: the
+    /// outputs' bound in [`fmi2_export::Model::outputs_finite`].
+    largest: [f64; 3],
     discrete: Option<Discrete>,
     z: SVector<f64, NZ>,
+}
+
+/// The largest magnitude in `values` (NaN if one is NaN).
+fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+    values.into_iter().fold(
+        0.0,
+        |m: f64, v| if v.is_nan() { f64::NAN } else { m.max(v.abs()) },
+    )
 }
 
 impl Default for HeliController {
     /// The design chosen by `heli design` (see `crate::defaults`).
     fn default() -> Self {
         let design = crate::defaults::DESIGN;
-        HeliController {
+        let mut c = HeliController {
             design,
             U_FF_phi: crate::defaults::U_FF_PHI,
             U_FF_psi: crate::defaults::U_FF_PSI,
@@ -41,13 +52,25 @@ impl Default for HeliController {
             phi_ref: 0.0,
             psi_ref: 0.0,
             sys: lead::controller(&design),
+            largest: [0.0; 3],
             discrete: None,
             z: SVector::zeros(),
-        }
+        };
+        c.keep_largest();
+        c
     }
 }
 
 impl HeliController {
+    /// Keeps the largest magnitudes of the current C, D and feed-forward voltages.
+    fn keep_largest(&mut self) {
+        self.largest = [
+            largest(self.sys.C.iter()),
+            largest(self.sys.D.iter()),
+            largest([self.U_FF_phi, self.U_FF_psi].iter()),
+        ];
+    }
+
     fn inputs(&self) -> SVector<f64, NW> {
         SVector::from([self.phi_ref, self.psi_ref, self.y_H, self.y_V])
     }
@@ -125,6 +148,7 @@ impl fmi2_export::Model for HeliController {
             }
         }
         self.sys = lead::controller(&self.design);
+        self.keep_largest();
         self.discrete = None;
         Ok(())
     }
@@ -141,8 +165,16 @@ impl fmi2_export::Model for HeliController {
         self.advance(h)
     }
 
-    /// All four outputs in one product, C z + D w, then the feed-forward on the voltages.
+    /// By a bound first: |C z + D w| <= max|C| sum|z| + max|D| sum|w|, and the feed-forward;
+    /// far below overflow, every output is finite. Else (or with a NaN anywhere) all four
+    /// outputs in one product, C z + D w, then the feed-forward on the voltages.
     fn outputs_finite(&self) -> bool {
+        let [c, d, ff] = self.largest;
+        let sum = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>();
+        let bound = c * sum(self.z.as_slice()) + d * sum(self.inputs().as_slice()) + ff;
+        if bound < 1e300 {
+            return true;
+        }
         let y = self.sys.C * self.z + self.sys.D * self.inputs();
         y.iter().all(|v| v.is_finite())
             && (self.U_FF_phi + self.sign_phi * y[0]).is_finite()

@@ -223,3 +223,23 @@ fn gains_and_corners_that_make_the_outputs_non_finite_are_refused_naming_them() 
         );
     }
 }
+
+#[test]
+fn a_step_that_makes_an_output_overflow_is_an_error_naming_it_and_one_just_below_is_not() {
+    let i = Instance::<HeliController>::new("overflow");
+    assert_eq!(i.set_real(&[K_PHI], &[1e300]), OK);
+    i.initialize();
+    // Small inputs: the outputs' bound says they are finite.
+    assert_eq!(i.set_real(&[Y_H], &[1e-6]), OK);
+    assert_eq!(i.do_step(0.0, 1e-3), OK, "{}", i.last_line());
+    // Large ones: over the bound, the outputs computed are finite (about 1e301 V).
+    assert_eq!(i.set_real(&[Y_H], &[10.0]), OK);
+    assert_eq!(i.do_step(1e-3, 1e-3), OK, "{}", i.last_line());
+    let u = i.real(U_R);
+    assert!(u.is_finite() && u.abs() > 1e300, "{u}");
+    // And beyond: U_R overflows (inf - inf there: NaN).
+    assert_eq!(i.set_real(&[Y_H], &[1e10]), OK);
+    assert_eq!(i.do_step(2e-3, 1e-3), ERROR);
+    let line = i.last_line();
+    assert!(line.contains("made U_R = "), "{line}");
+}
