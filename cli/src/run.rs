@@ -96,12 +96,17 @@ fn write_results(
     // The plot is drawn while the CSV is written; the files are written in the same order
     // as ever (a failed CSV leaves the earlier plot).
     let title = format!("{stem}: {}", s.description);
+    let draw = || plot::svg(r, &units, &title);
     let (csv, plot) = std::thread::scope(|scope| {
-        let plot = scope.spawn(|| plot::svg(r, &units, &title));
+        let drawing = std::thread::Builder::new().spawn_scoped(scope, draw);
         let csv = results::write_csv(r, &out.join(format!("{stem}.csv")));
-        let plot = plot
-            .join()
-            .unwrap_or_else(|_| Err(anyhow!("drawing the plot panicked")));
+        let plot = match drawing {
+            Ok(thread) => thread
+                .join()
+                .unwrap_or_else(|_| Err(anyhow!("drawing the plot panicked"))),
+            // No thread to be had: draw it here.
+            Err(_) => draw(),
+        };
         (csv, plot)
     });
     csv?;

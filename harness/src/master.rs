@@ -421,16 +421,26 @@ fn open_distinct(
                 let running: Vec<_> = checked
                     .into_iter()
                     .zip(paths)
-                    .map(|(c, path)| c.map(|c| scope.spawn(move || open(path, c))))
+                    .map(|(c, path)| {
+                        c.map(|c| {
+                            std::thread::Builder::new()
+                                .name("heli-open".into())
+                                .spawn_scoped(scope, move || open(path, c))
+                        })
+                    })
                     .collect();
                 running
                     .into_iter()
                     .zip(paths)
                     .map(|(r, path)| {
-                        r.map(|r| {
-                            r.join().unwrap_or_else(|_| {
+                        r.map(|r| match r {
+                            Ok(thread) => thread.join().unwrap_or_else(|_| {
                                 Err(anyhow!("{}: opening it panicked", path.display()))
-                            })
+                            }),
+                            Err(e) => Err(anyhow!(
+                                "{}: cannot start a thread to open it: {e}",
+                                path.display()
+                            )),
                         })
                     })
                     .collect()
