@@ -484,11 +484,22 @@ trait Attempt<const N: usize>: Sized {
     /// The solution inside the step.
     fn dense(&self) -> Self::Dense;
     fn next_step_size(h: f64, error: f64) -> f64;
+    /// The order q of the error estimate's h^q: `next_step_size` grows the step by
+    /// 0.9 error^(-1/q), by 5 at most.
+    const ORDER: i32;
     /// Whether `next_step_size(h, error)` may exceed `proposed`, for `proposed >= h` (step
     /// sizes below 1e15 s), from the square of `error`: false only where it certainly does
     /// not. Multiplications only, so that the usual last step of a doStep, whose proposal
     /// rarely grows, skips the controller's roots and division.
-    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool;
+    #[inline(always)]
+    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool {
+        // 0.9 error^(-1/q) h > proposed, squared (0.81^q error^-2 > (proposed/h)^2q).
+        let (p, hh) = (
+            (proposed * proposed).powi(Self::ORDER),
+            (h * h).powi(Self::ORDER),
+        );
+        proposed < 5.0 * h && error_squared * p < 0.81f64.powi(Self::ORDER) * hh * MARGIN
+    }
 }
 
 impl<const N: usize> Attempt<N> for Step<N> {
@@ -524,13 +535,7 @@ impl<const N: usize> Attempt<N> for Step<N> {
     fn next_step_size(h: f64, error: f64) -> f64 {
         next_step_size(h, error)
     }
-    #[inline(always)]
-    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool {
-        // 0.9 error^(-1/5) h > proposed, squared, and the growth limit 5.
-        let (p2, h2) = (proposed * proposed, h * h);
-        let (p10, h10) = (p2 * p2 * p2 * p2 * p2, h2 * h2 * h2 * h2 * h2);
-        proposed < 5.0 * h && error_squared * p10 < 0.348_678_440_1 * h10 * MARGIN
-    }
+    const ORDER: i32 = 5;
 }
 
 /// Slack of [`Attempt::may_exceed`]'s comparisons for their rounding.
@@ -599,12 +604,7 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
     fn next_step_size(h: f64, error: f64) -> f64 {
         next_step_size_4(h, error)
     }
-    #[inline(always)]
-    fn may_exceed(h: f64, error_squared: f64, proposed: f64) -> bool {
-        // 0.9 error^(-1/4) h > proposed, squared, and the growth limit 5.
-        let (p4, h4) = ((proposed * proposed).powi(2), (h * h).powi(2));
-        proposed < 5.0 * h && error_squared * (p4 * p4) < 0.430_467_21 * (h4 * h4) * MARGIN
-    }
+    const ORDER: i32 = 4;
 }
 
 /// Integrates `system` from `x` at `t0` to `t_end` with steps of `control.method`, locating
