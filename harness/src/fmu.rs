@@ -105,6 +105,9 @@ pub mod in_progress {
     }
 }
 
+/// The FMI 2.0 platform whose binaries the harness loads.
+const PLATFORM: &str = "linux64";
+
 /// The largest modelDescription.xml read (tools write a few MB for large models).
 const MAX_DESCRIPTION: u64 = 256 << 20;
 
@@ -140,11 +143,8 @@ impl Fmu {
 
     /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
     pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
-        let checked = archive::check(path, budget)?;
-        let declared = checked.declared();
-        let fmu = Fmu::open_checked(path, checked);
-        budget.give_back(declared - fmu.as_ref().map_or(0, Fmu::extracted_bytes));
-        fmu
+        let extracted = archive::extract_matching(path, budget, archive::needed_on(PLATFORM))?;
+        Fmu::load(path, extracted)
     }
 
     /// The bytes its extraction wrote.
@@ -155,9 +155,17 @@ impl Fmu {
     /// [`Fmu::open`] of an archive whose table of contents is checked (its budget taken): the
     /// part that may run on another thread.
     pub fn open_checked(path: &Path, checked: archive::Checked) -> anyhow::Result<Fmu> {
+        Fmu::load(
+            path,
+            checked.extract_matching(archive::needed_on(PLATFORM))?,
+        )
+    }
+
+    /// The FMU of `path` from its extraction: modelDescription.xml, the binary, its
+    /// functions.
+    fn load(path: &Path, extracted: Extracted) -> anyhow::Result<Fmu> {
         // The log is where the warnings below go.
         fmu_log::install();
-        let extracted = checked.extract_matching(archive::needed_on("linux64"))?;
         let xml_path = extracted.path().join("modelDescription.xml");
         if let Ok(meta) = std::fs::metadata(&xml_path) {
             if meta.len() > MAX_DESCRIPTION {
@@ -216,7 +224,7 @@ impl Fmu {
         let binary = extracted
             .path()
             .join("binaries")
-            .join("linux64")
+            .join(PLATFORM)
             .join(format!("{}.so", cs.model_identifier));
         if !binary.is_file() {
             let mut found: Vec<&str> = extracted
@@ -228,7 +236,7 @@ impl Fmu {
             found.sort_unstable();
             found.dedup();
             return Err(anyhow!(
-                "{}: no binary binaries/linux64/{}.so (platforms in the archive: {})",
+                "{}: no binary binaries/{PLATFORM}/{}.so (platforms in the archive: {})",
                 path.display(),
                 cs.model_identifier,
                 if found.is_empty() {
