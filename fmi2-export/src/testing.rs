@@ -193,7 +193,7 @@ impl<M: Model> Instance<M> {
     }
     pub fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut v = vec![0.0; vr.len()];
-        let s = unsafe { api::get_real::<M>(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
+        let s = self.get_real_into(vr, &mut v);
         (s, v)
     }
     /// fmi2GetReal into `out`, without the allocation of [`Self::get_real`] (for benchmarks).

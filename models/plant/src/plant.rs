@@ -644,7 +644,7 @@ impl fmi2_export::Model for HeliPlant {
 
     fn update(&mut self) -> Result<(), ModelError> {
         self.check()?;
-        if (self.p, self.linear) != (self.carried_params.0, self.carried_params.1) {
+        if (self.p, self.linear) != self.carried_params {
             self.carried = None;
         }
         self.carried_params = (self.p, self.linear);
