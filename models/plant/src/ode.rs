@@ -365,6 +365,12 @@ pub trait Hybrid<const N: usize, const E: usize> {
     /// The precomputation for a step that starts in `x`.
     fn local(&self, x: &[f64; N]) -> Self::Local;
 
+    /// The precomputation for a step that starts in `x` after one that started with `previous`.
+    #[inline(always)]
+    fn local_after(&self, _previous: &Self::Local, x: &[f64; N]) -> Self::Local {
+        self.local(x)
+    }
+
     /// The derivative in the current mode at `x`, inside a step that started with `local`.
     fn derivative(&self, local: &Self::Local, x: &[f64; N]) -> [f64; N];
 
@@ -711,7 +717,7 @@ fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize
             x = system.after_step(*s.x1());
             t = t1;
             k1 = *s.last_stage();
-            local = system.local(&x);
+            local = system.local_after(&local, &x);
             continue;
         }
         let dense = s.dense();

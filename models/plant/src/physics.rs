@@ -266,7 +266,7 @@ where
         t.M_H * c.inv_theta_H,
         a_S,
         x[ix::OMEGA_V],
-        t.M_V / t.theta_V,
+        t.M_V * (T::constant(1.0) / t.theta_V),
     ]
 }
 

@@ -88,6 +88,11 @@ impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
     }
 
     #[inline(always)]
+    fn local_after(&self, previous: &Anchor, x: &State) -> Anchor {
+        previous.kept_near(x[ix::PHI_H])
+    }
+
+    #[inline(always)]
     fn derivative(&self, near: &Anchor, x: &State) -> State {
         self.plant
             .derivative(&self.contact, x, self.u_r, self.u_s, near)
@@ -157,8 +162,9 @@ pub struct HeliPlant {
     contact: [Contact; 2],
     /// The step size the integrator proposes for its next step.
     h_next: f64,
-    /// sin and cos of phi_H where the last step ended, where the next one starts: one libm
-    /// sincos per step instead of two. Derived from `x`, so never saved.
+    /// An angle near phi_H with its sin and cos, from which every stage's sin and cos follow
+    /// by angle addition: kept from step to step while phi_H stays within [`crate::trig::KEEP`] of
+    /// it, so that most steps need no libm sincos. Saved with the FMU state.
     anchor: Anchor,
     /// The derivative where the last doStep ended, the next one's first stage.
     carried: Option<Carried>,
@@ -194,8 +200,8 @@ impl Carried {
 
 /// The values [`Carried`] adds to the saved FMU state (the state and contact are saved anyway).
 const CARRIED_VALUES: usize = 9;
-/// The other internal values of the saved FMU state.
-const INTERNAL_VALUES: usize = 14;
+/// The other internal values of the saved FMU state (the last: the anchor's angle).
+const INTERNAL_VALUES: usize = 15;
 
 impl Default for HeliPlant {
     /// Helipar.m's parameters, inputs and rotor speeds at the equilibrium, at rest at 0 rad.
@@ -554,7 +560,7 @@ impl HeliPlant {
             atol: [rtol * nominal_R, rtol, rtol, rtol * nominal_S, rtol, rtol],
             h: self.h_next,
         };
-        let near = self.anchor.moved_to(self.x[ix::PHI_H]);
+        let near = self.anchor.kept_near(self.x[ix::PHI_H]);
         let derivative = self.first_stage(&near, u_r, u_s);
         let mut flight = Flight {
             plant: self,
@@ -667,6 +673,7 @@ impl fmi2_export::Model for HeliPlant {
         }
         self.contact = [Contact::Free; 2];
         self.carried = None;
+        self.anchor = Anchor::new(self.x[ix::PHI_H]);
         self.h_next = 1e-3;
         self.bridge = Bridge {
             clear_seen: self.clear_error,
@@ -698,11 +705,14 @@ impl fmi2_export::Model for HeliPlant {
     fn outputs_finite(&self) -> bool {
         let x = self.state();
         let (i_r, i_s) = self.currents();
-        x.iter().all(|v| v.is_finite())
-            && (self.p.k_messH * x[ix::PHI_H]).is_finite()
-            && (self.p.k_messV * x[ix::PHI_V]).is_finite()
-            && i_r.is_finite()
-            && i_s.is_finite()
+        // v * 0 is 0 for a finite v and NaN otherwise: one sum to test, no branch per value.
+        let outputs = [
+            self.p.k_messH * x[ix::PHI_H],
+            self.p.k_messV * x[ix::PHI_V],
+            i_r,
+            i_s,
+        ];
+        x.iter().chain(&outputs).fold(0.0, |sum, v| sum + v * 0.0) == 0.0
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {
@@ -713,6 +723,7 @@ impl fmi2_export::Model for HeliPlant {
         out.extend(b.over);
         out.extend(b.tripped.map(f64::from));
         out.push(f64::from(b.clear_seen));
+        out.push(self.anchor.phi());
         match &self.carried {
             Some(c) if c.holds_at(&self.x, &self.contact) => {
                 out.extend([1.0, c.u_r, c.u_s]);
@@ -856,6 +867,7 @@ impl fmi2_export::Model for HeliPlant {
             tripped: [flag(data[11])?, flag(data[12])?],
             clear_seen: flag(data[13])?,
         };
+        let anchor = Anchor::new(data[14]);
         let carried = &data[INTERNAL_VALUES..];
         self.carried = match carried[0] {
             0.0 => None,
@@ -874,6 +886,7 @@ impl fmi2_export::Model for HeliPlant {
         self.contact = contacts;
         self.h_next = data[8];
         self.bridge = bridge;
+        self.anchor = anchor;
         Ok(())
     }
 }

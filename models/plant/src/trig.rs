@@ -1,10 +1,11 @@
 //! sin and cos of angles close to one whose sin and cos are known.
 //!
-//! The seven stages of one integrator step evaluate the right-hand side at angles phi_H that
+//! The stages of the integrator's steps evaluate the right-hand side at angles phi_H that
 //! differ by omega_H*h, a few milliradians at the lab's steps. libm's sincos costs as much as
 //! the rest of the right-hand side; the angle-addition theorem with short Taylor series for the
-//! small difference gives the same values to rounding (the series' truncation error is below
-//! 1e-18 for differences up to [`NEAR`]) at a fraction of the cost.
+//! difference from an anchor angle gives the same values to rounding (the series' truncation
+//! error is below 1e-18 for differences up to [`NEAR`]) at a fraction of the cost. The plant
+//! keeps its anchor over many steps ([`Anchor::kept_near`]).
 
 /// sin and cos of one angle (of f64, or of a [`crate::dual::Dual`] for derivatives).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +34,10 @@ impl SinCos {
 /// are below 2e-21 and 3e-19 there.
 pub const NEAR: f64 = 1.0 / 16.0;
 
+/// How far an anchor is kept from the angle: half of [`NEAR`], so that the stages of a step of
+/// a few milliradians stay on the series.
+pub const KEEP: f64 = 1.0 / 32.0;
+
 /// An anchor angle with its sin and cos.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Anchor {
@@ -48,11 +53,16 @@ impl Anchor {
         }
     }
 
-    /// This anchor if it is at `phi` already (bit for bit, so that the values are the same as
-    /// a new one's), else a new one at `phi`.
+    /// The anchor's angle.
+    pub fn phi(&self) -> f64 {
+        self.phi
+    }
+
+    /// This anchor while `phi` is within [`KEEP`] of it, else a new one at `phi` (NaN: a new
+    /// one).
     #[inline]
-    pub fn moved_to(&self, phi: f64) -> Self {
-        if phi.to_bits() == self.phi.to_bits() {
+    pub fn kept_near(&self, phi: f64) -> Self {
+        if (phi - self.phi).abs() <= KEEP {
             *self
         } else {
             Anchor::new(phi)
@@ -63,7 +73,9 @@ impl Anchor {
     #[inline]
     pub fn sin_cos(&self, phi: f64) -> SinCos {
         let d = phi - self.phi;
-        if d.abs() > NEAR || d.is_nan() {
+        // One comparison that NaN fails too (two where it is written as > NEAR || is_nan).
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(d.abs() <= NEAR) {
             return SinCos::of(phi);
         }
         // d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!, grouped in powers of d^4
@@ -109,12 +121,15 @@ mod tests {
     }
 
     #[test]
-    fn a_moved_anchor_is_a_new_one() {
+    fn an_anchor_is_kept_within_keep_and_moved_beyond() {
         let a = Anchor::new(0.3);
-        assert_eq!(a.moved_to(0.3), a);
-        assert_eq!(a.moved_to(0.31), Anchor::new(0.31));
-        // -0 == +0, but their sines differ in sign: only the same bits keep the anchor.
-        let zero = Anchor::new(0.0);
-        assert_eq!(zero.moved_to(-0.0).at.sin.to_bits(), (-0.0f64).to_bits());
+        assert_eq!(a.kept_near(0.3), a);
+        assert_eq!(a.kept_near(0.3 + KEEP), a);
+        assert_eq!(a.kept_near(0.3 - KEEP), a);
+        assert_eq!(
+            a.kept_near(0.3 + 1.01 * KEEP),
+            Anchor::new(0.3 + 1.01 * KEEP)
+        );
+        assert!(a.kept_near(f64::NAN).phi().is_nan());
     }
 }

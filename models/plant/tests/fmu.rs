@@ -292,26 +292,36 @@ fn bad_parameters_are_refused_with_their_range() {
 
 #[test]
 fn serialized_state_continues_bit_identically() {
-    let i = plant("ser");
-    assert_eq!(i.set_real(&[U_S], &[10.0]), OK);
-    run(&i, 0.0, 1.5, 1e-2); // phi_H rests on its stop: the contact mode is part of the state
-    let (_, st) = i.get_fmu_state();
-    let (s, bytes) = i.serialize(st);
-    assert_eq!(s, OK);
-    i.free_fmu_state(st);
-    run(&i, 1.5, 3.0, 1e-2);
-    let expected = i.get_real(&[PHI_H, PHI_V, OMEGA_R]).1;
-    let j = Instance::<HeliPlant>::new("ser2");
-    let (s, st) = j.deserialize(&bytes);
-    assert_eq!(s, OK, "{}", j.last_line());
-    assert_eq!(j.set_fmu_state(st), OK);
-    j.free_fmu_state(st);
-    run(&j, 1.5, 3.0, 1e-2);
-    let got = j.get_real(&[PHI_H, PHI_V, OMEGA_R]).1;
-    assert_eq!(
-        got.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        expected.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
-    );
+    // Resting on its stop (the contact mode is part of the state), and in free flight, where
+    // the sin and cos of the stages come from an angle the steps have left behind.
+    for (name, phistart, voltage, until, h) in [
+        ("stop", 0.0, 10.0, 1.5, 1e-2),
+        ("free", 0.1, 4.4, 0.3, 1e-3),
+    ] {
+        let i = Instance::<HeliPlant>::new(name);
+        assert_eq!(i.set_real(&[PHISTART_H], &[phistart]), OK);
+        i.initialize();
+        assert_eq!(i.set_real(&[U_S], &[voltage]), OK);
+        run(&i, 0.0, until, h);
+        let (_, st) = i.get_fmu_state();
+        let (s, bytes) = i.serialize(st);
+        assert_eq!(s, OK);
+        i.free_fmu_state(st);
+        run(&i, until, 2.0 * until, h);
+        let expected = i.get_real(&[PHI_H, PHI_V, OMEGA_R]).1;
+        let j = Instance::<HeliPlant>::new("restored");
+        let (s, st) = j.deserialize(&bytes);
+        assert_eq!(s, OK, "{}", j.last_line());
+        assert_eq!(j.set_fmu_state(st), OK);
+        j.free_fmu_state(st);
+        run(&j, until, 2.0 * until, h);
+        let got = j.get_real(&[PHI_H, PHI_V, OMEGA_R]).1;
+        assert_eq!(
+            got.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            expected.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            "{name}"
+        );
+    }
 }
 
 /// A scenario whose result depends on the instance's index, so that a mix-up would show.
@@ -414,10 +424,10 @@ fn a_serialized_state_with_an_angle_beyond_its_stop_is_refused() {
     let i = plant("beyond");
     let (_, st) = i.get_fmu_state();
     let (_, mut bytes) = i.serialize(st);
-    // The internal state is the last 23 f64 before the checksum: omega_R, phi_H, ... ; put
+    // The internal state is the last 24 f64 before the checksum: omega_R, phi_H, ... ; put
     // phi_H at 1.2 rad, above phi_maxH, while the contact says free.
     let n = bytes.len();
-    let at = n - 4 - 23 * 8 + 8;
+    let at = n - 4 - 24 * 8 + 8;
     bytes[at..at + 8].copy_from_slice(&1.2f64.to_le_bytes());
     let crc = crc32fast::hash(&bytes[..n - 4]);
     bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
