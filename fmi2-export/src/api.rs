@@ -83,18 +83,8 @@ unsafe fn with_args<M: Model>(
     // are not concurrent.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        if inst.state == State::Fatal && !allowed.contains(State::Fatal) {
-            inst.log(
-                FATAL,
-                FATAL_STATUS,
-                &format!(
-                    "{function}: the instance had a fatal error; only fmi2FreeInstance is allowed"
-                ),
-            );
-            return FATAL_STATUS;
-        }
-        if let Err(status) = inst.check_state(function, allowed) {
-            return status;
+        if !allowed.contains(inst.state) {
+            return not_allowed_now(inst, function, allowed);
         }
         if inst.sink.is_on(CALLS) {
             inst.log(CALLS, OK, &format!("{function}({})", args()));
@@ -111,6 +101,27 @@ unsafe fn with_args<M: Model>(
         );
         FATAL_STATUS
     })
+}
+
+/// The status of a call that `allowed` does not allow in the instance's state, with its log
+/// line: after a fatal error only fmi2FreeInstance is.
+#[cold]
+fn not_allowed_now<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    allowed: Allowed,
+) -> fmi2Status {
+    if inst.state == State::Fatal {
+        inst.log(
+            FATAL,
+            FATAL_STATUS,
+            &format!(
+                "{function}: the instance had a fatal error; only fmi2FreeInstance is allowed"
+            ),
+        );
+        return FATAL_STATUS;
+    }
+    inst.check_state(function, allowed).err().unwrap_or(ERROR)
 }
 
 /// [`with_args`] for a model-exchange function: a co-simulation instance, or a model without

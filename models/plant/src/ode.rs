@@ -141,7 +141,10 @@ fn weighted_mean_square<const N: usize>(
 ) -> f64 {
     let mut sum = 0.0;
     for i in 0..N {
-        let scaled = e(i) / (atol[i] + rtol * x0[i].abs().max(x1[i].abs()));
+        // The larger magnitude by one comparison (f64::max's care for NaN costs more, and a
+        // NaN makes the norm NaN either way, which rejects the step).
+        let (a, b) = (x0[i].abs(), x1[i].abs());
+        let scaled = e(i) / (atol[i] + rtol * if a > b { a } else { b });
         sum += scaled * scaled;
     }
     sum / N as f64

@@ -70,8 +70,9 @@ fn flush_tiny(x: State) -> State {
 }
 
 /// The plant during one doStep for the integrator: the voltages held, the contact modes, and
-/// where the stop contacts are reported.
-struct Flight<'a> {
+/// where the stop contacts are reported. `LINEAR` is the plant's `linear`, fixed for the
+/// step, so that the stages do not test it.
+struct Flight<'a, const LINEAR: bool> {
     plant: &'a HeliPlant,
     contact: [Contact; 2],
     u_r: f64,
@@ -79,7 +80,7 @@ struct Flight<'a> {
     events: &'a mut dyn FnMut(&str),
 }
 
-impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
+impl<const LINEAR: bool> ode::Hybrid<6, N_EVENTS> for Flight<'_, LINEAR> {
     type Local = Anchor;
 
     #[inline(always)]
@@ -95,13 +96,13 @@ impl ode::Hybrid<6, N_EVENTS> for Flight<'_> {
     #[inline(always)]
     fn derivative(&self, near: &Anchor, x: &State) -> State {
         self.plant
-            .derivative(&self.contact, x, self.u_r, self.u_s, near)
+            .derivative::<LINEAR>(&self.contact, x, self.u_r, self.u_s, near)
     }
 
     #[inline(always)]
     fn events(&self, x: &State) -> [f64; N_EVENTS] {
         self.plant
-            .event_values(&self.contact, x, self.u_r, self.u_s)
+            .event_values::<LINEAR>(&self.contact, x, self.u_r, self.u_s)
     }
 
     #[inline(always)]
@@ -316,7 +317,11 @@ impl HeliPlant {
     pub fn state_derivative(&self) -> State {
         let (u_r, u_s) = self.saturated_inputs();
         let near = Anchor::new(self.x[ix::PHI_H]);
-        self.derivative(&self.contact, &self.x, u_r, u_s, &near)
+        if self.linear {
+            self.derivative::<true>(&self.contact, &self.x, u_r, u_s, &near)
+        } else {
+            self.derivative::<false>(&self.contact, &self.x, u_r, u_s, &near)
+        }
     }
 
     /// The derivatives of the state derivatives along (dx, du_R, du_S), a direction of the
@@ -387,9 +392,10 @@ impl HeliPlant {
     }
 
     /// The derivative of the state in the current contact mode; sin and cos of phi_H come
-    /// from `near`, an anchor close to x's phi_H. Inlined into the integrator's stages.
+    /// from `near`, an anchor close to x's phi_H; `LINEAR` is the plant's `linear`. Inlined into
+    /// the integrator's stages.
     #[inline(always)]
-    fn derivative(
+    fn derivative<const LINEAR: bool>(
         &self,
         contact: &[Contact; 2],
         x: &State,
@@ -397,7 +403,7 @@ impl HeliPlant {
         u_s: f64,
         near: &Anchor,
     ) -> State {
-        if self.linear {
+        if LINEAR {
             return self.lin.rhs(x, [u_r - self.eq.U_R, u_s - self.eq.U_S]);
         }
         let trig = near.sin_cos(x[ix::PHI_H]);
@@ -417,9 +423,10 @@ impl HeliPlant {
         [t.M_H, t.M_V]
     }
 
-    /// The event functions; an event is a sign change of one of them.
+    /// The event functions; an event is a sign change of one of them. `LINEAR` is the plant's
+    /// `linear`.
     #[inline(always)]
-    fn event_values(
+    fn event_values<const LINEAR: bool>(
         &self,
         contact: &[Contact; 2],
         x: &State,
@@ -427,7 +434,7 @@ impl HeliPlant {
         u_s: f64,
     ) -> [f64; N_EVENTS] {
         let mut g = [-1.0; N_EVENTS];
-        if self.linear {
+        if LINEAR {
             return g; // the linear model of Task 9.1 has neither stops nor kinks
         }
         // The torques matter only for an axis at rest on a stop.
@@ -543,6 +550,33 @@ impl HeliPlant {
         Some(dx)
     }
 
+    /// The integration of [`HeliPlant::integrate`] as a [`Flight`]; where it ended, and the
+    /// contact modes there.
+    #[allow(clippy::too_many_arguments)]
+    fn fly<const LINEAR: bool>(
+        &self,
+        t0: f64,
+        t_end: f64,
+        start: ode::Start<6, Anchor>,
+        control: &ode::Control<6>,
+        u_r: f64,
+        u_s: f64,
+        events: &mut dyn FnMut(&str),
+    ) -> (
+        Result<ode::Integrated<6, Anchor>, ode::Failure<6>>,
+        [Contact; 2],
+    ) {
+        let mut flight = Flight::<LINEAR> {
+            plant: self,
+            contact: self.contact,
+            u_r,
+            u_s,
+            events,
+        };
+        let end = ode::integrate(&mut flight, t0, t_end, start, control);
+        (end, flight.contact)
+    }
+
     /// Integrates from `t0` to `t_end` with the inputs held; on failure nothing changes.
     fn integrate(
         &mut self,
@@ -562,21 +596,18 @@ impl HeliPlant {
         };
         let near = self.anchor.kept_near(self.x[ix::PHI_H]);
         let derivative = self.first_stage(&near, u_r, u_s);
-        let mut flight = Flight {
-            plant: self,
-            contact: self.contact,
-            u_r,
-            u_s,
-            events,
-        };
         let start = ode::Start {
             x: self.x,
             local: near,
             derivative,
         };
-        let end = ode::integrate(&mut flight, t0, t_end, start, &control)
-            .map_err(|f| StepError::Discard(f.to_string()))?;
-        self.contact = flight.contact;
+        let (end, contact) = if self.linear {
+            self.fly::<true>(t0, t_end, start, &control, u_r, u_s, events)
+        } else {
+            self.fly::<false>(t0, t_end, start, &control, u_r, u_s, events)
+        };
+        let end = end.map_err(|f| StepError::Discard(f.to_string()))?;
+        self.contact = contact;
         self.x = end.x;
         self.h_next = end.h_next;
         self.anchor = end.local;
@@ -749,7 +780,12 @@ impl fmi2_export::Model for HeliPlant {
 
     fn event_indicators(&self, z: &mut [f64]) {
         let (u_r, u_s) = self.saturated_inputs();
-        z.copy_from_slice(&self.event_values(&self.contact, &self.x, u_r, u_s));
+        let (contact, x) = (&self.contact, &self.x);
+        z.copy_from_slice(&if self.linear {
+            self.event_values::<true>(contact, x, u_r, u_s)
+        } else {
+            self.event_values::<false>(contact, x, u_r, u_s)
+        });
     }
 
     /// The same inelastic contact as in a step: an axis that reached a stop rests there while
