@@ -78,6 +78,8 @@ pub struct Instance<M: Model> {
     pub(crate) states: Vec<Box<Snapshot<M>>>,
     /// Variable index by value reference, one table per type (value references are per type).
     by_reference: [Vec<Option<u16>>; 3],
+    /// The same tables of the variables themselves: the lookup of every fmi2Get and fmi2Set.
+    variables_by_reference: [Vec<Option<&'static Variable<M>>>; 3],
 }
 
 impl<M: Model> Instance<M> {
@@ -97,6 +99,11 @@ impl<M: Model> Instance<M> {
             }
             t[vr] = Some(i as u16);
         }
+        let variables_by_reference = by_reference.each_ref().map(|t| {
+            t.iter()
+                .map(|i| i.map(|i| &M::variables()[i as usize]))
+                .collect()
+        });
         Instance {
             sink: LogSink {
                 name: c_string(name),
@@ -117,6 +124,7 @@ impl<M: Model> Instance<M> {
             resources: None,
             states: Vec::new(),
             by_reference,
+            variables_by_reference,
         }
     }
 
@@ -205,17 +213,16 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// The variable of type `kind` with value reference `vr`.
-    #[inline]
     /// The table index of the Real variable with value reference `vr`.
     pub fn real_index(&self, vr: u32) -> Option<usize> {
         let i = (*self.by_reference[slot(VariableType::Real)?].get(vr as usize)?)?;
         Some(i as usize)
     }
 
+    /// The variable of type `kind` with value reference `vr`.
+    #[inline]
     pub fn variable(&self, kind: VariableType, vr: u32) -> Option<&'static Variable<M>> {
-        let i = (*self.by_reference[slot(kind)?].get(vr as usize)?)?;
-        Some(&M::variables()[i as usize])
+        *self.variables_by_reference[slot(kind)?].get(vr as usize)?
     }
 
     /// The variable for `vr`, or an error message that names the reference and the type.

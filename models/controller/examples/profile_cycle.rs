@@ -10,8 +10,8 @@ fn main() {
     for k in 0..20000 {
         let y = 0.5 * (k as f64 * 1e-3).sin();
         assert_eq!(i.set_real(&[1, 2], &[y, 0.1 * y]), 0);
-        let (status, u) = i.get_real(&[10, 11]);
-        assert_eq!(status, 0);
+        let mut u = [0.0; 2];
+        assert_eq!(i.get_real_into(&[10, 11], &mut u), 0);
         sum += u[0] + u[1];
         assert_eq!(i.do_step(t, 1e-3), 0);
         t += 1e-3;

@@ -96,6 +96,24 @@ impl HeliController {
 
     /// Advances the controller from t to t + h with its inputs held: the exact zero-order hold.
     pub fn advance(&mut self, h: f64) -> Result<(), StepError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (just detected).
+            return unsafe { self.advance_avx(h) };
+        }
+        self.advance_portable(h)
+    }
+
+    /// [`HeliController::advance`] compiled for AVX: the same operations in the same order (no
+    /// fused multiply-add), so the same results bit for bit, in three-operand instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn advance_avx(&mut self, h: f64) -> Result<(), StepError> {
+        self.advance_portable(h)
+    }
+
+    #[inline(always)]
+    fn advance_portable(&mut self, h: f64) -> Result<(), StepError> {
         if self.discrete.as_ref().is_none_or(|d| d.h != h) {
             self.discrete = Some(lead::discretize(&self.sys, h));
         }

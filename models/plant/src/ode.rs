@@ -151,6 +151,7 @@ fn weighted_mean_square<const N: usize>(
 }
 
 /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
+#[inline(always)]
 pub fn step<const N: usize>(
     f: &mut impl Rhs<N>,
     t: f64,
@@ -214,6 +215,7 @@ pub fn step<const N: usize>(
 /// from `x` with `k1 = f(t, x)`, with the third-order solution b^ = (1/6, 1/3, 1/3, 0, 1/6)
 /// embedded through k5 = f(t + h, x1), first same as last: the error estimate is
 /// h (k4 - k5) / 6, of order h^4, weighted with `atol + rtol*|x|`.
+#[inline(always)]
 pub fn rk4_step<const N: usize>(
     f: &mut impl Rhs<N>,
     t: f64,
@@ -620,6 +622,7 @@ impl<const N: usize> Attempt<N> for Rk4Step<N> {
 /// each event on the step's continuous extension and letting the system handle it there.
 /// `local` is the system's precomputation at `x`, and `derivative` the derivative there if the
 /// caller has it (both may come from the previous call: its [`Integrated`]).
+#[inline(always)]
 pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
     system: &mut S,
     t0: f64,
@@ -636,7 +639,6 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
         }
     }
 }
-
 /// Where [`integrate`] starts: the state, the system's precomputation there, and the
 /// derivative there if the caller knows it.
 pub struct Start<const N: usize, L> {
@@ -645,6 +647,7 @@ pub struct Start<const N: usize, L> {
     pub derivative: Option<[f64; N]>,
 }
 
+#[inline(always)]
 fn integrate_with<A: Attempt<N>, S: Hybrid<N, E>, const N: usize, const E: usize>(
     system: &mut S,
     t0: f64,

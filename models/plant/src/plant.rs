@@ -241,6 +241,7 @@ impl Default for HeliPlant {
 
 impl HeliPlant {
     /// The voltages the motors see, (1.8) and (1.9); 0 for a motor the bridge switched off.
+    #[inline]
     pub fn saturated_inputs(&self) -> (f64, f64) {
         let [off_r, off_s] = self.bridge.tripped;
         (
@@ -417,6 +418,10 @@ impl HeliPlant {
         dx
     }
 
+    /// Never inlined: only an axis at rest on a stop needs them, and LLVM, which takes libm's
+    /// sin and cos for cheap, would otherwise compute them ahead of that test in every event
+    /// function evaluation.
+    #[inline(never)]
     fn torques(&self, x: &State, u_r: f64, u_s: f64) -> [f64; 2] {
         let trig = physics::SinCos::of(x[ix::PHI_H]);
         let t = physics::axis_torques(&self.p, &self.coefficients, x, u_r, u_s, trig);
@@ -523,7 +528,7 @@ impl HeliPlant {
     /// The derivative at `x` for the saturated voltages `u_r`, `u_s`, from the last doStep's
     /// if that ended here in this contact mode (`near`: the anchor at x's phi_H); None if it
     /// is to be evaluated.
-    #[inline]
+    #[inline(always)]
     fn first_stage(&self, near: &Anchor, u_r: f64, u_s: f64) -> Option<State> {
         let c = self.carried.as_ref()?;
         if !c.holds_at(&self.x, &self.contact) {
@@ -553,6 +558,7 @@ impl HeliPlant {
     /// The integration of [`HeliPlant::integrate`] as a [`Flight`]; where it ended, and the
     /// contact modes there.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn fly<const LINEAR: bool>(
         &self,
         t0: f64,
@@ -578,6 +584,7 @@ impl HeliPlant {
     }
 
     /// Integrates from `t0` to `t_end` with the inputs held; on failure nothing changes.
+    #[inline(always)]
     fn integrate(
         &mut self,
         t0: f64,
@@ -632,7 +639,28 @@ impl HeliPlant {
         events: &mut dyn FnMut(&str),
     ) -> Result<(), StepError> {
         let rtol = rtol.unwrap_or(self.tolerance).max(1e-13);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (just detected).
+            return unsafe { self.integrate_avx(t, t + h, rtol, events) };
+        }
         self.integrate(t, t + h, rtol, events)
+    }
+
+    /// [`HeliPlant::integrate`] compiled for AVX: the same operations in the same order (no
+    /// fused multiply-add, which would round differently), so the same results bit for bit,
+    /// in three-operand instructions instead of SSE2's two, which need a register copy before
+    /// about every other arithmetic operation (a tenth fewer instructions per step).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn integrate_avx(
+        &mut self,
+        t0: f64,
+        t_end: f64,
+        rtol: f64,
+        events: &mut dyn FnMut(&str),
+    ) -> Result<(), StepError> {
+        self.integrate(t0, t_end, rtol, events)
     }
 
     /// Checks what no single variable's range can express.
@@ -735,7 +763,8 @@ impl fmi2_export::Model for HeliPlant {
     /// each computed once.
     fn outputs_finite(&self) -> bool {
         let x = self.state();
-        let (i_r, i_s) = self.currents();
+        let (u_r, u_s) = self.saturated_inputs();
+        let (i_r, i_s) = physics::currents(&self.p, &x, u_r, u_s);
         // v * 0 is 0 for a finite v and NaN otherwise: one sum to test, no branch per value.
         let outputs = [
             self.p.k_messH * x[ix::PHI_H],
@@ -960,6 +989,44 @@ mod tests {
             contacts.push(plant.contacts());
         }
         (states, contacts)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_build_of_the_steps_gives_the_portable_ones_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("this CPU has no AVX: only the portable steps run here");
+            return;
+        }
+        for tolerance in [DEFAULT_TOLERANCE, 1e-12] {
+            let mut portable = HeliPlant::default();
+            portable.update().unwrap();
+            portable.start(0.0);
+            let mut avx = portable.clone();
+            let (eq_r, eq_s) = (portable.eq.U_R, portable.eq.U_S);
+            let mut rested = false;
+            for k in 0..3000 {
+                let t = k as f64 * 1e-3;
+                for p in [&mut portable, &mut avx] {
+                    p.U_R = eq_r - 6.0 * (3.0 * t).sin();
+                    p.U_S = eq_s + 3.0 * (7.0 * t).cos();
+                }
+                portable
+                    .integrate(t, t + 1e-3, tolerance, &mut |_| {})
+                    .unwrap();
+                // SAFETY: the CPU has AVX (tested above).
+                unsafe { avx.integrate_avx(t, t + 1e-3, tolerance, &mut |_| {}) }.unwrap();
+                let bits = |p: &HeliPlant| p.x.map(f64::to_bits);
+                assert_eq!(
+                    bits(&avx),
+                    bits(&portable),
+                    "t = {t}, tolerance {tolerance}"
+                );
+                assert_eq!(avx.contact, portable.contact);
+                rested |= portable.contact != [Contact::Free; 2];
+            }
+            assert!(rested, "the run rests on a stop too");
+        }
     }
 
     #[test]

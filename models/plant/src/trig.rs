@@ -30,6 +30,14 @@ impl SinCos {
     }
 }
 
+/// sin and cos of an angle far from the anchor, by libm, in a function of its own: LLVM takes
+/// libm's sin and cos for cheap and may otherwise compute them ahead of the branch.
+#[cold]
+#[inline(never)]
+fn far(phi: f64) -> SinCos {
+    SinCos::of(phi)
+}
+
 /// Differences up to this size use the series: the first omitted terms, d^11/11! and d^10/10!,
 /// are below 2e-21 and 3e-19 there.
 pub const NEAR: f64 = 1.0 / 16.0;
@@ -70,13 +78,13 @@ impl Anchor {
     }
 
     /// sin and cos of `phi`: by angle addition from the anchor when it is near, else by libm.
-    #[inline]
+    #[inline(always)]
     pub fn sin_cos(&self, phi: f64) -> SinCos {
         let d = phi - self.phi;
         // One comparison that NaN fails too (two where it is written as > NEAR || is_nan).
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(d.abs() <= NEAR) {
-            return SinCos::of(phi);
+            return far(phi);
         }
         // d - d^3/3! + ... + d^9/9! and 1 - d^2/2! + ... + d^8/8!, grouped in powers of d^4
         // (Estrin's scheme) rather than nested (Horner's): the groups evaluate in parallel.
