@@ -330,17 +330,24 @@ impl System {
     ) -> anyhow::Result<End> {
         let n = s.steps();
         let every = s.record_every();
+        // The next point recorded, every `every`-th (a counter rather than k % every: no
+        // integer division per point).
+        let mut next_recorded = 0;
         for k in 0..=n {
-            let t = s.time(k);
+            let t = s.time_of(k, n);
             self.exchange(t, s)
                 .map_err(|e| anyhow!("at t = {t}: {e}"))?;
-            if k % every == 0 || k == n {
+            let due = k == next_recorded;
+            if due {
+                next_recorded += every;
+            }
+            if due || k == n {
                 self.record_row(t, s, run)?;
             }
             if k == n {
                 break;
             }
-            let h = s.step_size(k);
+            let h = s.step_size_of(k, n);
             for i in 0..self.members.len() {
                 let m = &self.members[i];
                 match m.instance.do_step(t, h) {

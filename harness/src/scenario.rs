@@ -339,17 +339,30 @@ impl Scenario {
 
     /// Communication point `k` of `0..=steps()`: the last one is the stop time.
     pub fn time(&self, k: usize) -> f64 {
-        if k == self.steps() {
+        self.time_of(k, self.steps())
+    }
+
+    /// The size of step `k` of `0..steps()`: the step, but the last one ends at the stop time.
+    pub fn step_size(&self, k: usize) -> f64 {
+        self.step_size_of(k, self.steps())
+    }
+
+    /// [`Scenario::time`] with `n` = `steps()` already counted (a division and a rounding
+    /// less at every communication point).
+    #[inline]
+    pub fn time_of(&self, k: usize, n: usize) -> f64 {
+        if k == n {
             self.stop
         } else {
             self.start + k as f64 * self.step
         }
     }
 
-    /// The size of step `k` of `0..steps()`: the step, but the last one ends at the stop time.
-    pub fn step_size(&self, k: usize) -> f64 {
-        if k + 1 == self.steps() {
-            self.stop - self.time(k)
+    /// [`Scenario::step_size`] with `n` = `steps()` already counted.
+    #[inline]
+    pub fn step_size_of(&self, k: usize, n: usize) -> f64 {
+        if k + 1 == n {
+            self.stop - self.time_of(k, n)
         } else {
             self.step
         }
