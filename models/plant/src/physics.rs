@@ -210,20 +210,38 @@ where
     p.theta_zyl + p.theta_V1 * co * co + p.theta_V2 * s * s + p.m_G * lever * lever
 }
 
+/// What [`rhs_change`] needs of a state: sin and cos of its phi_H (as [`rhs`] had them) and
+/// Theta_V (1.7) there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    pub trig: SinCos,
+    pub theta_V: f64,
+}
+
+impl Attitude {
+    #[inline]
+    pub fn new(p: &Params, trig: SinCos) -> Self {
+        let lever = p.r_H * trig.cos + p.r_V * trig.sin;
+        Attitude {
+            trig,
+            theta_V: theta_V(p, trig, lever),
+        }
+    }
+}
+
 /// How [`rhs`] changes when the saturated voltages change by `dU_R`, `dU_S` at the same state
-/// (`trig` as there): it is affine in them, through the motor torques in (1.1) and (1.4) and
+/// (`at`: its attitude): it is affine in them, through the motor torques in (1.1) and (1.4) and
 /// their reactions in (1.3) and (1.6). A step's last stage, so corrected, is the next step's
 /// first for new voltages.
 #[inline]
-pub fn rhs_change(p: &Params, c: &Coefficients, trig: SinCos, dU_R: f64, dU_S: f64) -> State {
-    let lever = p.r_H * trig.cos + p.r_V * trig.sin;
+pub fn rhs_change(c: &Coefficients, at: &Attitude, dU_R: f64, dU_S: f64) -> State {
     [
         c.kR * dU_R * c.inv_theta_R,
         0.0,
         c.kS * dU_S * c.inv_theta_H,
         c.kS * dU_S * c.inv_theta_S,
         0.0,
-        -(trig.cos * (c.kR * dU_R)) / theta_V(p, trig, lever),
+        -(at.trig.cos * (c.kR * dU_R)) / at.theta_V,
     ]
 }
 

@@ -4,7 +4,7 @@
 
 use crate::dual::{Dual, Number};
 use crate::ode;
-use crate::physics::{self, ix, Coefficients, Equilibrium, LinearModel, Params, State};
+use crate::physics::{self, ix, Attitude, Coefficients, Equilibrium, LinearModel, Params, State};
 use crate::trig::Anchor;
 use fmi2_export::{ModelError, StepContext, StepError};
 
@@ -185,6 +185,10 @@ struct Carried {
     u_r: f64,
     u_s: f64,
     dx: State,
+    /// The anchor the next doStep starts from, and the attitude of `x` by it: the voltage
+    /// correction's, computed where a doStep ends so that the next one does not wait for them.
+    near: Anchor,
+    attitude: Attitude,
 }
 
 impl Carried {
@@ -542,8 +546,12 @@ impl HeliPlant {
             let b = &self.lin.B;
             std::array::from_fn(|i| b[i][0] * du_r + b[i][1] * du_s)
         } else {
-            let trig = near.sin_cos(self.x[ix::PHI_H]);
-            physics::rhs_change(&self.p, &self.coefficients, trig, du_r, du_s)
+            let attitude = if c.near == *near {
+                c.attitude
+            } else {
+                Attitude::new(&self.p, near.sin_cos(self.x[ix::PHI_H]))
+            };
+            physics::rhs_change(&self.coefficients, &attitude, du_r, du_s)
         };
         let mut dx: State = std::array::from_fn(|i| c.dx[i] + change[i]);
         for (axis, contact) in AXES.iter().zip(&self.contact) {
@@ -624,6 +632,8 @@ impl HeliPlant {
             u_r,
             u_s,
             dx: end.derivative,
+            near: end.local,
+            attitude: Attitude::new(&self.p, end.local.sin_cos(end.x[ix::PHI_H])),
         });
         Ok(())
     }
@@ -942,6 +952,8 @@ impl fmi2_export::Model for HeliPlant {
                 u_r: carried[1],
                 u_s: carried[2],
                 dx: carried[3..].try_into().expect("six values"),
+                near: anchor,
+                attitude: Attitude::new(&self.p, anchor.sin_cos(x[ix::PHI_H])),
             }),
             _ => return Err(bad("the carried derivative's flag is neither 0 nor 1")),
         };

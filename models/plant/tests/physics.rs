@@ -41,7 +41,7 @@ fn the_right_hand_side_changes_with_the_voltages_as_rhs_change_says() {
         for (u, v) in [((7.5, 4.0), (-3.0, 6.5)), ((16.0, -8.0), (16.0, 8.0))] {
             let before = rhs(&p, &c, &x, u.0, u.1, trig);
             let after = rhs(&p, &c, &x, v.0, v.1, trig);
-            let change = rhs_change(&p, &c, trig, v.0 - u.0, v.1 - u.1);
+            let change = rhs_change(&c, &Attitude::new(&p, trig), v.0 - u.0, v.1 - u.1);
             for i in 0..6 {
                 let scale = before[i].abs().max(after[i].abs()).max(1.0);
                 assert!(
