@@ -68,6 +68,7 @@ unsafe fn with<M: Model>(
 }
 
 /// [`with`], logging the call with `args()` (only evaluated when logCalls is on).
+#[inline]
 unsafe fn with_args<M: Model>(
     c: fmi2Component,
     function: &str,
@@ -362,6 +363,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 }
 
 /// fmi2Get{Real, Integer, Boolean, String}.
+#[inline]
 unsafe fn get<M: Model, T: FmiType>(
     c: fmi2Component,
     function: &'static str,
@@ -382,6 +384,7 @@ unsafe fn get<M: Model, T: FmiType>(
 }
 
 /// fmi2Set{Real, Integer, Boolean, String}.
+#[inline]
 unsafe fn set<M: Model, T: FmiType>(
     c: fmi2Component,
     function: &'static str,

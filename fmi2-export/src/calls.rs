@@ -241,6 +241,7 @@ impl<M: Model> Instance<M> {
         f(&mut self.model, &mut ctx)
     }
 
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         if !(h.is_finite() && h > 0.0) {
             return error(format!(

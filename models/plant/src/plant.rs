@@ -641,6 +641,7 @@ impl HeliPlant {
     /// Advances from `t` to `t + h` with the inputs held, at the relative tolerance `rtol`
     /// (default: the parameter `tolerance`), telling `events` of each stop contact; on failure
     /// nothing changes.
+    #[inline]
     pub fn advance(
         &mut self,
         t: f64,
@@ -755,6 +756,7 @@ impl fmi2_export::Model for HeliPlant {
         self.x = x;
     }
 
+    #[inline]
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut StepContext) -> Result<(), StepError> {
         if !self.motor_bridge {
             return self.advance(t, h, ctx.tolerance, ctx.events);
@@ -771,6 +773,7 @@ impl fmi2_export::Model for HeliPlant {
 
     /// The outputs are the state, the sensor voltages and the currents: checked from those,
     /// each computed once.
+    #[inline]
     fn outputs_finite(&self) -> bool {
         let x = self.state();
         let (u_r, u_s) = self.saturated_inputs();
