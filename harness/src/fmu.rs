@@ -514,6 +514,7 @@ impl Instance {
         self.call("fmi2Reset", |b| unsafe { b.fmi2Reset(self.component) })
     }
 
+    #[inline]
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
         self.call("fmi2DoStep", |b| unsafe {
             b.fmi2DoStep(self.component, t, h, 1)
@@ -546,12 +547,14 @@ impl Instance {
         (ok && at.is_finite()).then_some(at)
     }
 
+    #[inline]
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
         self.call("fmi2GetReal", |b| unsafe {
             b.fmi2GetReal(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
+    #[inline]
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
         self.call("fmi2SetReal", |b| unsafe {
             b.fmi2SetReal(self.component, vr.as_ptr(), vr.len(), values.as_ptr())

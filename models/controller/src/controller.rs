@@ -95,6 +95,7 @@ impl HeliController {
     }
 
     /// Advances the controller from t to t + h with its inputs held: the exact zero-order hold.
+    #[inline]
     pub fn advance(&mut self, h: f64) -> Result<(), StepError> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
@@ -140,6 +141,7 @@ impl HeliController {
     }
 
     /// Output `i` of [U_R, U_S, e_phi, e_psi] now.
+    #[inline]
     pub fn output(&self, i: usize) -> f64 {
         let y = lead::output(&self.sys, &self.z, &self.inputs(), i);
         match i {
@@ -179,6 +181,7 @@ impl fmi2_export::Model for HeliController {
         self.z[1] = self.psi_ref;
     }
 
+    #[inline]
     fn do_step(&mut self, _t: f64, h: f64, _ctx: &mut StepContext) -> Result<(), StepError> {
         self.advance(h)
     }
@@ -186,6 +189,7 @@ impl fmi2_export::Model for HeliController {
     /// By a bound first: |C z + D w| <= max|C| sum|z| + max|D| sum|w|, and the feed-forward;
     /// far below overflow, every output is finite. Else (or with a NaN anywhere) all four
     /// outputs in one product, C z + D w, then the feed-forward on the voltages.
+    #[inline]
     fn outputs_finite(&self) -> bool {
         let [c, d, ff] = self.largest;
         let sum = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>();
