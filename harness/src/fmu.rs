@@ -120,6 +120,24 @@ fn is_identifier(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// The functions of every closed-loop step, taken from the binding once: its wrappers test at
+/// every call whether the library has the function, which the load checked already.
+struct Hot {
+    get_real: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *mut fmi2Real,
+    ) -> fmi2Status,
+    set_real: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Real,
+    ) -> fmi2Status,
+    do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
+}
+
 /// A loaded FMU: its files, its description and its library, shared by its instances.
 #[derive(Clone)]
 pub struct Fmu {
@@ -130,6 +148,7 @@ pub struct Fmu {
 
 struct Loaded {
     binding: Fmi2Binding,
+    hot: Hot,
     // Kept alive while the library is loaded: its resources folder is the FMU's.
     extracted: Extracted,
 }
@@ -279,10 +298,29 @@ impl Fmu {
                 path.display()
             ));
         }
+        let lost = |name: &str| anyhow!("{}: {name} went missing after the check", path.display());
+        let hot = Hot {
+            get_real: *binding
+                .fmi2GetReal
+                .as_ref()
+                .map_err(|_| lost("fmi2GetReal"))?,
+            set_real: *binding
+                .fmi2SetReal
+                .as_ref()
+                .map_err(|_| lost("fmi2SetReal"))?,
+            do_step: *binding
+                .fmi2DoStep
+                .as_ref()
+                .map_err(|_| lost("fmi2DoStep"))?,
+        };
         Ok(Fmu {
             path: path.to_path_buf(),
             md,
-            inner: Arc::new(Loaded { binding, extracted }),
+            inner: Arc::new(Loaded {
+                binding,
+                hot,
+                extracted,
+            }),
         })
     }
 
@@ -516,9 +554,8 @@ impl Instance {
 
     #[inline]
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
-        self.call("fmi2DoStep", |b| unsafe {
-            b.fmi2DoStep(self.component, t, h, 1)
-        })
+        let f = self.inner.hot.do_step;
+        self.call("fmi2DoStep", |_| unsafe { f(self.component, t, h, 1) })
     }
 
     /// After a discarded step: whether the FMU asks to end the simulation, and where it got
@@ -549,15 +586,17 @@ impl Instance {
 
     #[inline]
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
-        self.call("fmi2GetReal", |b| unsafe {
-            b.fmi2GetReal(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        let f = self.inner.hot.get_real;
+        self.call("fmi2GetReal", |_| unsafe {
+            f(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     #[inline]
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
-        self.call("fmi2SetReal", |b| unsafe {
-            b.fmi2SetReal(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
+        let f = self.inner.hot.set_real;
+        self.call("fmi2SetReal", |_| unsafe {
+            f(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
