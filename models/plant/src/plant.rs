@@ -530,7 +530,7 @@ impl HeliPlant {
     }
 
     /// The derivative at `x` for the saturated voltages `u_r`, `u_s`, from the last doStep's
-    /// if that ended here in this contact mode (`near`: the anchor at x's phi_H); None if it
+    /// if that ended here in this contact mode (`near`: the anchor the stages use); None if it
     /// is to be evaluated.
     #[inline(always)]
     fn first_stage(&self, near: &Anchor, u_r: f64, u_s: f64) -> Option<State> {
