@@ -639,6 +639,7 @@ pub fn integrate<S: Hybrid<N, E>, const N: usize, const E: usize>(
         }
     }
 }
+
 /// Where [`integrate`] starts: the state, the system's precomputation there, and the
 /// derivative there if the caller knows it.
 pub struct Start<const N: usize, L> {

@@ -55,6 +55,18 @@ struct Axis {
     omega: usize,
 }
 
+/// `dx` with the angle's and the velocity's derivative 0 on each axis at rest on a stop.
+#[inline(always)]
+fn held_at_stops(mut dx: State, contact: &[Contact; 2]) -> State {
+    for (axis, c) in AXES.iter().zip(contact) {
+        if *c != Contact::Free {
+            dx[axis.phi] = 0.0;
+            dx[axis.omega] = 0.0;
+        }
+    }
+    dx
+}
+
 /// Event functions: per axis the upper and the lower stop, then the zero crossings of
 /// omega_R and omega_S, where sign(w)*w^2 has a kink.
 const N_EVENTS: usize = 6;
@@ -348,13 +360,7 @@ impl HeliPlant {
         let x: [Dual; 6] = std::array::from_fn(|i| Dual::new(self.x[i], dx[i]));
         let trig = physics::SinCos::of_number(x[ix::PHI_H]);
         let rhs = physics::rhs(&self.p, &self.coefficients, &x, u_r, u_s, trig);
-        let mut d = rhs.map(|v| v.d);
-        for (axis, c) in AXES.iter().zip(&self.contact) {
-            if *c != Contact::Free {
-                d[axis.phi] = 0.0;
-                d[axis.omega] = 0.0;
-            }
-        }
+        let d = held_at_stops(rhs.map(|v| v.d), &self.contact);
         debug_assert!(rhs
             .iter()
             .zip(self.state_derivative())
@@ -412,14 +418,8 @@ impl HeliPlant {
             return self.lin.rhs(x, [u_r - self.eq.U_R, u_s - self.eq.U_S]);
         }
         let trig = near.sin_cos(x[ix::PHI_H]);
-        let mut dx = physics::rhs(&self.p, &self.coefficients, x, u_r, u_s, trig);
-        for (axis, c) in AXES.iter().zip(contact) {
-            if *c != Contact::Free {
-                dx[axis.phi] = 0.0;
-                dx[axis.omega] = 0.0;
-            }
-        }
-        dx
+        let dx = physics::rhs(&self.p, &self.coefficients, x, u_r, u_s, trig);
+        held_at_stops(dx, contact)
     }
 
     /// Never inlined: only an axis at rest on a stop needs them, and LLVM, which takes libm's
@@ -529,6 +529,12 @@ impl HeliPlant {
         }
     }
 
+    /// The attitude of `x` with its sin and cos from `near`, as the stages have them.
+    #[inline(always)]
+    fn attitude(&self, near: &Anchor, x: &State) -> Attitude {
+        Attitude::new(&self.p, near.sin_cos(x[ix::PHI_H]))
+    }
+
     /// The derivative at `x` for the saturated voltages `u_r`, `u_s`, from the last doStep's
     /// if that ended here in this contact mode (`near`: the anchor the stages use); None if it
     /// is to be evaluated.
@@ -549,18 +555,12 @@ impl HeliPlant {
             let attitude = if c.near == *near {
                 c.attitude
             } else {
-                Attitude::new(&self.p, near.sin_cos(self.x[ix::PHI_H]))
+                self.attitude(near, &self.x)
             };
             physics::rhs_change(&self.coefficients, &attitude, du_r, du_s)
         };
-        let mut dx: State = std::array::from_fn(|i| c.dx[i] + change[i]);
-        for (axis, contact) in AXES.iter().zip(&self.contact) {
-            if *contact != Contact::Free {
-                dx[axis.phi] = 0.0;
-                dx[axis.omega] = 0.0;
-            }
-        }
-        Some(dx)
+        let dx: State = std::array::from_fn(|i| c.dx[i] + change[i]);
+        Some(held_at_stops(dx, &self.contact))
     }
 
     /// The integration of [`HeliPlant::integrate`] as a [`Flight`]; where it ended, and the
@@ -633,7 +633,7 @@ impl HeliPlant {
             u_s,
             dx: end.derivative,
             near: end.local,
-            attitude: Attitude::new(&self.p, end.local.sin_cos(end.x[ix::PHI_H])),
+            attitude: self.attitude(&end.local, &end.x),
         });
         Ok(())
     }
@@ -776,6 +776,7 @@ impl fmi2_export::Model for HeliPlant {
     #[inline]
     fn outputs_finite(&self) -> bool {
         let x = self.state();
+        // The currents of this `x` (HeliPlant::currents would make the state once more).
         let (u_r, u_s) = self.saturated_inputs();
         let (i_r, i_s) = physics::currents(&self.p, &x, u_r, u_s);
         // v * 0 is 0 for a finite v and NaN otherwise: one sum to test, no branch per value.
@@ -956,7 +957,7 @@ impl fmi2_export::Model for HeliPlant {
                 u_s: carried[2],
                 dx: carried[3..].try_into().expect("six values"),
                 near: anchor,
-                attitude: Attitude::new(&self.p, anchor.sin_cos(x[ix::PHI_H])),
+                attitude: self.attitude(&anchor, &x),
             }),
             _ => return Err(bad("the carried derivative's flag is neither 0 nor 1")),
         };
@@ -976,9 +977,15 @@ mod tests {
     use super::*;
     use fmi2_export::Model;
 
-    /// The plant stepped 3 s at 1 ms under voltages that change every step and push phi_H onto
-    /// its stops and off again: the states and contact modes after each doStep. With `carry`
-    /// false, each doStep evaluates its first stage.
+    /// Voltages about the equilibrium's that change every step and push phi_H onto its stops
+    /// and off again.
+    fn drive(plant: &mut HeliPlant, t: f64) {
+        plant.U_R = plant.eq.U_R - 6.0 * (3.0 * t).sin();
+        plant.U_S = plant.eq.U_S + 3.0 * (7.0 * t).cos();
+    }
+
+    /// The plant stepped 3 s at 1 ms under `drive`'s voltages: the states and contact modes
+    /// after each doStep. With `carry` false, each doStep evaluates its first stage.
     fn run(tolerance: f64, carry: bool) -> (Vec<State>, Vec<[Contact; 2]>) {
         let mut plant = HeliPlant {
             tolerance,
@@ -986,12 +993,10 @@ mod tests {
         };
         plant.update().unwrap();
         plant.start(0.0);
-        let (eq_r, eq_s) = (plant.eq.U_R, plant.eq.U_S);
         let (mut states, mut contacts) = (Vec::new(), Vec::new());
         for k in 0..3000 {
             let t = k as f64 * 1e-3;
-            plant.U_R = eq_r - 6.0 * (3.0 * t).sin();
-            plant.U_S = eq_s + 3.0 * (7.0 * t).cos();
+            drive(&mut plant, t);
             if !carry {
                 plant.carried = None;
             }
@@ -1018,14 +1023,11 @@ mod tests {
             portable.update().unwrap();
             portable.start(0.0);
             let mut avx = portable.clone();
-            let (eq_r, eq_s) = (portable.eq.U_R, portable.eq.U_S);
             let mut rested = false;
             for k in 0..3000 {
                 let t = k as f64 * 1e-3;
-                for p in [&mut portable, &mut avx] {
-                    p.U_R = eq_r - 6.0 * (3.0 * t).sin();
-                    p.U_S = eq_s + 3.0 * (7.0 * t).cos();
-                }
+                drive(&mut portable, t);
+                drive(&mut avx, t);
                 portable
                     .integrate(t, t + 1e-3, tolerance, &mut |_| {})
                     .unwrap();
