@@ -76,10 +76,9 @@ pub struct Instance<M: Model> {
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
     /// is one of these or is refused, without being read.
     pub(crate) states: Vec<Box<Snapshot<M>>>,
-    /// Variable index by value reference, one table per type (value references are per type).
-    by_reference: [Vec<Option<u16>>; 3],
-    /// The same tables of the variables themselves: the lookup of every fmi2Get and fmi2Set.
-    variables_by_reference: [Vec<Option<&'static Variable<M>>>; 3],
+    /// The variable of each value reference, one table per type (value references are per
+    /// type): the lookup of every fmi2Get and fmi2Set.
+    by_reference: [Vec<Option<&'static Variable<M>>>; 3],
 }
 
 impl<M: Model> Instance<M> {
@@ -90,20 +89,15 @@ impl<M: Model> Instance<M> {
         logger: Logger,
         logging_on: bool,
     ) -> Self {
-        let mut by_reference: [Vec<Option<u16>>; 3] = Default::default();
-        for (i, v) in M::variables().iter().enumerate() {
+        let mut by_reference: [Vec<Option<&'static Variable<M>>>; 3] = Default::default();
+        for v in M::variables() {
             let t = &mut by_reference[slot(v.kind()).expect("a table type")];
             let vr = v.value_reference as usize;
             if t.len() <= vr {
                 t.resize(vr + 1, None);
             }
-            t[vr] = Some(i as u16);
+            t[vr] = Some(v);
         }
-        let variables_by_reference = by_reference.each_ref().map(|t| {
-            t.iter()
-                .map(|i| i.map(|i| &M::variables()[i as usize]))
-                .collect()
-        });
         Instance {
             sink: LogSink {
                 name: c_string(name),
@@ -124,7 +118,6 @@ impl<M: Model> Instance<M> {
             resources: None,
             states: Vec::new(),
             by_reference,
-            variables_by_reference,
         }
     }
 
@@ -215,14 +208,16 @@ impl<M: Model> Instance<M> {
 
     /// The table index of the Real variable with value reference `vr`.
     pub fn real_index(&self, vr: u32) -> Option<usize> {
-        let i = (*self.by_reference[slot(VariableType::Real)?].get(vr as usize)?)?;
-        Some(i as usize)
+        let v = self.variable(VariableType::Real, vr)?;
+        // An element of the table: its index is its offset from the table's start.
+        let offset = v as *const Variable<M> as usize - M::variables().as_ptr() as usize;
+        Some(offset / std::mem::size_of::<Variable<M>>())
     }
 
     /// The variable of type `kind` with value reference `vr`.
     #[inline]
     pub fn variable(&self, kind: VariableType, vr: u32) -> Option<&'static Variable<M>> {
-        *self.variables_by_reference[slot(kind)?].get(vr as usize)?
+        *self.by_reference[slot(kind)?].get(vr as usize)?
     }
 
     /// The variable for `vr`, or an error message that names the reference and the type.
