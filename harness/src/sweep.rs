@@ -312,7 +312,6 @@ pub fn plan(sweep: &SweepFile, base: impl Fn(&str) -> anyhow::Result<f64>) -> an
     })
 }
 
-/// "instance.parameter" split at its first dot.
 /// The scenario of one run: `base` with the run's values.
 pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow::Result<Scenario> {
     let mut s = base.clone();
