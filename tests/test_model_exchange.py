@@ -209,6 +209,8 @@ CALLS = {
     'fmi2Terminate': lambda p: p.fmu.terminate(),
     'fmi2SetReal of a fixed parameter': lambda p: p.set(phistart_H=0.1),
     'fmi2SetReal of a continuous input': lambda p: p.set(U_R=8.0),
+    'fmi2SetReal of a continuous input out of range': lambda p: p.set(U_R=np.inf),
+    'fmi2SetBoolean of a discrete input': lambda p: p.fmu.setBoolean([p.vr['clear_error']], [True]),
 }
 
 # (state, call, status) of FMI 2.0's model exchange state machine (section 3.2.3).
@@ -238,6 +240,9 @@ TABLE = [
     ('continuous', 'fmi2CompletedIntegratorStep', 'ok'),
     ('continuous', 'fmi2SetReal of a fixed parameter', 'error'),
     ('continuous', 'fmi2SetReal of a continuous input', 'ok'),
+    ('continuous', 'fmi2SetReal of a continuous input out of range', 'error'),
+    ('continuous', 'fmi2SetBoolean of a discrete input', 'error'),
+    ('event', 'fmi2SetBoolean of a discrete input', 'ok'),
     ('continuous', 'fmi2EnterEventMode', 'ok'),
     ('continuous', 'fmi2Terminate', 'ok'),
     ('continuous', 'fmi2DoStep', 'error'),

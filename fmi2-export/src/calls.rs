@@ -183,6 +183,28 @@ impl<M: Model> Instance<M> {
     /// written, so that a refused call changes nothing (and the hot path allocates nothing).
     #[inline]
     pub fn set_values<T: FmiType>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
+        // A master's call between steps: inputs only, nothing to recompute. Anything else (and
+        // any refusal, for its message) takes the general path.
+        let fast = vrs.iter().zip(values).all(|(&r, &x)| {
+            self.slot(T::TYPE, r)
+                .is_some_and(|s| self.input_settable_now(s.variable) && T::admits(&s.bounds, x))
+        });
+        if !fast {
+            return self.set_values_checked::<T>(vrs, values);
+        }
+        for (&r, &x) in vrs.iter().zip(values) {
+            if let Some(v) = self.variable(T::TYPE, r) {
+                T::set(&v.access, &mut self.model, x);
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Instance::set_values`] in every state and for every variable, with the messages of
+    /// what it refuses.
+    #[cold]
+    #[inline(never)]
+    fn set_values_checked<T: FmiType>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
         let mut parameter_changed = false;
         // The variables of a short call (a master's usual one) are looked up once.
         let mut found: [Option<&'static Variable<M>>; 8] = [None; 8];

@@ -2,7 +2,7 @@
 //! access to variables. All state lives here, on the heap, one per fmi2Component.
 
 use crate::logging::{self, CATEGORIES};
-use crate::model::{Causality, Model, Variability, Variable};
+use crate::model::{Bounds, Causality, Model, Variability, Variable};
 use crate::snapshot::Snapshot;
 use crate::state::{Allowed, State};
 use fmi_sys::fmi2::*;
@@ -76,10 +76,24 @@ pub struct Instance<M: Model> {
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
     /// is one of these or is refused, without being read.
     pub(crate) states: Vec<Box<Snapshot<M>>>,
-    /// The variable of each value reference, one table per type (value references are per
-    /// type): the lookup of every fmi2Get and fmi2Set.
-    by_reference: [Vec<Option<&'static Variable<M>>>; 3],
+    /// The variable of each value reference with the values it admits, one table per type
+    /// (value references are per type): the lookup of every fmi2Get and fmi2Set.
+    by_reference: [Vec<Option<Slot<M>>>; 3],
 }
+
+/// A variable of the lookup table, with its [`Bounds`] made once.
+pub struct Slot<M: 'static> {
+    pub variable: &'static Variable<M>,
+    pub bounds: Bounds,
+}
+
+impl<M> Clone for Slot<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<M> Copy for Slot<M> {}
 
 impl<M: Model> Instance<M> {
     /// A new instance in state Instantiated, with the model's start values.
@@ -89,14 +103,17 @@ impl<M: Model> Instance<M> {
         logger: Logger,
         logging_on: bool,
     ) -> Self {
-        let mut by_reference: [Vec<Option<&'static Variable<M>>>; 3] = Default::default();
+        let mut by_reference: [Vec<Option<Slot<M>>>; 3] = Default::default();
         for v in M::variables() {
             let t = &mut by_reference[slot(v.kind()).expect("a table type")];
             let vr = v.value_reference as usize;
             if t.len() <= vr {
                 t.resize(vr + 1, None);
             }
-            t[vr] = Some(v);
+            t[vr] = Some(Slot {
+                variable: v,
+                bounds: Bounds::of(v),
+            });
         }
         Instance {
             sink: LogSink {
@@ -217,6 +234,12 @@ impl<M: Model> Instance<M> {
     /// The variable of type `kind` with value reference `vr`.
     #[inline]
     pub fn variable(&self, kind: VariableType, vr: u32) -> Option<&'static Variable<M>> {
+        Some(self.slot(kind, vr)?.variable)
+    }
+
+    /// The variable of type `kind` with value reference `vr`, with the values it admits.
+    #[inline]
+    pub fn slot(&self, kind: VariableType, vr: u32) -> Option<Slot<M>> {
         *self.by_reference[slot(kind)?].get(vr as usize)?
     }
 
@@ -236,11 +259,21 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// Whether `v` is an input that may be set now: the hot path of every fmi2Set call, an
+    /// input between steps (co-simulation) or while the importer integrates (a continuous
+    /// one, model exchange).
+    #[inline(always)]
+    pub fn input_settable_now(&self, v: &Variable<M>) -> bool {
+        v.causality == Causality::Input
+            && (self.state == State::StepComplete
+                || (self.state == State::ContinuousTimeMode
+                    && v.variability == Variability::Continuous))
+    }
+
     /// Why `v` cannot be set in the current state, if it cannot.
     #[inline]
     pub fn not_settable(&self, v: &Variable<M>) -> Option<String> {
-        // The hot path of every fmi2Set call: an input between steps.
-        if v.causality == Causality::Input && self.state == State::StepComplete {
+        if self.input_settable_now(v) {
             return None;
         }
         self.not_settable_slow(v)

@@ -283,15 +283,38 @@ impl<M> Variable<M> {
     /// Whether `x` is allowed (finite and within the bounds).
     #[inline]
     pub fn admits(&self, x: f64) -> bool {
-        if !x.is_finite() {
-            return false;
-        }
-        let above = match self.min {
-            Some(lo) if self.min_exclusive => x > lo,
-            Some(lo) => x >= lo,
-            None => true,
+        Bounds::of(self).contains(x)
+    }
+}
+
+/// The values a Real or Integer variable admits as one closed interval of finite numbers:
+/// two comparisons per value, which NaN and the infinities fail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    lo: f64,
+    hi: f64,
+}
+
+impl Bounds {
+    pub fn of<M>(v: &Variable<M>) -> Self {
+        let lo = match v.min {
+            // The least float above min: x > min exactly where x >= it.
+            Some(min) if v.min_exclusive => min.next_up(),
+            Some(min) => min,
+            None => -f64::MAX,
         };
-        above && self.max.is_none_or(|hi| x <= hi)
+        let hi = v.max.unwrap_or(f64::MAX);
+        // Infinite bounds admit the finite numbers up to them (a NaN bound stays: it admits
+        // nothing, as its comparisons did).
+        Bounds {
+            lo: if lo < -f64::MAX { -f64::MAX } else { lo },
+            hi: if hi > f64::MAX { f64::MAX } else { hi },
+        }
+    }
+
+    #[inline(always)]
+    pub fn contains(&self, x: f64) -> bool {
+        self.lo <= x && x <= self.hi
     }
 }
 
@@ -477,4 +500,57 @@ pub fn state_count<M: Model>() -> usize {
         .iter()
         .filter(|v| v.derivative_of.is_some())
         .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rule, as the standard says it: finite, at least min (above it where exclusive),
+    /// at most max.
+    fn allowed(min: Option<f64>, exclusive: bool, max: Option<f64>, x: f64) -> bool {
+        x.is_finite()
+            && min.is_none_or(|lo| if exclusive { x > lo } else { x >= lo })
+            && max.is_none_or(|hi| x <= hi)
+    }
+
+    #[test]
+    fn bounds_admit_exactly_the_finite_values_the_rule_admits() {
+        let edges = [
+            f64::NEG_INFINITY,
+            -f64::MAX,
+            -1.0,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            f64::MIN_POSITIVE,
+            1e-300,
+            0.5,
+            1.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let near = |b: f64| [b, b.next_down(), b.next_up()];
+        let values: Vec<f64> = edges.iter().flat_map(|&b| near(b)).collect();
+        let bounds: Vec<Option<f64>> = std::iter::once(None)
+            .chain(values.iter().map(|&b| Some(b)))
+            .collect();
+        let mut v = Variable::<()>::input("u", 0, Access::real(|_| 0.0));
+        for &min in &bounds {
+            for exclusive in [false, true] {
+                for &max in &bounds {
+                    (v.min, v.min_exclusive, v.max) = (min, exclusive, max);
+                    let b = Bounds::of(&v);
+                    for &x in &values {
+                        assert_eq!(
+                            b.contains(x),
+                            allowed(min, exclusive, max, x),
+                            "min {min:?} (exclusive {exclusive}), max {max:?}, x {x:e}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

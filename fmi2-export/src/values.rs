@@ -1,7 +1,7 @@
 //! The four FMI value types as one definition: how fmi2Get*/fmi2Set* read, check and write a
 //! variable of each, so that the eight value functions are one generic pair.
 
-use crate::model::{Access, Variable};
+use crate::model::{Access, Bounds, Variable};
 use fmi_sys::fmi2::{fmi2Boolean, fmi2False, fmi2String, fmi2True};
 use model_description::VariableType;
 
@@ -12,6 +12,8 @@ pub trait FmiType {
     const TYPE: VariableType;
     /// The value of a variable looked up as this type.
     fn get<M>(access: &Access<M>, model: &M) -> Self::C;
+    /// Whether `x` may be given to a variable with these bounds.
+    fn admits(bounds: &Bounds, x: Self::C) -> bool;
     /// Why `x` may not be given to `v`, if it may not.
     fn check<M>(v: &Variable<M>, x: Self::C) -> Result<(), String>;
     /// Writes a value that [`FmiType::check`] accepted (a variable without a setter is left).
@@ -55,6 +57,10 @@ impl FmiType for Real {
         }
     }
     #[inline]
+    fn admits(bounds: &Bounds, x: f64) -> bool {
+        bounds.contains(x)
+    }
+    #[inline]
     fn check<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
         check_number(v, x, x)
     }
@@ -75,6 +81,9 @@ impl FmiType for Integer {
             _ => unreachable!("looked up as Integer"),
         }
     }
+    fn admits(bounds: &Bounds, x: i32) -> bool {
+        bounds.contains(x as f64)
+    }
     fn check<M>(v: &Variable<M>, x: i32) -> Result<(), String> {
         check_number(v, x as f64, x)
     }
@@ -94,8 +103,11 @@ impl FmiType for Boolean {
             _ => unreachable!("looked up as Boolean"),
         }
     }
+    fn admits(_: &Bounds, x: fmi2Boolean) -> bool {
+        x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean
+    }
     fn check<M>(v: &Variable<M>, x: fmi2Boolean) -> Result<(), String> {
-        if x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean {
+        if Self::admits(&Bounds::of(v), x) {
             Ok(())
         } else {
             Err(not_allowed(v, x, "fmi2True (1) and fmi2False (0)"))
@@ -114,6 +126,9 @@ impl FmiType for FmiString {
     const TYPE: VariableType = VariableType::String;
     fn get<M>(_: &Access<M>, _: &M) -> fmi2String {
         std::ptr::null()
+    }
+    fn admits(_: &Bounds, _: fmi2String) -> bool {
+        true
     }
     fn check<M>(_: &Variable<M>, _: fmi2String) -> Result<(), String> {
         Ok(())

@@ -477,6 +477,38 @@ fn bad_values_are_refused_whole_and_named() {
 }
 
 #[test]
+fn between_steps_inputs_are_set_and_a_call_with_one_bad_value_is_refused_whole() {
+    let i = in_state(State::StepComplete);
+    assert_eq!(i.set_real(&[U, U], &[1.0, 2.0]), OK);
+    assert_eq!(i.model().u, 2.0, "the values are written in their order");
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let i = in_state(State::StepComplete);
+        assert_eq!(i.set_real(&[U], &[3.0]), OK);
+        assert_eq!(i.set_real(&[U, U], &[4.0, bad]), ERROR);
+        assert!(
+            i.last_line().contains(&format!("u = {bad} is not allowed")),
+            "{}",
+            i.last_line()
+        );
+        assert_eq!(i.model().u, 3.0, "nothing of a refused call is applied");
+    }
+    // An input together with an output, a parameter or an unknown reference.
+    for (vr, says) in [
+        (Y, "\"y\" is an output and cannot be set"),
+        (
+            TAU,
+            "can be set only in Instantiated and InitializationMode",
+        ),
+        (99, "unknown value reference 99"),
+    ] {
+        let i = in_state(State::StepComplete);
+        assert_eq!(i.set_real(&[U, vr], &[5.0, 1.0]), ERROR);
+        assert!(i.last_line().contains(says), "{}", i.last_line());
+        assert_eq!(i.model().u, 0.0);
+    }
+}
+
+#[test]
 fn do_step_checks_its_arguments() {
     for (t, h, needle) in [
         (0.0, 0.0, "communicationStepSize = 0"),
