@@ -265,7 +265,8 @@ impl<M: Model> Instance<M> {
 
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        if !(h.is_finite() && h > 0.0) {
+        // Two comparisons, which NaN fails (is_finite is bit arithmetic).
+        if !(h > 0.0 && h < f64::INFINITY) {
             return error(format!(
                 "communicationStepSize = {h}; it must be a finite number > 0"
             ));
@@ -273,7 +274,9 @@ impl<M: Model> Instance<M> {
         // Rounding between the master's clock and this one: a few ulps of t, and a part in
         // 10^9 of the step.
         let slack = 4.0 * f64::EPSILON * self.time.abs() + 1e-9 * h;
-        if !t.is_finite() || (t - self.time).abs() > slack {
+        // The slack is finite, so a NaN or infinite t fails the comparison.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !((t - self.time).abs() <= slack) {
             return error(format!(
                 "currentCommunicationPoint = {t}, but the FMU is at t = {} (the end of the previous step)",
                 self.time

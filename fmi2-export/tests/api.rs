@@ -514,7 +514,11 @@ fn do_step_checks_its_arguments() {
         (0.0, 0.0, "communicationStepSize = 0"),
         (0.0, -1.0, "must be a finite number > 0"),
         (0.0, f64::NAN, "NaN"),
+        (0.0, f64::INFINITY, "communicationStepSize = inf"),
         (0.5, 0.1, "currentCommunicationPoint = 0.5"),
+        (f64::NAN, 0.1, "currentCommunicationPoint = NaN"),
+        (f64::INFINITY, 0.1, "currentCommunicationPoint = inf"),
+        (f64::NEG_INFINITY, 0.1, "currentCommunicationPoint = -inf"),
     ] {
         let i = lag("step");
         i.initialize();
