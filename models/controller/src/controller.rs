@@ -102,6 +102,13 @@ impl HeliController {
             // SAFETY: the CPU has AVX (just detected).
             return unsafe { self.advance_avx(h) };
         }
+        self.advance_portable_out_of_line(h)
+    }
+
+    /// [`HeliController::advance_portable`] in a function of its own, so that the AVX path
+    /// does not pay its prologue.
+    #[inline(never)]
+    fn advance_portable_out_of_line(&mut self, h: f64) -> Result<(), StepError> {
         self.advance_portable(h)
     }
 

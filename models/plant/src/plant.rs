@@ -655,7 +655,20 @@ impl HeliPlant {
             // SAFETY: the CPU has AVX (just detected).
             return unsafe { self.integrate_avx(t, t + h, rtol, events) };
         }
-        self.integrate(t, t + h, rtol, events)
+        self.integrate_portable(t, t + h, rtol, events)
+    }
+
+    /// [`HeliPlant::integrate`] in a function of its own, so that the AVX path does not pay
+    /// its prologue (its frame is kilobytes).
+    #[inline(never)]
+    fn integrate_portable(
+        &mut self,
+        t0: f64,
+        t_end: f64,
+        rtol: f64,
+        events: &mut dyn FnMut(&str),
+    ) -> Result<(), StepError> {
+        self.integrate(t0, t_end, rtol, events)
     }
 
     /// [`HeliPlant::integrate`] compiled for AVX: the same operations in the same order (no
