@@ -7,13 +7,13 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::testing::Instance;
-use heli_plant::physics::{equilibrium, rhs, Coefficients, Params, SinCos};
 use heli_plant::HeliPlant;
+
+mod shared;
+use shared::{FreeFlight, Peer};
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("heli_plant");
-    // Swinging freely near the equilibrium; started over every 0.2 s, before the unstable pitch
-    // axis reaches a stop.
     for (name, tolerance) in [
         (
             "fmi2DoStep h=1ms, free flight (default 1e-10, Runge-Kutta 4(3))",
@@ -25,39 +25,16 @@ fn bench(c: &mut Criterion) {
         ),
         ("fmi2DoStep h=1ms, free flight (tolerance 1e-6)", Some(1e-6)),
     ] {
-        let i = Instance::<HeliPlant>::new("bench");
-        let start = |i: &Instance<HeliPlant>| {
-            assert_eq!(i.reset(), 0);
-            assert_eq!(i.set_real(&[40], &[0.17]), 0); // phistart_H = 10 deg
-            assert_eq!(i.setup(tolerance, 0.0, None), 0);
-            assert_eq!(i.enter_init(), 0);
-            assert_eq!(i.exit_init(), 0);
-        };
-        start(&i);
-        let mut t = 0.0;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                if t >= 0.2 {
-                    start(&i);
-                    t = 0.0;
-                }
-                assert_eq!(i.do_step(black_box(t), 1e-3), 0);
-                t += 1e-3;
-            })
-        });
+        let mut flight = FreeFlight::new(tolerance);
+        g.bench_function(name, |b| b.iter(|| flight.step()));
         // As in a closed loop: new voltages before every step (the set is measured below).
-        start(&i);
-        let mut t = 0.0;
+        let mut flight = FreeFlight::new(tolerance);
         g.bench_function(format!("{name}, with fmi2SetReal of new voltages"), |b| {
             b.iter(|| {
-                if t >= 0.2 {
-                    start(&i);
-                    t = 0.0;
-                }
-                let u = [7.033 + t, 4.343 - t];
-                assert_eq!(i.set_real(&[50, 51], black_box(&u)), 0);
-                assert_eq!(i.do_step(black_box(t), 1e-3), 0);
-                t += 1e-3;
+                flight.step_after(|i, t| {
+                    let u = [7.033 + t, 4.343 - t];
+                    assert_eq!(i.set_real(&[50, 51], black_box(&u)), 0);
+                })
             })
         });
     }
@@ -124,28 +101,10 @@ fn bench(c: &mut Criterion) {
             y
         })
     });
-    let p = Params::default();
-    let co = Coefficients::new(&p);
-    let eq = equilibrium(&p).unwrap();
-    let x = [eq.omega_R, 0.17, 0.0, eq.omega_S, 0.0, 0.0];
+    let peer = Peer::new();
     for stages in [4, 5, 7] {
         g.bench_function(format!("peer: {stages} x rhs"), |b| {
-            b.iter(|| {
-                let mut y = black_box(x);
-                for _ in 0..stages {
-                    let d = rhs(
-                        &p,
-                        &co,
-                        &y,
-                        black_box(eq.U_R),
-                        black_box(eq.U_S),
-                        SinCos::of(y[1]),
-                    );
-                    // Every component moves, as between stages: no sin or cos can be hoisted.
-                    y = std::array::from_fn(|i| y[i] + 1e-9 * d[i]);
-                }
-                y
-            })
+            b.iter(|| peer.run(stages))
         });
     }
     g.finish();

@@ -4,11 +4,11 @@
 //! Prints each one's best and median block and the ratio per round (min, median, max).
 //!
 //!     cargo run --release -p heli-plant --example step_vs_peer [ROUNDS]
-use fmi2_export::testing::Instance;
-use heli_plant::physics::{equilibrium, rhs, Coefficients, Params, SinCos};
-use heli_plant::HeliPlant;
-use std::hint::black_box;
 use std::time::Instant;
+
+#[path = "../benches/shared/mod.rs"]
+mod shared;
+use shared::{FreeFlight, Peer};
 
 /// Calls per block: long enough to dwarf the clock's resolution, short enough to interleave
 /// often.
@@ -23,52 +23,21 @@ fn main() {
     let rounds: usize = std::env::args()
         .nth(1)
         .map_or(40, |a| a.parse().expect("ROUNDS: a number"));
-    let i = Instance::<HeliPlant>::new("bench");
-    let start = |i: &Instance<HeliPlant>| {
-        assert_eq!(i.reset(), 0);
-        assert_eq!(i.set_real(&[40], &[0.17]), 0); // phistart_H = 10 deg
-        assert_eq!(i.setup(None, 0.0, None), 0);
-        assert_eq!(i.enter_init(), 0);
-        assert_eq!(i.exit_init(), 0);
-    };
-    start(&i);
-    let mut t = 0.0;
-    // As in the criterion bench: swinging freely, started over every 0.2 s, before the
-    // unstable pitch axis reaches a stop.
+    let mut flight = FreeFlight::new(None);
     let mut step_block = || {
         let t0 = Instant::now();
         for _ in 0..BLOCK {
-            if t >= 0.2 {
-                start(&i);
-                t = 0.0;
-            }
-            assert_eq!(i.do_step(black_box(t), 1e-3), 0);
-            t += 1e-3;
+            flight.step();
         }
         t0.elapsed().as_nanos() as f64 / f64::from(BLOCK)
     };
-    let p = Params::default();
-    let co = Coefficients::new(&p);
-    let eq = equilibrium(&p).unwrap();
-    let x = [eq.omega_R, 0.17, 0.0, eq.omega_S, 0.0, 0.0];
+    let peer = Peer::new();
+    // As the criterion bench's peer: the count of stages not a constant there either.
+    let stages = std::hint::black_box(4);
     let peer_block = || {
         let t0 = Instant::now();
         for _ in 0..BLOCK {
-            // As the criterion bench's peer: the count of stages not a constant there either.
-            let mut y = black_box(x);
-            for _ in 0..black_box(4) {
-                let d = rhs(
-                    &p,
-                    &co,
-                    &y,
-                    black_box(eq.U_R),
-                    black_box(eq.U_S),
-                    SinCos::of(y[1]),
-                );
-                // Every component moves, as between stages: no sin or cos can be hoisted.
-                y = std::array::from_fn(|i| y[i] + 1e-9 * d[i]);
-            }
-            black_box(y);
+            std::hint::black_box(peer.run(stages));
         }
         t0.elapsed().as_nanos() as f64 / f64::from(BLOCK)
     };
