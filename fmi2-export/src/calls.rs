@@ -192,12 +192,17 @@ impl<M: Model> Instance<M> {
         if !fast {
             return self.set_values_checked::<T>(vrs, values);
         }
-        for (&r, &x) in vrs.iter().zip(values) {
-            if let Some(v) = self.variable(T::TYPE, r) {
-                T::set(&v.access, &mut self.model, x);
-            }
-        }
+        self.write_values::<T>(vrs, values);
         Ok(())
+    }
+
+    /// Writes values that every check of their call accepted.
+    #[inline(always)]
+    fn write_values<T: FmiType>(&mut self, vrs: &[u32], values: &[T::C]) {
+        for (&r, &x) in vrs.iter().zip(values) {
+            let v = self.variable(T::TYPE, r).expect("looked up by the checks");
+            T::set(&v.access, &mut self.model, x);
+        }
     }
 
     /// [`Instance::set_values`] in every state and for every variable, with the messages of
@@ -206,18 +211,13 @@ impl<M: Model> Instance<M> {
     #[inline(never)]
     fn set_values_checked<T: FmiType>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
         let mut parameter_changed = false;
-        // The variables of a short call (a master's usual one) are looked up once.
-        let mut found: [Option<&'static Variable<M>>; 8] = [None; 8];
-        for (i, (&r, &x)) in vrs.iter().zip(values).enumerate() {
+        for (&r, &x) in vrs.iter().zip(values) {
             let v = self.lookup(T::TYPE, r).or_else(error)?;
             if let Some(why) = self.not_settable(v) {
                 return error(why);
             }
             T::check(v, x).or_else(error)?;
             parameter_changed |= v.causality == Causality::Parameter;
-            if let Some(slot) = found.get_mut(i) {
-                *slot = Some(v);
-            }
         }
         let recompute = match self.state {
             // Parameters are checked together when initialization mode is entered.
@@ -228,15 +228,7 @@ impl<M: Model> Instance<M> {
             _ => None,
         };
         let saved = recompute.map(|_| self.model.clone());
-        for (i, (&r, &x)) in vrs.iter().zip(values).enumerate() {
-            let v = match found.get(i) {
-                Some(&Some(v)) => v,
-                _ => self
-                    .variable(T::TYPE, r)
-                    .expect("checked in the first pass"),
-            };
-            T::set(&v.access, &mut self.model, x);
-        }
+        self.write_values::<T>(vrs, values);
         if let (Some(restart), Some(saved)) = (recompute, saved) {
             if let Err(refusal) = self.prepare(restart) {
                 self.model = saved;
