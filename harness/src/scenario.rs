@@ -337,18 +337,14 @@ impl Scenario {
         ((self.stop - self.start) / self.step - 1e-9).ceil() as usize
     }
 
-    /// Communication point `k` of `0..=steps()`: the last one is the stop time.
-    pub fn time(&self, k: usize) -> f64 {
-        self.time_of(k, self.steps())
-    }
-
     /// The size of step `k` of `0..steps()`: the step, but the last one ends at the stop time.
     pub fn step_size(&self, k: usize) -> f64 {
         self.step_size_of(k, self.steps())
     }
 
-    /// [`Scenario::time`] with `n` = `steps()` already counted (a division and a rounding
-    /// less at every communication point).
+    /// Communication point `k` of `0..=n`, `n` = `steps()` counted once by the caller (a
+    /// division and a rounding less at every communication point): the last one is the stop
+    /// time.
     #[inline]
     pub fn time_of(&self, k: usize, n: usize) -> f64 {
         if k == n {
