@@ -27,6 +27,9 @@ pub struct HeliController {
     largest: [f64; 3],
     discrete: Option<Discrete>,
     z: SVector<f64, NZ>,
+    /// Whether the CPU has AVX, asked once when the instance is made (see the plant's).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    avx: bool,
 }
 
 /// The largest magnitude in `values` (NaN if one is NaN).
@@ -35,6 +38,14 @@ fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
         0.0,
         |m: f64, v| if v.is_nan() { f64::NAN } else { m.max(v.abs()) },
     )
+}
+
+/// Whether the CPU has AVX (false off x86-64).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
 }
 
 impl Default for HeliController {
@@ -55,6 +66,7 @@ impl Default for HeliController {
             largest: [0.0; 3],
             discrete: None,
             z: SVector::zeros(),
+            avx: has_avx(),
         };
         c.keep_largest();
         c
@@ -98,8 +110,8 @@ impl HeliController {
     #[inline]
     pub fn advance(&mut self, h: f64) -> Result<(), StepError> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU has AVX (just detected).
+        if self.avx {
+            // SAFETY: the CPU has AVX (detected when the instance was made).
             return unsafe { self.advance_avx(h) };
         }
         self.advance_portable_out_of_line(h)

@@ -183,6 +183,11 @@ pub struct HeliPlant {
     carried: Option<Carried>,
     /// The parameters and model the carried derivative is of.
     carried_params: (Params, bool),
+    /// Whether the CPU has AVX, asked once when the instance is made: the first question
+    /// runs cpuid several times, a trap to the hypervisor each in a virtual machine (about
+    /// 30 us in all here), which would otherwise fall on the first doStep.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    avx: bool,
 }
 
 /// The derivative at the end of a doStep and what it holds for: that state and contact mode,
@@ -220,6 +225,14 @@ const CARRIED_VALUES: usize = 9;
 /// The other internal values of the saved FMU state (the last: the anchor's angle).
 const INTERNAL_VALUES: usize = 15;
 
+/// Whether the CPU has AVX (false off x86-64).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 impl Default for HeliPlant {
     /// Helipar.m's parameters, inputs and rotor speeds at the equilibrium, at rest at 0 rad.
     fn default() -> Self {
@@ -249,6 +262,7 @@ impl Default for HeliPlant {
             anchor: Anchor::new(0.0),
             carried: None,
             carried_params: (p, false),
+            avx: has_avx(),
         };
         fmi2_export::Model::start(&mut plant, 0.0);
         plant
@@ -651,8 +665,8 @@ impl HeliPlant {
     ) -> Result<(), StepError> {
         let rtol = rtol.unwrap_or(self.tolerance).max(1e-13);
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU has AVX (just detected).
+        if self.avx {
+            // SAFETY: the CPU has AVX (detected when the instance was made).
             return unsafe { self.integrate_avx(t, t + h, rtol, events) };
         }
         self.integrate_portable(t, t + h, rtol, events)
