@@ -497,22 +497,32 @@ fn run_ops(
 ) -> Result<(), CallError> {
     for op in ops {
         match op {
-            Op::Get { member, vrs, slots } => {
-                let vals = &mut scratch[..vrs.len()];
-                members[*member].instance.get_real(vrs, vals)?;
-                for (s, v) in slots.iter().zip(vals.iter()) {
-                    buffer[*s] = *v;
+            Op::Get(b) => {
+                let instance = &members[b.member].instance;
+                if let Some(first) = b.run {
+                    instance.get_real(&b.vrs, &mut buffer[first..first + b.vrs.len()])?;
+                } else {
+                    let vals = &mut scratch[..b.vrs.len()];
+                    instance.get_real(&b.vrs, vals)?;
+                    for (s, v) in b.slots.iter().zip(vals.iter()) {
+                        buffer[*s] = *v;
+                    }
                 }
                 if let Some(names) = finite {
-                    check_finite(names, buffer, slots)?;
+                    check_finite(names, buffer, &b.slots)?;
                 }
             }
-            Op::Set { member, vrs, slots } => {
-                let vals = &mut scratch[..vrs.len()];
-                for (v, s) in vals.iter_mut().zip(slots) {
-                    *v = buffer[*s];
+            Op::Set(b) => {
+                let instance = &members[b.member].instance;
+                if let Some(first) = b.run {
+                    instance.set_real(&b.vrs, &buffer[first..first + b.vrs.len()])?;
+                } else {
+                    let vals = &mut scratch[..b.vrs.len()];
+                    for (v, s) in vals.iter_mut().zip(&b.slots) {
+                        *v = buffer[*s];
+                    }
+                    instance.set_real(&b.vrs, vals)?;
                 }
-                members[*member].instance.set_real(vrs, vals)?;
             }
             Op::GetOne { source, slot } if source.var.kind == VariableType::String => {
                 texts[*slot] = members[source.member].instance.get_string(&source.var)?;

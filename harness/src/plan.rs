@@ -32,19 +32,11 @@ pub struct Link {
     pub to: VarRef,
 }
 
-/// Reads or writes a batch of Real variables of one member through a value buffer.
+/// Reads or writes variables of the members through a value buffer.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Op {
-    Get {
-        member: usize,
-        vrs: Vec<u32>,
-        slots: Vec<usize>,
-    },
-    Set {
-        member: usize,
-        vrs: Vec<u32>,
-        slots: Vec<usize>,
-    },
+    Get(Batch),
+    Set(Batch),
     /// A non-Real variable, one at a time.
     GetOne {
         source: VarRef,
@@ -54,6 +46,33 @@ pub enum Op {
         target: VarRef,
         slot: usize,
     },
+}
+
+/// Real variables of one member, read or written in one call, and their slots in the value
+/// buffer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Batch {
+    pub member: usize,
+    pub vrs: Vec<u32>,
+    pub slots: Vec<usize>,
+    /// The first of `slots` if they are consecutive: the call then reads or writes the buffer
+    /// in place.
+    pub run: Option<usize>,
+}
+
+impl Batch {
+    pub fn new(member: usize, vrs: Vec<u32>, slots: Vec<usize>) -> Batch {
+        let run = slots
+            .first()
+            .copied()
+            .filter(|&first| slots.iter().enumerate().all(|(i, &s)| s == first + i));
+        Batch {
+            member,
+            vrs,
+            slots,
+            run,
+        }
+    }
 }
 
 /// The exchange of one communication point.
@@ -299,11 +318,8 @@ pub fn batched(items: Vec<(VarRef, usize)>, get: bool) -> Vec<Op> {
         }
     }
     for (member, vrs, slots) in by_member {
-        ops.push(if get {
-            Op::Get { member, vrs, slots }
-        } else {
-            Op::Set { member, vrs, slots }
-        });
+        let batch = Batch::new(member, vrs, slots);
+        ops.push(if get { Op::Get(batch) } else { Op::Set(batch) });
     }
     ops
 }
@@ -515,19 +531,11 @@ mod tests {
     }
 
     fn get(member: usize, vrs: &[u32], slots: &[usize]) -> Op {
-        Op::Get {
-            member,
-            vrs: vrs.to_vec(),
-            slots: slots.to_vec(),
-        }
+        Op::Get(Batch::new(member, vrs.to_vec(), slots.to_vec()))
     }
 
     fn set(member: usize, vrs: &[u32], slots: &[usize]) -> Op {
-        Op::Set {
-            member,
-            vrs: vrs.to_vec(),
-            slots: slots.to_vec(),
-        }
+        Op::Set(Batch::new(member, vrs.to_vec(), slots.to_vec()))
     }
 
     #[test]
@@ -547,6 +555,20 @@ mod tests {
             ]
         );
         assert_eq!((p.slots, p.iterate), (2, false));
+    }
+
+    #[test]
+    fn a_batch_of_consecutive_slots_uses_the_buffer_in_place_and_any_other_a_scratch_array() {
+        let run = |op: Op| match op {
+            Op::Get(b) | Op::Set(b) => b.run,
+            _ => unreachable!(),
+        };
+        assert_eq!(run(get(0, &[1, 2, 3], &[4, 5, 6])), Some(4));
+        assert_eq!(run(set(1, &[7], &[3])), Some(3));
+        assert_eq!(run(get(0, &[1, 2], &[5, 4])), None);
+        assert_eq!(run(set(0, &[1, 2], &[0, 0])), None);
+        assert_eq!(run(get(0, &[1, 2, 3], &[0, 1, 3])), None);
+        assert_eq!(run(get(0, &[], &[])), None);
     }
 
     #[test]

@@ -107,6 +107,25 @@ fn feedthrough_orders_the_exchange_whatever_the_file_order() {
 }
 
 #[test]
+fn values_read_in_one_call_into_slots_apart_land_each_in_its_own() {
+    // a's y and x are read in one call into the recorded columns 0 and 2 (b's y is 1): that
+    // batch goes through the scratch array, b's in place.
+    let r = run(&format!(
+        "{HEAD}record = [\"a.y\", \"b.y\", \"a.x\"]\n\
+         [[fmu]]\nname = \"a\"\npath = \"GAIN\"\nparameters = {{ k = 2.0 }}\n\
+         [[fmu]]\nname = \"b\"\npath = \"GAIN\"\nparameters = {{ k = 5.0 }}\n\
+         [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n\
+         [[input]]\nto = \"a.u\"\nsignal = {{ kind = \"constant\", value = 1.5 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(r.column("a.y").unwrap(), vec![3.0; 11], "a.y = 2 * 1.5");
+    assert_eq!(r.column("b.y").unwrap(), vec![15.0; 11], "b.y = 5 * a.y");
+    for (t, x) in r.times().iter().zip(r.column("a.x").unwrap()) {
+        assert!((x - 1.5 * t).abs() < 1e-12, "a.x({t}) = {x}");
+    }
+}
+
+#[test]
 fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shared_table_once() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("u.csv"), "time,u\n0,1\n0.5,2\n1,4\n").unwrap();
