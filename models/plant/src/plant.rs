@@ -165,6 +165,8 @@ pub struct HeliPlant {
     pub clear_error: bool,
     bridge: Bridge,
     coefficients: Coefficients,
+    /// [`output_bound`] of the parameters.
+    output_bound: f64,
     /// The equilibrium (2.1) of the current parameters.
     pub eq: Equilibrium,
     /// The linear model of the current parameters at `eq`.
@@ -225,6 +227,29 @@ const CARRIED_VALUES: usize = 9;
 /// The other internal values of the saved FMU state (the last: the anchor's angle).
 const INTERNAL_VALUES: usize = 15;
 
+/// How large the state's magnitudes may be with every output surely finite, whatever the
+/// voltages: up to it the sensor voltages k_mess*phi and the currents (U - c_G*omega)/R, with
+/// |U| <= u_max, stay below 1e300. 0 where the parameters allow no bound of at least 1.
+fn output_bound(p: &Params) -> f64 {
+    let gains = [
+        p.k_messH.abs(),
+        p.k_messV.abs(),
+        (p.u_max_phi.abs() + p.c_GR.abs()) / p.R_R.abs(),
+        (p.u_max_psi.abs() + p.c_GS.abs()) / p.R_S.abs(),
+    ];
+    // For |x| <= bound with bound >= 1: |U - c_G x| / R <= (u_max + |c_G|) bound / R. A NaN
+    // gain (0/0) makes the bound NaN, and so 0.
+    let largest = gains
+        .iter()
+        .fold(1.0_f64, |m, &g| if g > m || g.is_nan() { g } else { m });
+    let bound = 1e300 / largest;
+    if bound >= 1.0 {
+        bound
+    } else {
+        0.0
+    }
+}
+
 /// Whether the CPU has AVX (false off x86-64).
 fn has_avx() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -254,6 +279,7 @@ impl Default for HeliPlant {
             clear_error: false,
             bridge: Bridge::default(),
             coefficients: Coefficients::new(&p),
+            output_bound: output_bound(&p),
             eq,
             lin: physics::linear_model(&p, &eq),
             x: [0.0; 6],
@@ -270,6 +296,23 @@ impl Default for HeliPlant {
 }
 
 impl HeliPlant {
+    /// Whether every output of the state `x` (the absolute one) is finite, each computed once.
+    #[cold]
+    #[inline(never)]
+    fn each_output_finite(&self, x: &State) -> bool {
+        // The currents of this `x` (HeliPlant::currents would make the state once more).
+        let (u_r, u_s) = self.saturated_inputs();
+        let (i_r, i_s) = physics::currents(&self.p, x, u_r, u_s);
+        // v * 0 is 0 for a finite v and NaN otherwise: one sum to test, no branch per value.
+        let outputs = [
+            self.p.k_messH * x[ix::PHI_H],
+            self.p.k_messV * x[ix::PHI_V],
+            i_r,
+            i_s,
+        ];
+        x.iter().chain(&outputs).fold(0.0, |sum, v| sum + v * 0.0) == 0.0
+    }
+
     /// The voltages the motors see, (1.8) and (1.9); 0 for a motor the bridge switched off.
     #[inline]
     pub fn saturated_inputs(&self) -> (f64, f64) {
@@ -752,6 +795,7 @@ impl fmi2_export::Model for HeliPlant {
         }
         self.carried_params = (self.p, self.linear);
         self.coefficients = Coefficients::new(&self.p);
+        self.output_bound = output_bound(&self.p);
         self.eq = physics::equilibrium(&self.p).map_err(ModelError)?;
         self.lin = physics::linear_model(&self.p, &self.eq);
         Ok(())
@@ -798,22 +842,15 @@ impl fmi2_export::Model for HeliPlant {
         Ok(())
     }
 
-    /// The outputs are the state, the sensor voltages and the currents: checked from those,
-    /// each computed once.
+    /// The outputs are the state, the sensor voltages and the currents: within the parameters'
+    /// [`output_bound`] all are finite (a NaN fails the comparison); else each is checked.
     #[inline]
     fn outputs_finite(&self) -> bool {
         let x = self.state();
-        // The currents of this `x` (HeliPlant::currents would make the state once more).
-        let (u_r, u_s) = self.saturated_inputs();
-        let (i_r, i_s) = physics::currents(&self.p, &x, u_r, u_s);
-        // v * 0 is 0 for a finite v and NaN otherwise: one sum to test, no branch per value.
-        let outputs = [
-            self.p.k_messH * x[ix::PHI_H],
-            self.p.k_messV * x[ix::PHI_V],
-            i_r,
-            i_s,
-        ];
-        x.iter().chain(&outputs).fold(0.0, |sum, v| sum + v * 0.0) == 0.0
+        if x.iter().all(|v| v.abs() <= self.output_bound) {
+            return true;
+        }
+        self.each_output_finite(&x)
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {
@@ -1003,6 +1040,61 @@ impl fmi2_export::Model for HeliPlant {
 mod tests {
     use super::*;
     use fmi2_export::Model;
+
+    #[test]
+    fn outputs_are_finite_exactly_where_every_output_variable_is() {
+        use fmi2_export::{Access, Causality};
+        let every_output_finite = |m: &HeliPlant| {
+            crate::variables::VARIABLES.iter().all(|v| match v.access {
+                Access::Real { get, .. } if v.causality == Causality::Output => get(m).is_finite(),
+                _ => true,
+            })
+        };
+        let params: [fn(&mut Params); 6] = [
+            |_| {},
+            |p| p.k_messH = 1e200,
+            |p| p.R_R = 1e-300,
+            |p| p.c_GS = 1e305,
+            |p| (p.u_max_phi, p.c_GR, p.R_R) = (0.0, 0.0, 0.0),
+            |p| p.R_S = -2.0,
+        ];
+        let values = [
+            0.0,
+            -3.5,
+            1e299,
+            -1e300,
+            1e302,
+            1e305,
+            1e308,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut checked = [0, 0];
+        for change in params {
+            for linear in [false, true] {
+                let mut m = HeliPlant {
+                    linear,
+                    ..HeliPlant::default()
+                };
+                change(&mut m.p);
+                m.output_bound = output_bound(&m.p);
+                for i in 0..6 {
+                    for &v in &values {
+                        m.x = [1.0, 0.1, -0.2, 2.0, 0.3, 0.4];
+                        m.x[i] = v;
+                        let expected = every_output_finite(&m);
+                        assert_eq!(m.outputs_finite(), expected, "x = {:?}, {:?}", m.x, m.p);
+                        checked[usize::from(expected)] += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked[0] > 100 && checked[1] > 100, "{checked:?}");
+        // Helipar.m's parameters: (u_max_phi + c_GR) / R_R is the largest gain.
+        let p = Params::default();
+        assert_eq!(output_bound(&p), 1e300 / ((p.u_max_phi + p.c_GR) / p.R_R));
+    }
 
     /// Voltages about the equilibrium's that change every step and push phi_H onto its stops
     /// and off again.
