@@ -99,7 +99,7 @@ pub static VARIABLES: &[V] = &[
     V::parameter("rotors_start_at_equilibrium", 91, field!(bool: rotors_start_at_equilibrium)).text("Start both rotors at the equilibrium speeds of the current parameters (omega_R_eq, omega_S_eq) instead of omegastart_R, omegastart_S"),
     V::parameter("motor_bridge", 92, field!(bool: motor_bridge)).text("The lab's motor bridge: a motor whose current exceeds i_max for t_trip is switched off until clear_error rises (checked at each communication point; off: the currents are only reported)"),
     V::parameter("t_trip", 44, field!(t_trip)).unit("s").at_least(0.0).text("How long a motor current may exceed i_max before the bridge switches the motor off"),
-    V::parameter("tolerance", 45, field!(tolerance)).above_to(0.0, 1e-2).text("Relative tolerance of the integration when the importer gives none to fmi2SetupExperiment: below 1e-8 Dormand-Prince 5(4) (at 1e-10 the angles within about 2e-10 rad of an exact solution), from 1e-8 up Kutta 3(2) (faster; the angles within a few times the tolerance)"),
+    V::parameter("tolerance", 45, field!(tolerance)).above_to(0.0, 1e-2).text("Relative tolerance of the integration when the importer gives none to fmi2SetupExperiment: from 1e-11 up Runge-Kutta 4(3) (at the default 1e-10 one step per millisecond, the angles within 4e-10 rad of an exact solution), below 1e-11 Dormand-Prince 5(4)"),
     V::parameter("linear", 90, field!(bool: linear)).text("Integrate the linear model of section 2.1 around the equilibrium (Task 9.1) instead of the nonlinear one; no stops"),
     // The equilibrium (2.1) of the current parameters
     V::calculated("U_R_eq", 80, Access::real(|m| m.eq.U_R)).unit("V").text("Equilibrium main rotor voltage (2.1) (Helipar.m phi_FF)"),
