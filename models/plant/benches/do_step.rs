@@ -1,9 +1,11 @@
 //! fmi2DoStep of HeliPlant at h = 1 ms through the C entry point, in free flight and resting
 //! on a stop at the default tolerance (Runge-Kutta 4(3)) and in free flight at 1e-12
-//! (Dormand-Prince 5(4)) and 1e-6, next to their peers measured in the same run: five and seven
-//! evaluations of the bare right-hand side (1.1)-(1.7) with libm's sin and cos, the stages of
-//! one step of each method done naively; and the set and get of one closed-loop step. The ratio is the cost of the FMI layer, error control and events, less what
-//! the step saves (one libm sincos per step instead of one per stage).
+//! (Dormand-Prince 5(4)) and 1e-6, each free-flight step right before its peer: four (4(3)) and
+//! seven (5(4)) evaluations of the bare right-hand side (1.1)-(1.7) with libm's sin and cos, the
+//! stages of one step done naively, measured next to the step because the machine's speed
+//! drifts over the minutes the whole run takes; and the set and get of one closed-loop step.
+//! The ratio is the cost of the FMI layer, error control and events, less what the step saves
+//! (libm's sincos in no stage, instead of in every one).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::testing::Instance;
@@ -14,19 +16,31 @@ use shared::{FreeFlight, Peer};
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("heli_plant");
-    for (name, tolerance) in [
+    let peer = Peer::new();
+    for (name, tolerance, stages) in [
         (
             "fmi2DoStep h=1ms, free flight (default 1e-10, Runge-Kutta 4(3))",
             None,
+            Some(4),
         ),
         (
             "fmi2DoStep h=1ms, free flight (tolerance 1e-12, Dormand-Prince 5(4))",
             Some(1e-12),
+            Some(7),
         ),
-        ("fmi2DoStep h=1ms, free flight (tolerance 1e-6)", Some(1e-6)),
+        (
+            "fmi2DoStep h=1ms, free flight (tolerance 1e-6)",
+            Some(1e-6),
+            None,
+        ),
     ] {
         let mut flight = FreeFlight::new(tolerance);
         g.bench_function(name, |b| b.iter(|| flight.step()));
+        if let Some(stages) = stages {
+            g.bench_function(format!("peer: {stages} x rhs"), |b| {
+                b.iter(|| peer.run(stages))
+            });
+        }
         // As in a closed loop: new voltages before every step (the set is measured below).
         let mut flight = FreeFlight::new(tolerance);
         g.bench_function(format!("{name}, with fmi2SetReal of new voltages"), |b| {
@@ -101,12 +115,8 @@ fn bench(c: &mut Criterion) {
             y
         })
     });
-    let peer = Peer::new();
-    for stages in [4, 5, 7] {
-        g.bench_function(format!("peer: {stages} x rhs"), |b| {
-            b.iter(|| peer.run(stages))
-        });
-    }
+    // Four right-hand sides and the carried stage's: a doStep that evaluates its first stage.
+    g.bench_function("peer: 5 x rhs", |b| b.iter(|| peer.run(5)));
     g.finish();
 }
 
