@@ -55,7 +55,8 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
         .spawn()
         .context("cannot start the child process of the run")?;
     let started = Instant::now();
-    let outcome = wait(&mut child, started, timeout);
+    let ended = ChildEnd::of(&child);
+    let outcome = wait(&mut child, started, timeout, ended);
     // Whatever happened: nothing of the run stays in temporary folders, and no result file is
     // left half written (only the child's: another run may be writing into `out` too).
     remove_partial_writes(out, child.id());
@@ -87,10 +88,17 @@ enum Ended {
     Stopped(i32),
 }
 
-fn wait(child: &mut Child, started: Instant, timeout: Option<f64>) -> Result<Ended> {
+/// Waits for `child` to end (by `ended` where there is one), to overrun `timeout`, or for a
+/// stop signal.
+fn wait(
+    child: &mut Child,
+    started: Instant,
+    timeout: Option<f64>,
+    ended: Option<ChildEnd>,
+) -> Result<Ended> {
     use std::os::unix::process::ExitStatusExt;
-    // Short naps first: a short run's end is noticed within a tenth of its time, a long run
-    // costs the parent 500 wake-ups a second.
+    // Without a pidfd, short naps first: a short run's end is noticed within a tenth of its
+    // time, a long run costs the parent 500 wake-ups a second.
     let mut nap = Duration::from_micros(50);
     loop {
         let stop = STOP.load(Ordering::SeqCst);
@@ -113,8 +121,54 @@ fn wait(child: &mut Child, started: Instant, timeout: Option<f64>) -> Result<End
                 _ => Ended::Stopped(stop),
             });
         }
-        std::thread::sleep(nap);
-        nap = (nap * 2).min(Duration::from_millis(2));
+        let left = timeout
+            .map(|t| Duration::from_secs_f64((t - started.elapsed().as_secs_f64()).max(0.0)));
+        match &ended {
+            Some(ended) => ended.wait(left.map_or(WAKE, |l| l.min(WAKE))),
+            None => {
+                std::thread::sleep(nap);
+                nap = (nap * 2).min(Duration::from_millis(2));
+            }
+        }
+    }
+}
+
+/// The longest the parent sleeps at a time while a pidfd tells it of the child's end: the
+/// stop signals wake it too, except one that arrives just before it sleeps.
+const WAKE: Duration = Duration::from_millis(50);
+
+/// A file descriptor that becomes readable when the child ends (Linux's pidfd), so that the
+/// parent sleeps until then instead of napping and noticing up to a nap late. None where the
+/// kernel has none (before Linux 5.3, other systems, a sandbox that refuses the call).
+struct ChildEnd(std::os::fd::OwnedFd);
+
+impl ChildEnd {
+    #[cfg(target_os = "linux")]
+    fn of(child: &Child) -> Option<ChildEnd> {
+        use std::os::fd::FromRawFd;
+        // SAFETY: pidfd_open takes a pid and flags and returns a new descriptor or -1.
+        let fd = unsafe { libc::syscall(libc::SYS_pidfd_open, child.id() as libc::pid_t, 0) };
+        // SAFETY: a descriptor pidfd_open just returned, owned by nothing else.
+        (fd >= 0).then(|| ChildEnd(unsafe { std::os::fd::OwnedFd::from_raw_fd(fd as i32) }))
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    fn of(_: &Child) -> Option<ChildEnd> {
+        None
+    }
+
+    /// Sleeps until the child ends, a signal arrives, or `limit` passes.
+    fn wait(&self, limit: Duration) {
+        use std::os::fd::AsRawFd;
+        let mut fd = libc::pollfd {
+            fd: self.0.as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // Rounded up, so that a timeout is not polled for in a busy loop of zero-length waits.
+        let ms = limit.as_micros().div_ceil(1000).min(i32::MAX as u128) as i32;
+        // SAFETY: one valid pollfd; an interrupted or failed poll just ends this wait.
+        unsafe { libc::poll(&mut fd, 1, ms) };
     }
 }
 
@@ -242,4 +296,46 @@ pub fn wait_for(signals: &libc::sigset_t) {
     let mut signal = 0;
     // SAFETY: the set was initialized by block_stop_signals; sigwait writes the signal number.
     unsafe { libc::sigwait(signals, &mut signal) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shell(script: &str) -> Child {
+        Command::new("sh").args(["-c", script]).spawn().unwrap()
+    }
+
+    /// Both ways of waiting: a pidfd where the kernel has one, and naps.
+    fn both(child: impl Fn() -> Child, timeout: Option<f64>, check: impl Fn(Ended)) {
+        for by_pidfd in [true, false] {
+            let mut c = child();
+            let ended = if by_pidfd { ChildEnd::of(&c) } else { None };
+            if by_pidfd && cfg!(target_os = "linux") {
+                assert!(ended.is_some(), "no pidfd for the child");
+            }
+            check(wait(&mut c, Instant::now(), timeout, ended).unwrap());
+        }
+    }
+
+    #[test]
+    fn the_parent_gets_the_childs_exit_code_or_signal_and_stops_it_at_the_timeout() {
+        both(
+            || shell("sleep 0.05; exit 3"),
+            None,
+            |e| assert!(matches!(e, Ended::Exited(s) if s.code() == Some(3))),
+        );
+        both(
+            || shell("kill -SEGV $$"),
+            Some(30.0),
+            |e| assert!(matches!(e, Ended::Signaled(libc::SIGSEGV))),
+        );
+        let started = Instant::now();
+        both(
+            || shell("exec sleep 30"),
+            Some(0.2),
+            |e| assert!(matches!(e, Ended::TimedOut(t) if t == 0.2)),
+        );
+        assert!(started.elapsed() < Duration::from_secs(20));
+    }
 }
