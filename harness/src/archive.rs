@@ -146,6 +146,9 @@ pub fn extract_matching(
     extracted
 }
 
+/// The pieces in which an entry is read and written when extracted.
+const COPY_BUFFER: usize = 1 << 18;
+
 /// An archive whose table of contents is checked, and whose unpacked size is taken from the
 /// run's budget: extracting it (on any thread) writes within what was checked.
 pub struct Checked {
@@ -295,12 +298,17 @@ impl Checked {
                 fs::create_dir_all(parent)
                     .map_err(|err| anyhow!("cannot create {}: {err}", parent.display()))?;
             }
-            let mut out = fs::File::create(&target)
+            let file = fs::File::create(&target)
                 .map_err(|err| anyhow!("cannot write {}: {err}", target.display()))?;
+            // io::copy reads straight into a BufWriter's buffer: a stored library is read and
+            // written in pieces of this size, not of io::copy's own 8 kB (a system call each).
+            let mut out = io::BufWriter::with_capacity(COPY_BUFFER, file);
             // Sizes in the table can lie: inflate no more than the entry declares.
             let size = e.size();
             let copied = io::copy(&mut (&mut e).take(size + 1), &mut out)
                 .map_err(|err| bad(fmu, format!("entry \"{}\": {err}", rel.display())))?;
+            io::Write::flush(&mut out)
+                .map_err(|err| anyhow!("cannot write {}: {err}", target.display()))?;
             if copied > size {
                 return Err(bad(
                     fmu,
