@@ -47,6 +47,37 @@ pub fn decimated(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Of `points`, those that change the drawn line at the pixels `pixel` maps them to: a point on
+/// the pixel of the last point kept, or inside a run along one pixel row (time only grows),
+/// adds nothing to the line (flat stretches, a constant reference, a flag that stays false);
+/// the first and the last point, and every point with a non-finite value, are kept.
+pub fn visible(
+    points: &[(f64, f64)],
+    pixel: impl Fn(&(f64, f64)) -> (i32, i32),
+) -> Vec<(f64, f64)> {
+    let Some(last) = points.len().checked_sub(1) else {
+        return Vec::new();
+    };
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let mut kept = vec![points[0]];
+    let mut kept_pixel = finite(&points[0]).then(|| pixel(&points[0]));
+    for i in 1..last {
+        let (p, next) = (points[i], points[i + 1]);
+        if let (Some(k), true, true) = (kept_pixel, finite(&p), finite(&next)) {
+            let (at, then) = (pixel(&p), pixel(&next));
+            if at == k || (at.1 == k.1 && then.1 == at.1) {
+                continue;
+            }
+        }
+        kept.push(p);
+        kept_pixel = finite(&p).then(|| pixel(&p));
+    }
+    if last > 0 {
+        kept.push(points[last]);
+    }
+    kept
+}
+
 /// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
 pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyhow::Result<()> {
     let svg = svg(run, units, title)?;
@@ -113,11 +144,10 @@ fn draw(
             .map_err(err)?;
         for (k, (&c, y)) in cols.iter().zip(&series).enumerate() {
             let color = COLORS[k % COLORS.len()];
+            let points = decimated(&t, y, PIXEL_COLUMNS);
+            let points = visible(&points, |p| chart.backend_coord(p));
             chart
-                .draw_series(LineSeries::new(
-                    decimated(&t, y, PIXEL_COLUMNS),
-                    color.stroke_width(2),
-                ))
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
                 .map_err(err)?
                 .label(run.columns[c].clone())
                 .legend(move |(x, y)| {
@@ -154,5 +184,61 @@ mod tests {
         );
         // Few points are drawn as they are.
         assert_eq!(decimated(&t[..100], &y[..100], 1000).len(), 100);
+    }
+
+    #[test]
+    fn only_points_that_change_the_drawn_line_are_kept() {
+        // Pixels of 0.01 s by 0.1 (y up), as a chart maps them.
+        let pixel = |&(t, y): &(f64, f64)| ((t * 100.0).floor() as i32, (-y * 10.0).floor() as i32);
+        let t: Vec<f64> = (0..1001).map(|k| k as f64 * 1e-3).collect();
+        let flat: Vec<(f64, f64)> = t.iter().map(|&x| (x, 0.0)).collect();
+        assert_eq!(visible(&flat, pixel), vec![flat[0], flat[1000]]);
+        let step: Vec<(f64, f64)> = t
+            .iter()
+            .map(|&x| (x, if x < 0.5 { 0.0 } else { 1.0 }))
+            .collect();
+        assert_eq!(
+            visible(&step, pixel),
+            vec![step[0], step[499], step[500], step[1000]]
+        );
+        assert!(visible(&[], pixel).is_empty());
+        assert_eq!(visible(&flat[..1], pixel), vec![flat[0]]);
+        // A wandering curve: every point dropped lies on the pixel of the point kept before it,
+        // or on the pixel row from it to the next point kept; NaN stays.
+        let mut wander: Vec<(f64, f64)> = t
+            .iter()
+            .map(|&x| {
+                (
+                    x,
+                    ((x * 37.0).sin() * 3.0).round() / 10.0 + ((x * 5.0).cos() * 0.3),
+                )
+            })
+            .collect();
+        wander[700].1 = f64::NAN;
+        let kept = visible(&wander, pixel);
+        assert!(
+            kept.len() < wander.len() / 2,
+            "{} of {}",
+            kept.len(),
+            wander.len()
+        );
+        assert!(kept.iter().any(|p| p.1.is_nan()));
+        let mut k = 0;
+        for p in &wander {
+            if kept.get(k).is_some_and(|q| q.0 == p.0) {
+                k += 1;
+                continue;
+            }
+            let (before, after) = (pixel(&kept[k - 1]), pixel(&kept[k]));
+            let at = pixel(p);
+            assert!(
+                at == before
+                    || (at.1 == before.1
+                        && at.1 == after.1
+                        && (before.0..=after.0).contains(&at.0)),
+                "{p:?} at {at:?} is off the line {before:?} -> {after:?}"
+            );
+        }
+        assert_eq!(k, kept.len());
     }
 }
