@@ -9,6 +9,8 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct Source {
     shape: Shape,
+    /// The table row the last evaluation found, where the next one looks first.
+    row: std::cell::Cell<usize>,
 }
 
 /// The shape of a scenario's signal; a table's rows are read from its CSV file (relative to
@@ -75,12 +77,18 @@ impl Source {
         if let Some(why) = shape.problem() {
             return Err(anyhow!(why));
         }
-        Ok(Source { shape })
+        Ok(Source {
+            shape,
+            row: std::cell::Cell::new(0),
+        })
     }
 
     /// The value at `t` (a step is right-continuous: `after` from `time` on).
     pub fn at(&self, t: f64) -> f64 {
-        self.shape.at(t)
+        let mut row = self.row.get();
+        let x = self.shape.at_near(t, &mut row);
+        self.row.set(row);
+        x
     }
 }
 

@@ -39,6 +39,14 @@ pub enum Shape {
 impl Shape {
     /// The value at `t`.
     pub fn at(&self, t: f64) -> f64 {
+        self.at_near(t, &mut 0)
+    }
+
+    /// [`Shape::at`], for a table starting its search at `row`, the row the last call found
+    /// (updated): a run that moves forward in time finds its row there or next to it instead
+    /// of in a binary search over the whole table. Any `row` gives the same value.
+    #[inline]
+    pub fn at_near(&self, t: f64, row: &mut usize) -> f64 {
         match self {
             Shape::Constant { value } => *value,
             Shape::Step {
@@ -78,7 +86,8 @@ impl Shape {
                 hold,
             } => {
                 // The last row at or before t; before the first row, the first value.
-                let i = times.partition_point(|&x| x <= t);
+                let i = rows_at_or_before(times, t, *row);
+                *row = i;
                 if i == 0 {
                     return values[0];
                 }
@@ -99,6 +108,24 @@ impl Shape {
             }
             _ => None,
         }
+    }
+}
+
+/// How many of `times` (which do not decrease) are at or before `t`, looked for at `guess`
+/// and the row after it first.
+#[inline]
+fn rows_at_or_before(times: &[f64], t: f64, guess: usize) -> usize {
+    // i is the count if the rows before it are at or before t and the row at it is not (as
+    // partition_point's predicate, which a NaN t fails).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let fits =
+        |i: usize| (i == 0 || times[i - 1] <= t) && times.get(i).is_none_or(|&next| !(next <= t));
+    if guess <= times.len() && fits(guess) {
+        guess
+    } else if guess < times.len() && fits(guess + 1) {
+        guess + 1
+    } else {
+        times.partition_point(|&x| x <= t)
     }
 }
 
@@ -180,6 +207,58 @@ pub fn read_table(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_table_gives_the_same_value_from_any_row_it_starts_looking_at() {
+        // Times that repeat (a step inside the table) and a span of one row.
+        let times = vec![0.0, 0.5, 0.5, 1.0, 2.0, 2.0, 2.0, 3.5, 4.0];
+        let values = vec![1.0, 2.0, -1.0, 4.0, 0.5, 7.0, 3.0, -2.0, 6.0];
+        let mut ts: Vec<f64> = (0..=500).map(|k| -0.5 + k as f64 * 0.01).collect();
+        ts.extend((0..=500).rev().map(|k| -0.5 + k as f64 * 0.0123));
+        ts.extend([
+            0.5,
+            2.0,
+            2.0,
+            0.0,
+            4.0,
+            9.0,
+            -1.0,
+            f64::NAN,
+            3.5,
+            f64::INFINITY,
+            1.0,
+        ]);
+        // By counting the rows at or before t.
+        let reference = |hold: bool, t: f64| {
+            let i = times.iter().filter(|&&x| x <= t).count();
+            if i == 0 {
+                values[0]
+            } else if i == times.len() || hold {
+                values[i - 1]
+            } else {
+                let (t0, t1) = (times[i - 1], times[i]);
+                values[i - 1] + (values[i] - values[i - 1]) * (t - t0) / (t1 - t0)
+            }
+        };
+        for hold in [false, true] {
+            let shape = Shape::Table {
+                times: times.clone(),
+                values: values.clone(),
+                hold,
+            };
+            for start in 0..=times.len() + 2 {
+                let mut row = start;
+                for &t in &ts {
+                    let (near, exact) = (shape.at_near(t, &mut row), reference(hold, t));
+                    assert!(
+                        near.to_bits() == exact.to_bits(),
+                        "hold {hold}, t = {t}: {near} against {exact} (from row {start})"
+                    );
+                    assert!(row <= times.len());
+                }
+            }
+        }
+    }
 
     #[test]
     fn every_kind_of_signal() {

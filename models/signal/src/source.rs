@@ -106,6 +106,9 @@ pub struct HeliSignal {
     /// within 1e-9 steps of it are taken on it (see `on_grid`).
     grid: Option<(f64, f64)>,
     start_time: f64,
+    /// The table row the last evaluation found, where the next one looks first (a hint: any
+    /// row gives the same value, so it is not part of the FMU state).
+    row: usize,
 }
 
 impl Default for HeliSignal {
@@ -133,6 +136,7 @@ impl Default for HeliSignal {
             resources: None,
             grid: None,
             start_time: 0.0,
+            row: 0,
         }
     }
 }
@@ -239,7 +243,7 @@ impl fmi2_export::Model for HeliSignal {
     fn start(&mut self, start_time: f64) {
         self.start_time = start_time;
         self.grid = None;
-        self.y = self.shape.at(start_time);
+        self.y = self.shape.at_near(start_time, &mut self.row);
     }
 
     fn resources(&mut self, folder: &std::path::Path) {
@@ -250,7 +254,8 @@ impl fmi2_export::Model for HeliSignal {
         if self.grid.is_none() && t == self.start_time {
             self.grid = Some((t, h));
         }
-        self.y = self.shape.at(self.on_grid(t + h));
+        let t1 = self.on_grid(t + h);
+        self.y = self.shape.at_near(t1, &mut self.row);
         Ok(())
     }
 
