@@ -393,10 +393,7 @@ pub trait Model: Clone + Default + Send + 'static {
     /// returns fmi2OK with an output that is not). The default evaluates every Real output;
     /// a model whose outputs cost more than a check of what they are made of overrides it.
     fn outputs_finite(&self) -> bool {
-        Self::variables().iter().all(|v| match v.access {
-            Access::Real { get, .. } if v.causality == Causality::Output => get(self).is_finite(),
-            _ => true,
-        })
+        real_outputs_finite(self)
     }
 
     /// The internal state that is not in the variable table (integrator states, contact
@@ -492,6 +489,15 @@ pub fn direction<M: Model>(
         }
     }
     Ok((dx, du))
+}
+
+/// Whether every Real output of `m` is finite, each evaluated by its getter: the default of
+/// [`Model::outputs_finite`], and the reference of a model's own.
+pub fn real_outputs_finite<M: Model>(m: &M) -> bool {
+    M::variables().iter().all(|v| match v.access {
+        Access::Real { get, .. } if v.causality == Causality::Output => get(m).is_finite(),
+        _ => true,
+    })
 }
 
 /// The number of continuous states.

@@ -20,6 +20,11 @@ pub trait FmiType {
     fn set<M>(access: &Access<M>, model: &mut M, x: Self::C);
 }
 
+/// fmi2True or fmi2False, the only values of an fmi2Boolean.
+fn is_boolean(x: fmi2Boolean) -> bool {
+    x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean
+}
+
 pub struct Real;
 pub struct Integer;
 pub struct Boolean;
@@ -104,10 +109,10 @@ impl FmiType for Boolean {
         }
     }
     fn admits(_: &Bounds, x: fmi2Boolean) -> bool {
-        x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean
+        is_boolean(x)
     }
     fn check<M>(v: &Variable<M>, x: fmi2Boolean) -> Result<(), String> {
-        if Self::admits(&Bounds::of(v), x) {
+        if is_boolean(x) {
             Ok(())
         } else {
             Err(not_allowed(v, x, "fmi2True (1) and fmi2False (0)"))

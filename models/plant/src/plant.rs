@@ -1043,13 +1043,6 @@ mod tests {
 
     #[test]
     fn outputs_are_finite_exactly_where_every_output_variable_is() {
-        use fmi2_export::{Access, Causality};
-        let every_output_finite = |m: &HeliPlant| {
-            crate::variables::VARIABLES.iter().all(|v| match v.access {
-                Access::Real { get, .. } if v.causality == Causality::Output => get(m).is_finite(),
-                _ => true,
-            })
-        };
         let params: [fn(&mut Params); 6] = [
             |_| {},
             |p| p.k_messH = 1e200,
@@ -1083,7 +1076,7 @@ mod tests {
                     for &v in &values {
                         m.x = [1.0, 0.1, -0.2, 2.0, 0.3, 0.4];
                         m.x[i] = v;
-                        let expected = every_output_finite(&m);
+                        let expected = fmi2_export::real_outputs_finite(&m);
                         assert_eq!(m.outputs_finite(), expected, "x = {:?}, {:?}", m.x, m.p);
                         checked[usize::from(expected)] += 1;
                     }
