@@ -257,8 +257,9 @@ impl<M: Model> Instance<M> {
 
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        // Two comparisons, which NaN fails (is_finite is bit arithmetic).
-        if !(h > 0.0 && h < f64::INFINITY) {
+        // Two comparisons, which NaN fails. Against MAX, not INFINITY: LLVM turns `h > 0 &&
+        // h < inf` into a class test of h's bits, two dozen integer instructions.
+        if !(h > 0.0 && h <= f64::MAX) {
             return error(format!(
                 "communicationStepSize = {h}; it must be a finite number > 0"
             ));
