@@ -233,28 +233,57 @@ pub fn install_crash_reports() {
     on_signals(&[libc::SIGTERM], stopped, true);
 }
 
-/// Writes "heli: <what> during <function> of FMU instance \"<name>\"\n" to stderr with
-/// write(2) only.
+/// A line assembled on the stack, for a signal handler: no allocation (the heap may be what
+/// the crashing FMU corrupted, and malloc's lock may be held), only copies into a fixed
+/// buffer; what does not fit is cut.
+struct SignalLine {
+    bytes: [u8; 512],
+    len: usize,
+}
+
+impl SignalLine {
+    const fn new() -> Self {
+        SignalLine {
+            bytes: [0; 512],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, part: &[u8]) -> &mut Self {
+        let n = part.len().min(self.bytes.len() - self.len);
+        self.bytes[self.len..self.len + n].copy_from_slice(&part[..n]);
+        self.len += n;
+        self
+    }
+
+    /// Writes the line to stderr with one write(2), ending it with a newline even if cut.
+    fn write(&mut self) {
+        if self.len == self.bytes.len() {
+            self.len -= 1;
+        }
+        self.push(b"\n");
+        // SAFETY: write(2) is async-signal-safe; the buffer is valid for `len` bytes.
+        unsafe { libc::write(2, self.bytes.as_ptr().cast(), self.len) };
+    }
+}
+
+/// Writes "heli: <what> during <function> of FMU instance \"<name>\"\n" to stderr: fixed
+/// buffers and write(2) only, as a signal handler must.
 fn report(what: &[u8]) {
     // SAFETY: current() is read on the thread that made the call (the contract).
     let (instance, function) = unsafe { harness::fmu::in_progress::current() };
-    let mut parts: Vec<&[u8]> = vec![b"heli: ", what];
+    let mut line = SignalLine::new();
+    line.push(b"heli: ").push(what);
     if function.is_empty() {
-        parts.push(b" outside any FMI call");
+        line.push(b" outside any FMI call");
     } else {
-        parts.extend([
-            b" during ".as_slice(),
-            function,
-            b" of FMU instance \"".as_slice(),
-            instance,
-            b"\"".as_slice(),
-        ]);
+        line.push(b" during ")
+            .push(function)
+            .push(b" of FMU instance \"")
+            .push(instance)
+            .push(b"\"");
     }
-    parts.push(b"\n");
-    for p in parts {
-        // SAFETY: write(2) is async-signal-safe; the buffers are valid for their lengths.
-        unsafe { libc::write(2, p.as_ptr() as *const libc::c_void, p.len()) };
-    }
+    line.write();
 }
 
 extern "C" fn crashed(signal: libc::c_int) {
@@ -316,6 +345,18 @@ mod tests {
             }
             check(wait(&mut c, Instant::now(), timeout, ended).unwrap());
         }
+    }
+
+    #[test]
+    fn a_signal_line_is_cut_to_its_buffer_and_still_ends_with_a_newline() {
+        let mut line = SignalLine::new();
+        line.push(b"heli: ").push(b"abort");
+        assert_eq!(&line.bytes[..line.len], b"heli: abort");
+        line.push(&[b'x'; 600]);
+        assert_eq!(line.len, 512);
+        line.len -= 1;
+        line.push(b"\n");
+        assert_eq!(line.bytes[511], b'\n');
     }
 
     #[test]

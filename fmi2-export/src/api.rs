@@ -55,34 +55,54 @@ fn refused<M: Model>(inst: &mut Instance<M>, function: &str, refusal: Refusal) -
     }
 }
 
+/// An fmi2Component as an entry point receives it: NULL, or an instance of `M` that
+/// fmi2Instantiate returned and fmi2FreeInstance has not freed. Made once per call by an
+/// entry point, which is where the importer's promise is taken; everything after it is safe.
+struct Component<M: Model>(*mut Instance<M>);
+
+impl<M: Model> Component<M> {
+    /// # Safety
+    /// `c` is NULL or an fmi2Component that fmi2Instantiate of this model returned and
+    /// fmi2FreeInstance has not freed, and no other call on it runs at the same time (the
+    /// standard's contract for every function but fmi2Instantiate).
+    #[inline(always)]
+    unsafe fn new(c: fmi2Component) -> Self {
+        Component(c as *mut Instance<M>)
+    }
+
+    /// The instance, or None for NULL.
+    #[inline(always)]
+    fn instance(&mut self) -> Option<&mut Instance<M>> {
+        // SAFETY: a non-null pointer is a live instance that nothing else refers to during
+        // this call (the contract of Component::new).
+        unsafe { self.0.as_mut() }
+    }
+}
+
 /// Runs `body` on the instance behind `c` if `function` is allowed in its state, turning a
 /// panic into fmi2Fatal. `body` holds the function's pointer handling; its outcome becomes
 /// the status.
-unsafe fn with<M: Model>(
-    c: fmi2Component,
+fn with<M: Model>(
+    c: Component<M>,
     function: &str,
     allowed: Allowed,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
-    unsafe { with_args(c, function, allowed, String::new, body) }
+    with_args(c, function, allowed, String::new, body)
 }
 
 /// [`with`], logging the call with `args()` (only evaluated when logCalls is on).
 #[inline]
-unsafe fn with_args<M: Model>(
-    c: fmi2Component,
+fn with_args<M: Model>(
+    mut c: Component<M>,
     function: &str,
     allowed: Allowed,
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
-    if c.is_null() {
+    let Some(inst) = c.instance() else {
         return ERROR; // no instance, so no logger to say why
-    }
-    // SAFETY: a non-null fmi2Component is one that fmi2Instantiate of this model returned
-    // and fmi2FreeInstance has not freed (the standard's contract), and calls on one instance
-    // are not concurrent.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    };
     let result = catch_unwind(AssertUnwindSafe(|| {
         if !allowed.contains(inst.state) {
             return not_allowed_now(inst, function, allowed);
@@ -127,30 +147,28 @@ fn not_allowed_now<M: Model>(
 
 /// [`with_args`] for a model-exchange function: a co-simulation instance, or a model without
 /// continuous states, is told that first; then the state machine as usual.
-unsafe fn with_me<M: Model>(
-    c: fmi2Component,
+fn with_me<M: Model>(
+    c: Component<M>,
     function: &'static str,
     allowed: Allowed,
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
     let mut state_status = None;
-    let status = unsafe {
-        with_args(
-            c,
-            function,
-            state::ANY_BUT_FATAL,
-            args,
-            |inst: &mut Instance<M>| {
-                inst.model_exchange(function)?;
-                if let Err(s) = inst.check_state(function, allowed) {
-                    state_status = Some(s);
-                    return Ok(());
-                }
-                body(inst)
-            },
-        )
-    };
+    let status = with_args(
+        c,
+        function,
+        state::ANY_BUT_FATAL,
+        args,
+        |inst: &mut Instance<M>| {
+            inst.model_exchange(function)?;
+            if let Err(s) = inst.check_state(function, allowed) {
+                state_status = Some(s);
+                return Ok(());
+            }
+            body(inst)
+        },
+    );
     state_status.unwrap_or(status)
 }
 
@@ -287,18 +305,22 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2SetDebugLogging", state::SET_DEBUG_LOGGING, |inst| {
-            // SAFETY: categories[] has n entries, each NULL or a NUL-terminated string.
-            let cats = slice(categories, n).ok_or_else(|| null("categories[]"))?;
-            let names = cats
-                .iter()
-                .map(|&p| rust_string(p).ok_or_else(|| null("an entry of categories[]")))
-                .collect::<Result<Vec<_>, _>>()?;
-            inst.set_debug_logging(logging_on != 0, &names)
-                .map_err(Refusal::Error)
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2SetDebugLogging", state::SET_DEBUG_LOGGING, |inst| {
+        // SAFETY: categories[] has n entries (the standard's contract).
+        let cats = unsafe { slice(categories, n) }.ok_or_else(|| null("categories[]"))?;
+        let names = cats
+            .iter()
+            .map(|&p| {
+                // SAFETY: each entry is NULL or a NUL-terminated string (the standard's
+                // contract).
+                unsafe { rust_string(p) }.ok_or_else(|| null("an entry of categories[]"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        inst.set_debug_logging(logging_on != 0, &names)
+            .map_err(Refusal::Error)
+    })
 }
 
 pub unsafe fn setup_experiment<M: Model>(
@@ -309,57 +331,61 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
     let args = || {
         format!(
             "toleranceDefined = {tolerance_defined}, tolerance = {tolerance}, startTime = {start_time}, \
              stopTimeDefined = {stop_time_defined}, stopTime = {stop_time}"
         )
     };
-    unsafe {
-        with_args::<M>(
-            c,
-            "fmi2SetupExperiment",
-            state::SETUP_EXPERIMENT,
-            args,
-            |inst| {
-                inst.setup_experiment(
-                    (tolerance_defined != 0).then_some(tolerance),
-                    start_time,
-                    (stop_time_defined != 0).then_some(stop_time),
-                )
-            },
-        )
-    }
+    with_args::<M>(
+        c,
+        "fmi2SetupExperiment",
+        state::SETUP_EXPERIMENT,
+        args,
+        |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start_time,
+                (stop_time_defined != 0).then_some(stop_time),
+            )
+        },
+    )
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2EnterInitializationMode",
-            state::ENTER_INITIALIZATION_MODE,
-            Instance::enter_initialization_mode,
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2EnterInitializationMode",
+        state::ENTER_INITIALIZATION_MODE,
+        Instance::enter_initialization_mode,
+    )
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2ExitInitializationMode",
-            state::EXIT_INITIALIZATION_MODE,
-            Instance::exit_initialization_mode,
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2ExitInitializationMode",
+        state::EXIT_INITIALIZATION_MODE,
+        Instance::exit_initialization_mode,
+    )
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2Terminate", state::TERMINATE, Instance::terminate) }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2Terminate", state::TERMINATE, Instance::terminate)
 }
 
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2Reset", state::RESET, Instance::reset) }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2Reset", state::RESET, Instance::reset)
 }
 
 /// fmi2Get{Real, Integer, Boolean, String}.
@@ -371,16 +397,20 @@ unsafe fn get<M: Model, T: FmiType>(
     n: usize,
     out: *mut T::C,
 ) -> fmi2Status {
-    // SAFETY (of the slices here and below): vr[] and value[] have n elements each (the
-    // standard's contract); NULL with n > 0 is refused.
-    let args = || format!("vr = {:?}", unsafe { slice(vr, n) }.unwrap_or(&[]));
-    unsafe {
-        with_args::<M>(c, function, state::GET_VALUES, args, |inst| {
-            let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
-            let values = slice_mut(out, n).ok_or_else(|| null("value[]"))?;
-            inst.get_values::<T>(vrs, values)
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    let args = || {
+        // SAFETY: vr[] has n elements (the standard's contract); NULL with n > 0 is refused.
+        let vrs = unsafe { slice(vr, n) };
+        format!("vr = {:?}", vrs.unwrap_or(&[]))
+    };
+    with_args::<M>(c, function, state::GET_VALUES, args, |inst| {
+        // SAFETY: vr[] has n elements (the standard's contract).
+        let vrs = unsafe { slice(vr, n) }.ok_or_else(|| null("vr[]"))?;
+        // SAFETY: value[] has n elements that the importer does not use during the call.
+        let values = unsafe { slice_mut(out, n) }.ok_or_else(|| null("value[]"))?;
+        inst.get_values::<T>(vrs, values)
+    })
 }
 
 /// fmi2Set{Real, Integer, Boolean, String}.
@@ -392,8 +422,10 @@ unsafe fn set<M: Model, T: FmiType>(
     n: usize,
     input: *const T::C,
 ) -> fmi2Status {
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
     let args = || {
-        // SAFETY: as in `get`.
+        // SAFETY: vr[] and value[] have n elements each (the standard's contract).
         let (vrs, values) = unsafe { (slice(vr, n), slice(input, n)) };
         format!(
             "vr = {:?}, value = {:?}",
@@ -401,13 +433,13 @@ unsafe fn set<M: Model, T: FmiType>(
             values.unwrap_or(&[])
         )
     };
-    unsafe {
-        with_args::<M>(c, function, state::SET_VALUES, args, |inst| {
-            let vrs = slice(vr, n).ok_or_else(|| null("vr[]"))?;
-            let values = slice(input, n).ok_or_else(|| null("value[]"))?;
-            inst.set_values::<T>(vrs, values)
-        })
-    }
+    with_args::<M>(c, function, state::SET_VALUES, args, |inst| {
+        // SAFETY: vr[] has n elements (the standard's contract).
+        let vrs = unsafe { slice(vr, n) }.ok_or_else(|| null("vr[]"))?;
+        // SAFETY: value[] has n elements (the standard's contract).
+        let values = unsafe { slice(input, n) }.ok_or_else(|| null("value[]"))?;
+        inst.set_values::<T>(vrs, values)
+    })
 }
 
 /// The eight value functions, one line each over [`get`] and [`set`].
@@ -419,6 +451,7 @@ macro_rules! value_functions {
             n: usize,
             value: *mut $c,
         ) -> fmi2Status {
+            // SAFETY: the importer's arguments, as `get` takes them (the standard's contract).
             unsafe { get::<M, $t>(c, $c_get, vr, n, value) }
         }
 
@@ -428,6 +461,7 @@ macro_rules! value_functions {
             n: usize,
             value: *const $c,
         ) -> fmi2Status {
+            // SAFETY: the importer's arguments, as `set` takes them (the standard's contract).
             unsafe { set::<M, $t>(c, $c_set, vr, n, value) }
         }
     )*};
@@ -463,43 +497,44 @@ unsafe fn store<M: Model>(
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2GetFMUstate", state::FMU_STATE, |inst| {
-            store(inst, state, |inst| Ok(Snapshot::of(inst)))
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2GetFMUstate", state::FMU_STATE, |inst| {
+        // SAFETY: state is NULL or the importer's fmi2FMUstate (the standard's contract).
+        unsafe { store(inst, state, |inst| Ok(Snapshot::of(inst))) }
+    })
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2SetFMUstate", state::FMU_STATE, |inst| {
-            if state.is_null() {
-                return Err(null("FMUstate"));
-            }
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            inst.restore_state(i)
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2SetFMUstate", state::FMU_STATE, |inst| {
+        if state.is_null() {
+            return Err(null("FMUstate"));
+        }
+        let i = inst.state_index(state as *const Snapshot<M>)?;
+        inst.restore_state(i)
+    })
 }
 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2FreeFMUstate", state::FREE_FMU_STATE, |inst| {
-            if state.is_null() {
-                return Ok(()); // nothing to free
-            }
-            // SAFETY: non-null, and the importer's fmi2FMUstate (the standard's contract).
-            let address = *state as *const Snapshot<M>;
-            if address.is_null() {
-                return Ok(());
-            }
-            let i = inst.state_index(address)?;
-            inst.free_state(i);
-            // SAFETY: as above.
-            *state = ptr::null_mut();
-            Ok(())
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2FreeFMUstate", state::FREE_FMU_STATE, |inst| {
+        if state.is_null() {
+            return Ok(()); // nothing to free
+        }
+        // SAFETY: non-null, and the importer's fmi2FMUstate (the standard's contract).
+        let address = unsafe { *state } as *const Snapshot<M>;
+        if address.is_null() {
+            return Ok(());
+        }
+        let i = inst.state_index(address)?;
+        inst.free_state(i);
+        // SAFETY: as above.
+        unsafe { *state = ptr::null_mut() };
+        Ok(())
+    })
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -507,17 +542,18 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2SerializedFMUstateSize", state::FMU_STATE, |inst| {
-            if size.is_null() {
-                return Err(null("size"));
-            }
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            // SAFETY: non-null, and the importer's (the standard's contract).
-            *size = inst.states[i].to_bytes().len();
-            Ok(())
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2SerializedFMUstateSize", state::FMU_STATE, |inst| {
+        if size.is_null() {
+            return Err(null("size"));
+        }
+        let i = inst.state_index(state as *const Snapshot<M>)?;
+        let n = inst.states[i].to_bytes().len();
+        // SAFETY: non-null, and the importer's (the standard's contract).
+        unsafe { *size = n };
+        Ok(())
+    })
 }
 
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -526,24 +562,24 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2SerializeFMUstate", state::FMU_STATE, |inst| {
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            let bytes = inst.states[i].to_bytes();
-            if size < bytes.len() {
-                return Err(Refusal::Error(format!(
-                    "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
-                    bytes.len()
-                )));
-            }
-            // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
-            // contract), and is the importer's, apart from our bytes.
-            let out =
-                slice_mut(out as *mut u8, bytes.len()).ok_or_else(|| null("serializedState[]"))?;
-            out.copy_from_slice(&bytes);
-            Ok(())
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2SerializeFMUstate", state::FMU_STATE, |inst| {
+        let i = inst.state_index(state as *const Snapshot<M>)?;
+        let bytes = inst.states[i].to_bytes();
+        if size < bytes.len() {
+            return Err(Refusal::Error(format!(
+                "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                bytes.len()
+            )));
+        }
+        // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
+        // contract), and is the importer's, apart from our bytes.
+        let out = unsafe { slice_mut(out as *mut u8, bytes.len()) }
+            .ok_or_else(|| null("serializedState[]"))?;
+        out.copy_from_slice(&bytes);
+        Ok(())
+    })
 }
 
 pub unsafe fn deserialize_fmu_state<M: Model>(
@@ -552,15 +588,19 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2DeSerializeFMUstate", state::FMU_STATE, |inst| {
-            // SAFETY: serializedState[] has `size` bytes (the standard's contract).
-            let data = slice(bytes as *const u8, size).ok_or_else(|| null("serializedState[]"))?;
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2DeSerializeFMUstate", state::FMU_STATE, |inst| {
+        // SAFETY: serializedState[] has `size` bytes (the standard's contract).
+        let data =
+            unsafe { slice(bytes as *const u8, size) }.ok_or_else(|| null("serializedState[]"))?;
+        // SAFETY: state is NULL or the importer's fmi2FMUstate (the standard's contract).
+        unsafe {
             store(inst, state, |_| {
                 Snapshot::<M>::from_bytes(data).map_err(Refusal::Error)
             })
-        })
-    }
+        }
+    })
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(
@@ -572,49 +612,54 @@ pub unsafe fn get_directional_derivative<M: Model>(
     dv_known: *const fmi2Real,
     dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2GetDirectionalDerivative",
-            state::DIRECTIONAL_DERIVATIVE,
-            |inst| {
-                // SAFETY: arrays of n_unknowns and n_knowns elements, as the standard says.
-                let u = slice(unknowns, n_unknowns).ok_or_else(|| null("vUnknown_ref"))?;
-                let k = slice(knowns, n_knowns).ok_or_else(|| null("vKnown_ref"))?;
-                let seed = slice(dv_known, n_knowns).ok_or_else(|| null("dvKnown"))?;
-                let out = slice_mut(dv_unknown, n_unknowns).ok_or_else(|| null("dvUnknown"))?;
-                inst.directional_derivative(u, k, seed, out)
-            },
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2GetDirectionalDerivative",
+        state::DIRECTIONAL_DERIVATIVE,
+        |inst| {
+            // SAFETY: arrays of n_unknowns and n_knowns elements (this and the next three), as
+            // the standard says; dvUnknown is not used by the importer during the call.
+            let u = unsafe { slice(unknowns, n_unknowns) }.ok_or_else(|| null("vUnknown_ref"))?;
+            // SAFETY: see above.
+            let k = unsafe { slice(knowns, n_knowns) }.ok_or_else(|| null("vKnown_ref"))?;
+            // SAFETY: see above.
+            let seed = unsafe { slice(dv_known, n_knowns) }.ok_or_else(|| null("dvKnown"))?;
+            // SAFETY: see above.
+            let out =
+                unsafe { slice_mut(dv_unknown, n_unknowns) }.ok_or_else(|| null("dvUnknown"))?;
+            inst.directional_derivative(u, k, seed, out)
+        },
+    )
 }
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2SetRealInputDerivatives",
-            state::SET_INPUT_DERIVATIVES,
-            |_| {
-                Err(Refusal::Error("input derivatives are not supported (canInterpolateInputs = false): inputs are held constant over a step".into()))
-            },
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2SetRealInputDerivatives",
+        state::SET_INPUT_DERIVATIVES,
+        |_| {
+            Err(Refusal::Error("input derivatives are not supported (canInterpolateInputs = false): inputs are held constant over a step".into()))
+        },
+    )
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2GetRealOutputDerivatives",
-            state::GET_OUTPUT_DERIVATIVES,
-            |_| {
-                Err(Refusal::Error(
-                    "output derivatives are not provided (maxOutputDerivativeOrder = 0)".into(),
-                ))
-            },
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        state::GET_OUTPUT_DERIVATIVES,
+        |_| {
+            Err(Refusal::Error(
+                "output derivatives are not provided (maxOutputDerivativeOrder = 0)".into(),
+            ))
+        },
+    )
 }
 
 pub unsafe fn do_step<M: Model>(
@@ -623,16 +668,18 @@ pub unsafe fn do_step<M: Model>(
     h: fmi2Real,
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
     let args = || format!("currentCommunicationPoint = {t}, communicationStepSize = {h}");
-    unsafe {
-        with_args::<M>(c, "fmi2DoStep", state::DO_STEP, args, |inst| {
-            inst.do_step(t, h)
-        })
-    }
+    with_args::<M>(c, "fmi2DoStep", state::DO_STEP, args, |inst| {
+        inst.do_step(t, h)
+    })
 }
 
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| Ok(())) }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| Ok(()))
 }
 
 /// A status function: checks the state and the value pointer, then answers `kind` with
@@ -645,22 +692,22 @@ unsafe fn status_query<M: Model, T>(
     value: *mut T,
     answer: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(c, function, state::GET_STATUS, |inst| {
-            if value.is_null() {
-                return Err(null("value"));
-            }
-            let v = answer(inst, kind).ok_or_else(|| {
-                Refusal::Discard(format!(
-                    "status kind {kind} is not defined for this function here \
-                     (fmi2DoStep never returns fmi2Pending)"
-                ))
-            })?;
-            // SAFETY: non-null, and the importer's (the standard's contract).
-            *value = v;
-            Ok(())
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(c, function, state::GET_STATUS, |inst| {
+        if value.is_null() {
+            return Err(null("value"));
+        }
+        let v = answer(inst, kind).ok_or_else(|| {
+            Refusal::Discard(format!(
+                "status kind {kind} is not defined for this function here \
+                 (fmi2DoStep never returns fmi2Pending)"
+            ))
+        })?;
+        // SAFETY: non-null, and the importer's (the standard's contract).
+        unsafe { *value = v };
+        Ok(())
+    })
 }
 
 pub unsafe fn get_status<M: Model>(
@@ -668,6 +715,7 @@ pub unsafe fn get_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
+    // SAFETY: the importer's component and value pointer (status_query's contract).
     unsafe { status_query::<M, _>(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
@@ -676,6 +724,7 @@ pub unsafe fn get_real_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the importer's component and value pointer (status_query's contract).
     unsafe {
         status_query::<M, _>(c, "fmi2GetRealStatus", kind, value, |inst, k| {
             (k == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(inst.last_successful_time)
@@ -688,6 +737,7 @@ pub unsafe fn get_integer_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: the importer's component and value pointer (status_query's contract).
     unsafe { status_query::<M, _>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
@@ -698,6 +748,7 @@ pub unsafe fn get_boolean_status<M: Model>(
 ) -> fmi2Status {
     // True once the model has asked to end the simulation (StepError::Terminate); after any
     // other discard the master may retry with a smaller step.
+    // SAFETY: the importer's component and value pointer (status_query's contract).
     unsafe {
         status_query::<M, _>(c, "fmi2GetBooleanStatus", kind, value, |inst, k| {
             (k == fmi2StatusKind_fmi2Terminated).then_some(inst.terminated as fmi2Boolean)
@@ -710,60 +761,61 @@ pub unsafe fn get_string_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: the importer's component and value pointer (status_query's contract).
     unsafe { status_query::<M, _>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }
 
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with_me::<M>(
-            c,
-            "fmi2EnterEventMode",
-            state::ENTER_EVENT_MODE,
-            String::new,
-            |inst| inst.enter_event_mode(),
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with_me::<M>(
+        c,
+        "fmi2EnterEventMode",
+        state::ENTER_EVENT_MODE,
+        String::new,
+        |inst| inst.enter_event_mode(),
+    )
 }
 
 pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
 ) -> fmi2Status {
-    unsafe {
-        with::<M>(
-            c,
-            "fmi2NewDiscreteStates",
-            state::NEW_DISCRETE_STATES,
-            |inst| {
-                if info.is_null() {
-                    return Err(null("eventInfo"));
-                }
-                let changed = inst.new_discrete_states();
-                // SAFETY: non-null, and points to the importer's fmi2EventInfo.
-                let info = &mut *info;
-                let (yes, no) = (fmi2True as fmi2Boolean, fmi2False as fmi2Boolean);
-                info.newDiscreteStatesNeeded = no;
-                info.terminateSimulation = no;
-                info.nominalsOfContinuousStatesChanged = no;
-                info.valuesOfContinuousStatesChanged = if changed { yes } else { no };
-                info.nextEventTimeDefined = no;
-                info.nextEventTime = 0.0;
-                Ok(())
-            },
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with::<M>(
+        c,
+        "fmi2NewDiscreteStates",
+        state::NEW_DISCRETE_STATES,
+        |inst| {
+            if info.is_null() {
+                return Err(null("eventInfo"));
+            }
+            let changed = inst.new_discrete_states();
+            // SAFETY: non-null, and points to the importer's fmi2EventInfo.
+            let info = unsafe { &mut *info };
+            let (yes, no) = (fmi2True as fmi2Boolean, fmi2False as fmi2Boolean);
+            info.newDiscreteStatesNeeded = no;
+            info.terminateSimulation = no;
+            info.nominalsOfContinuousStatesChanged = no;
+            info.valuesOfContinuousStatesChanged = if changed { yes } else { no };
+            info.nextEventTimeDefined = no;
+            info.nextEventTime = 0.0;
+            Ok(())
+        },
+    )
 }
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with_me::<M>(
-            c,
-            "fmi2EnterContinuousTimeMode",
-            state::ENTER_CONTINUOUS_TIME_MODE,
-            String::new,
-            |inst| inst.enter_continuous_time_mode(),
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with_me::<M>(
+        c,
+        "fmi2EnterContinuousTimeMode",
+        state::ENTER_CONTINUOUS_TIME_MODE,
+        String::new,
+        |inst| inst.enter_continuous_time_mode(),
+    )
 }
 
 pub unsafe fn completed_integrator_step<M: Model>(
@@ -772,38 +824,40 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut fmi2Boolean,
     terminate: *mut fmi2Boolean,
 ) -> fmi2Status {
-    unsafe {
-        with_me::<M>(
-            c,
-            "fmi2CompletedIntegratorStep",
-            state::COMPLETED_INTEGRATOR_STEP,
-            String::new,
-            |_| {
-                if enter_event_mode.is_null() {
-                    return Err(null("enterEventMode"));
-                }
-                if terminate.is_null() {
-                    return Err(null("terminateSimulation"));
-                }
-                // SAFETY: both non-null, and point to the importer's fmi2Booleans.
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with_me::<M>(
+        c,
+        "fmi2CompletedIntegratorStep",
+        state::COMPLETED_INTEGRATOR_STEP,
+        String::new,
+        |_| {
+            if enter_event_mode.is_null() {
+                return Err(null("enterEventMode"));
+            }
+            if terminate.is_null() {
+                return Err(null("terminateSimulation"));
+            }
+            // SAFETY: both non-null, and point to the importer's fmi2Booleans.
+            unsafe {
                 *enter_event_mode = fmi2False as fmi2Boolean;
                 *terminate = fmi2False as fmi2Boolean;
-                Ok(())
-            },
-        )
-    }
+            }
+            Ok(())
+        },
+    )
 }
 
 pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
-    unsafe {
-        with_me::<M>(
-            c,
-            "fmi2SetTime",
-            state::SET_TIME,
-            || format!("time = {t}"),
-            |inst| inst.set_time(t),
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with_me::<M>(
+        c,
+        "fmi2SetTime",
+        state::SET_TIME,
+        || format!("time = {t}"),
+        |inst| inst.set_time(t),
+    )
 }
 
 pub unsafe fn set_continuous_states<M: Model>(
@@ -811,19 +865,19 @@ pub unsafe fn set_continuous_states<M: Model>(
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    unsafe {
-        with_me::<M>(
-            c,
-            "fmi2SetContinuousStates",
-            state::SET_CONTINUOUS_STATES,
-            String::new,
-            |inst| {
-                // SAFETY: an array of nx elements, as the standard says.
-                let x = slice(x, nx).ok_or_else(|| null("x"))?;
-                inst.set_continuous_states(x)
-            },
-        )
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    with_me::<M>(
+        c,
+        "fmi2SetContinuousStates",
+        state::SET_CONTINUOUS_STATES,
+        String::new,
+        |inst| {
+            // SAFETY: an array of nx elements, as the standard says.
+            let x = unsafe { slice(x, nx) }.ok_or_else(|| null("x"))?;
+            inst.set_continuous_states(x)
+        },
+    )
 }
 
 pub use crate::calls::Continuous;
@@ -836,16 +890,16 @@ pub unsafe fn get_continuous<M: Model>(
     out: *mut fmi2Real,
     n: usize,
 ) -> fmi2Status {
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
     let allowed = if what == Continuous::Nominals {
         state::GET_NOMINALS
     } else {
         state::GET_CONTINUOUS
     };
-    unsafe {
-        with_me::<M>(c, what.function(), allowed, String::new, |inst| {
-            // SAFETY: an array of n elements, as the standard says.
-            let out = slice_mut(out, n).ok_or_else(|| null(what.argument()))?;
-            inst.get_continuous(what, out)
-        })
-    }
+    with_me::<M>(c, what.function(), allowed, String::new, |inst| {
+        // SAFETY: an array of n elements, as the standard says.
+        let out = unsafe { slice_mut(out, n) }.ok_or_else(|| null(what.argument()))?;
+        inst.get_continuous(what, out)
+    })
 }

@@ -167,11 +167,15 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
             12 => {
                 let vr = value_references::<M>(&mut rng, |a| matches!(a, Access::Integer { .. }));
                 let v: Vec<i32> = vr.iter().map(|_| rng.integer()).collect();
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::set_integer::<M>(inst.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
             }
             13 => {
                 let vr = value_references::<M>(&mut rng, |a| matches!(a, Access::Boolean { .. }));
                 let v: Vec<fmi2Boolean> = vr.iter().map(|_| rng.integer()).collect();
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::set_boolean::<M>(inst.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
             }
             14 => {
@@ -225,34 +229,53 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
             21 => {
                 let mut v = 0.0;
                 let kind = rng.below(6) as fmi2StatusKind;
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::get_real_status::<M>(inst.c, kind, &mut v) }
             }
             22 => {
                 let mut b: fmi2Boolean = 0;
                 let kind = rng.below(6) as fmi2StatusKind;
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::get_boolean_status::<M>(inst.c, kind, &mut b) }
             }
             23 => {
                 // NULL arrays with n > 0.
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::get_real::<M>(inst.c, std::ptr::null(), 2, std::ptr::null_mut()) }
             }
+            // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+            // passed (or NULL, which the layer refuses).
             24 => unsafe { api::enter_event_mode::<M>(inst.c) },
             25 => {
+                // SAFETY: fmi2EventInfo is plain data: all zeros is a valid value.
                 let mut info: fmi2EventInfo = unsafe { std::mem::zeroed() };
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::new_discrete_states::<M>(inst.c, &mut info) }
             }
+            // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+            // passed (or NULL, which the layer refuses).
             26 => unsafe { api::enter_continuous_time_mode::<M>(inst.c) },
             27 => {
                 let (mut enter, mut stop) = (0, 0);
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::completed_integrator_step::<M>(inst.c, 1, &mut enter, &mut stop) }
             }
             28 => {
                 let t = if rng.chance(3) { rng.real() } else { time };
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::set_time::<M>(inst.c, t) }
             }
             29 => {
                 let n = crate::model::state_count::<M>() + usize::from(rng.chance(8));
                 let x: Vec<f64> = (0..n).map(|_| rng.real()).collect();
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::set_continuous_states::<M>(inst.c, x.as_ptr(), n) }
             }
             30 => {
@@ -267,6 +290,8 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
                     _ => crate::model::state_count::<M>(),
                 } + usize::from(rng.chance(8));
                 let mut out = vec![0.0; n];
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe { api::get_continuous::<M>(inst.c, what, out.as_mut_ptr(), n) }
             }
             _ => {
@@ -274,6 +299,8 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
                 let k = value_references::<M>(&mut rng, |a| matches!(a, Access::Real { .. }));
                 let seed: Vec<f64> = k.iter().map(|_| rng.real()).collect();
                 let mut out = vec![0.0; u.len()];
+                // SAFETY: inst.c is live; the pointers are to live buffers of the lengths
+                // passed (or NULL, which the layer refuses).
                 unsafe {
                     api::get_directional_derivative::<M>(
                         inst.c,

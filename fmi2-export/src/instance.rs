@@ -353,12 +353,9 @@ pub(crate) fn c_string(s: &str) -> CString {
 /// `p` is NULL or points to a NUL-terminated string.
 pub(crate) unsafe fn rust_string(p: *const c_char) -> Option<String> {
     if p.is_null() {
-        None
-    } else {
-        Some(
-            unsafe { std::ffi::CStr::from_ptr(p) }
-                .to_string_lossy()
-                .into_owned(),
-        )
+        return None;
     }
+    // SAFETY: non-null, so a NUL-terminated string (the caller's contract).
+    let text = unsafe { std::ffi::CStr::from_ptr(p) };
+    Some(text.to_string_lossy().into_owned())
 }

@@ -88,6 +88,7 @@ pub fn instantiate_at<M: Model>(
     let n = CString::new(name).unwrap();
     let g = CString::new(guid).unwrap();
     let r = resources.map(|r| CString::new(r).unwrap());
+    // SAFETY: the strings are NUL-terminated and live, the callbacks a valid struct.
     let c = unsafe {
         api::instantiate::<M>(
             n.as_ptr(),
@@ -113,11 +114,14 @@ pub struct Instance<M: Model> {
     _m: PhantomData<M>,
 }
 
-// The component is used from one thread at a time, as FMI requires.
+// SAFETY: the component is used from one thread at a time, as FMI requires, and owns
+// nothing tied to the thread that made it.
 unsafe impl<M: Model> Send for Instance<M> {}
 
 impl<M: Model> Drop for Instance<M> {
     fn drop(&mut self) {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::free_instance::<M>(self.c) }
     }
 }
@@ -141,11 +145,15 @@ impl<M: Model> Instance<M> {
 
     /// The state of the state machine.
     pub fn state(&self) -> State {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { (*(self.c as *const crate::instance::Instance<M>)).state() }
     }
 
     /// The model inside, for white-box checks.
     pub fn model(&self) -> M {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe {
             (*(self.c as *const crate::instance::Instance<M>))
                 .model
@@ -154,6 +162,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn setup(&self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe {
             api::setup_experiment::<M>(
                 self.c,
@@ -166,9 +176,13 @@ impl<M: Model> Instance<M> {
         }
     }
     pub fn enter_init(&self) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::enter_initialization_mode::<M>(self.c) }
     }
     pub fn exit_init(&self) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::exit_initialization_mode::<M>(self.c) }
     }
     /// setup(None, 0, None), enter and exit initialization mode, each must be fmi2OK.
@@ -183,12 +197,18 @@ impl<M: Model> Instance<M> {
         assert_eq!(self.exit_init(), fmi2Status_fmi2OK, "{}", self.last_line());
     }
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::do_step::<M>(self.c, t, h, 0) }
     }
     pub fn terminate(&self) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::terminate::<M>(self.c) }
     }
     pub fn reset(&self) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::reset::<M>(self.c) }
     }
     pub fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
@@ -199,6 +219,8 @@ impl<M: Model> Instance<M> {
     /// fmi2GetReal into `out`, without the allocation of [`Self::get_real`] (for benchmarks).
     pub fn get_real_into(&self, vr: &[u32], out: &mut [f64]) -> fmi2Status {
         assert_eq!(vr.len(), out.len());
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::get_real::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) }
     }
     pub fn real(&self, vr: u32) -> f64 {
@@ -208,45 +230,65 @@ impl<M: Model> Instance<M> {
     }
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vr.len(), values.len());
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::set_real::<M>(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
     }
     pub fn get_integer(&self, vr: &[u32]) -> (fmi2Status, Vec<i32>) {
         let mut v = vec![0; vr.len()];
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let s = unsafe { api::get_integer::<M>(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
         (s, v)
     }
     pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::set_integer::<M>(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
     }
     pub fn get_boolean(&self, vr: &[u32]) -> (fmi2Status, Vec<bool>) {
         let mut v = vec![0; vr.len()];
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let s = unsafe { api::get_boolean::<M>(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
         (s, v.into_iter().map(|b| b != 0).collect())
     }
     pub fn set_boolean(&self, vr: &[u32], values: &[bool]) -> fmi2Status {
         let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::set_boolean::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
     }
     /// fmi2GetFMUstate into a new state.
     pub fn get_fmu_state(&self) -> (fmi2Status, fmi2FMUstate) {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let status = unsafe { api::get_fmu_state::<M>(self.c, &mut s) };
         (status, s)
     }
     pub fn set_fmu_state(&self, s: fmi2FMUstate) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::set_fmu_state::<M>(self.c, s) }
     }
     pub fn free_fmu_state(&self, mut s: fmi2FMUstate) -> fmi2Status {
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         unsafe { api::free_fmu_state::<M>(self.c, &mut s) }
     }
     /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate.
     pub fn serialize(&self, s: fmi2FMUstate) -> (fmi2Status, Vec<u8>) {
         let mut size = 0usize;
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let st = unsafe { api::serialized_fmu_state_size::<M>(self.c, s, &mut size) };
         if st != fmi2Status_fmi2OK {
             return (st, vec![]);
         }
         let mut bytes = vec![0u8; size];
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let st = unsafe {
             api::serialize_fmu_state::<M>(self.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, size)
         };
@@ -255,6 +297,8 @@ impl<M: Model> Instance<M> {
     /// fmi2DeSerializeFMUstate into a new state.
     pub fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: self.c is the live instance this wrapper made (freed only on drop); the
+        // pointers are to live buffers of the lengths passed.
         let st = unsafe {
             api::deserialize_fmu_state::<M>(
                 self.c,

@@ -86,6 +86,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
     vec![
         (
             "SetDebugLogging",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 0, std::ptr::null()) },
             ANY,
             OK,
@@ -120,6 +122,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ("GetBoolean", |i| i.get_boolean(&[HOLD]).0, GET, OK),
         (
             "GetString",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
                 fmi2_export::api::get_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null_mut())
             },
@@ -131,6 +135,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ("SetBoolean", |i| i.set_boolean(&[], &[]), SET, OK),
         (
             "SetString",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
                 fmi2_export::api::set_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null())
             },
@@ -192,6 +198,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ),
         (
             "GetDirectionalDerivative",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
                 let (u, k, seed, mut out) = ([1u32], [1u32], [1.0], [0.0]);
                 fmi2_export::api::get_directional_derivative::<Lag>(
@@ -209,12 +217,16 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ),
         (
             "SetRealInputDerivatives",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe { fmi2_export::api::set_real_input_derivatives::<Lag>(i.c) },
             SET,
             ERROR,
         ),
         (
             "GetRealOutputDerivatives",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe { fmi2_export::api::get_real_output_derivatives::<Lag>(i.c) },
             &[StepComplete, StepFailed, Terminated, Error],
             ERROR,
@@ -222,6 +234,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
         ("DoStep", |i| i.do_step(0.0, 0.1), &[StepComplete], OK),
         (
             "CancelStep",
+            // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+            // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe { fmi2_export::api::cancel_step::<Lag>(i.c) },
             &[],
             OK,
@@ -230,6 +244,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetStatus",
             |i| {
                 let mut v = 0;
+                // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+                // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
                     fmi2_export::api::get_status::<Lag>(
                         i.c,
@@ -245,6 +261,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetRealStatus",
             |i| {
                 let mut v = 0.0;
+                // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+                // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
                     fmi2_export::api::get_real_status::<Lag>(
                         i.c,
@@ -260,6 +278,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetIntegerStatus",
             |i| {
                 let mut v = 0;
+                // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+                // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
                     fmi2_export::api::get_integer_status::<Lag>(
                         i.c,
@@ -275,6 +295,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetBooleanStatus",
             |i| {
                 let mut v = 0;
+                // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+                // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
                     fmi2_export::api::get_boolean_status::<Lag>(
                         i.c,
@@ -290,6 +312,8 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetStringStatus",
             |i| {
                 let mut v = std::ptr::null();
+                // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+                // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
                     fmi2_export::api::get_string_status::<Lag>(
                         i.c,
@@ -371,6 +395,8 @@ fn instantiate_refuses_bad_arguments_and_says_why() {
         .iter()
         .any(|l| l.contains("Co-Simulation only")));
     assert!(instantiate::<Lag>("", &guid, fmi2Type_fmi2CoSimulation, false).is_none());
+    // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+    // layer must refuse) are to buffers of the lengths passed.
     let null = unsafe {
         fmi2_export::api::instantiate::<Lag>(
             c"x".as_ptr(),
@@ -386,6 +412,8 @@ fn instantiate_refuses_bad_arguments_and_says_why() {
     let mut cb = fmi2_export::testing::callbacks();
     cb.logger = None;
     let g = std::ffi::CString::new(guid).unwrap();
+    // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+    // layer must refuse) are to buffers of the lengths passed.
     let no_logger = unsafe {
         fmi2_export::api::instantiate::<Lag>(
             c"x".as_ptr(),
@@ -469,6 +497,8 @@ fn bad_values_are_refused_whole_and_named() {
     // NULL arrays with n > 0.
     let i = lag("bad");
     i.initialize();
+    // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+    // layer must refuse) are to buffers of the lengths passed.
     let s = unsafe {
         fmi2_export::api::get_real::<Lag>(i.c, std::ptr::null(), 1, std::ptr::null_mut())
     };
@@ -558,6 +588,8 @@ fn discard_keeps_the_state_and_reports_the_last_time() {
     assert_eq!(i.real(Y), y);
     let mut t = 0.0;
     assert_eq!(
+        // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+        // layer must refuse) are to buffers of the lengths passed.
         unsafe {
             fmi2_export::api::get_real_status::<Lag>(
                 i.c,
@@ -586,6 +618,8 @@ fn debug_logging_categories() {
     let i = lag("log");
     let cats = [c"logEvents".as_ptr()];
     assert_eq!(
+        // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+        // layer must refuse) are to buffers of the lengths passed.
         unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 1, cats.as_ptr()) },
         OK
     );
@@ -594,6 +628,8 @@ fn debug_logging_categories() {
     assert_eq!(i.last_line(), "stepped");
     let bad = [c"logNothing".as_ptr()];
     assert_eq!(
+        // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+        // layer must refuse) are to buffers of the lengths passed.
         unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 1, bad.as_ptr()) },
         ERROR
     );
@@ -668,6 +704,8 @@ fn fmu_state_round_trips_and_rejects_bad_bytes() {
     let k = lag("small");
     let (_, st) = k.get_fmu_state();
     let mut buf = [0u8; 8];
+    // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
+    // layer must refuse) are to buffers of the lengths passed.
     let s = unsafe {
         fmi2_export::api::serialize_fmu_state::<Lag>(
             k.c,

@@ -20,6 +20,8 @@ unsafe extern "C" fn no_varargs(
     _category: fmi2String,
     message: fmi2String,
 ) {
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let text = unsafe { CStr::from_ptr(message) }
         .to_string_lossy()
         .into_owned();
@@ -43,6 +45,8 @@ fn a_logger_that_cannot_read_varargs_sees_the_message_itself() {
     );
     // SAFETY (of the test): on x86-64 and aarch64 a callee that takes the fixed arguments only
     // is called the same way; the layer passes no variadic argument.
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let logger: Variadic = unsafe {
         std::mem::transmute::<
             unsafe extern "C" fn(
@@ -64,6 +68,8 @@ fn a_logger_that_cannot_read_varargs_sees_the_message_itself() {
     };
     let name = CString::new("plain").unwrap();
     let guid = CString::new(fmi2_export::guid::<Lag>()).unwrap();
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let c = unsafe {
         api::instantiate::<Lag>(
             name.as_ptr(),
@@ -79,6 +85,8 @@ fn a_logger_that_cannot_read_varargs_sees_the_message_itself() {
     // A category name full of printf directives: the message that names it must arrive whole.
     let bad = CString::new("%s%n%d 100%").unwrap();
     let cats: [*const c_char; 1] = [bad.as_ptr()];
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let s = unsafe { api::set_debug_logging::<Lag>(c, 1, 1, cats.as_ptr()) };
     assert_eq!(s, fmi2Status_fmi2Error);
     let seen = SEEN.lock().unwrap().pop().expect("a log line");
@@ -87,6 +95,8 @@ fn a_logger_that_cannot_read_varargs_sees_the_message_itself() {
         "{seen}"
     );
     assert!(seen.contains("\"%%s%%n%%d 100%%\""), "{seen}");
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     unsafe { api::free_instance::<Lag>(c) };
 }
 
@@ -97,6 +107,8 @@ fn a_formatting_logger_shows_the_same_text_and_log_calls_names_the_arguments() {
     let bad = CString::new("50% done").unwrap();
     let cats: [*const c_char; 1] = [bad.as_ptr()];
     assert_eq!(
+        // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+        // (or NULL, which the layer refuses).
         unsafe { api::set_debug_logging::<Lag>(i.c, 1, 1, cats.as_ptr()) },
         fmi2Status_fmi2Error
     );
@@ -110,6 +122,8 @@ fn a_formatting_logger_shows_the_same_text_and_log_calls_names_the_arguments() {
     let all = CString::new("logCalls").unwrap();
     let cats: [*const c_char; 1] = [all.as_ptr()];
     assert_eq!(
+        // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+        // (or NULL, which the layer refuses).
         unsafe { api::set_debug_logging::<Lag>(i.c, 1, 1, cats.as_ptr()) },
         fmi2Status_fmi2OK
     );
@@ -134,6 +148,8 @@ fn a_model_exchange_function_of_a_model_without_states_refuses_naming_itself() {
     let i = Instance::<Lag>::new("me");
     i.initialize();
     let mut dx = [0.0; 1];
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let s = unsafe {
         api::get_continuous::<Lag>(i.c, api::Continuous::Derivatives, dx.as_mut_ptr(), 1)
     };
@@ -144,6 +160,8 @@ fn a_model_exchange_function_of_a_model_without_states_refuses_naming_itself() {
     );
     let i = Instance::<Lag>::new("me2");
     i.initialize();
+    // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
+    // (or NULL, which the layer refuses).
     let s = unsafe { api::enter_event_mode::<Lag>(i.c) };
     assert_eq!(s, fmi2Status_fmi2Error);
     assert!(

@@ -48,6 +48,7 @@ fn a_state_the_instance_did_not_make_is_refused_without_being_read() {
 fn boolean_values_other_than_true_and_false_are_refused() {
     let i = Instance::<Lag>::new("booleans");
     for bad in [2, -1, 255] {
+        // SAFETY: the instance is live, the pointers are to values that outlive the call.
         let s = unsafe { api::set_boolean::<Lag>(i.c, &HOLD, 1, &bad) };
         assert_eq!(s, ERROR);
         assert!(

@@ -171,6 +171,7 @@ fn the_stop_holds_the_axis_and_its_contact_is_located_inside_the_step() {
         let i = Instance::<HeliPlant>::new(&format!("stop-{h}"));
         let cats = [c"logEvents".as_ptr()];
         assert_eq!(
+            // SAFETY: the instance is live, the categories are live C strings.
             unsafe { fmi2_export::api::set_debug_logging::<HeliPlant>(i.c, 1, 1, cats.as_ptr()) },
             OK
         );
