@@ -1,7 +1,7 @@
 //! The short commands: `dist`, `design`, `check` and `ssp`.
 
 use anyhow::{anyhow, Result};
-use harness::{check, master, results, scenario, ssp};
+use harness::{check, results, scenario, ssp};
 use std::path::Path;
 
 /// A check that found a violation exits with this code after naming it.
@@ -72,17 +72,18 @@ pub fn check(
 
 pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<()> {
     let s = scenario::Scenario::load(path)?;
-    let system = master::System::build(&s, harness::fmu_log::verbose())?;
+    // The package is written from the FMUs' descriptions: no library is loaded.
+    let system = harness::described::Described::read(&s)?;
     let signal_fmu = match signal_fmu {
         Some(p) => p.to_path_buf(),
         None => system
             .members
             .first()
-            .and_then(|m| m.fmu.path.parent())
+            .and_then(|m| m.description.path.parent())
             .unwrap_or(Path::new("."))
             .join(format!("{}.fmu", ssp::SIGNAL_FMU)),
     };
-    ssp::export(&s, path, &system, &signal_fmu, out)?;
+    ssp::export(&system, path, &signal_fmu, out)?;
     println!("{}", out.display());
     Ok(())
 }

@@ -27,7 +27,7 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
     let mut system = master::System::build(&s, harness::fmu_log::verbose())?;
     let started = Instant::now();
     let mut progress = Progress::new(!quiet && std::io::stderr().is_terminal(), started);
-    let result = system.run(&s, |fraction| progress.show(fraction));
+    let result = system.run(|fraction| progress.show(fraction));
     progress.finish();
     let run_time = started.elapsed().as_secs_f64();
     let r = result?;
@@ -81,7 +81,7 @@ fn write_results(
     stem: &str,
 ) -> Result<summary::Summary> {
     let units: Vec<String> = system
-        .recorded
+        .recorded()
         .iter()
         .map(|v| {
             if v.var.kind == VariableType::Boolean {

@@ -111,7 +111,7 @@ pub fn nonlinear_closed_loop(
     t_end: f64,
     h: f64,
 ) -> anyhow::Result<NonlinearRun> {
-    use fmi2_export::Model;
+    use fmi_model::Model;
     let mut plant = HeliPlant::default();
     plant.p = *p;
     plant.phistart_H = phi0;

@@ -2,6 +2,8 @@
 //! and its checks, G(s) and its reduction, the lead designs by search, margins, Nyquist, and
 //! the checks the manual leaves out (the coupled MIMO loop and the nonlinear loop).
 
+#![forbid(unsafe_code)]
+
 pub mod closed_loop;
 pub mod freq;
 pub mod lead;

@@ -41,7 +41,7 @@ fn directional_derivative_deviation(
     B: &DMatrix<f64>,
     C: &DMatrix<f64>,
 ) -> anyhow::Result<f64> {
-    use fmi2_export::Model;
+    use fmi_model::Model;
     use heli_plant::HeliPlant;
     let mut plant = HeliPlant::default();
     plant.p = *p;

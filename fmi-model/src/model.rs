@@ -491,6 +491,46 @@ pub fn direction<M: Model>(
     Ok((dx, du))
 }
 
+/// What an unknown of a [`Model::directional_derivative`] call is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Unknown {
+    /// The derivative of continuous state `i` (see [`state_index`]).
+    Derivative(usize),
+    /// Continuous state `i` itself (an output that is a state, or a state as a local).
+    State(usize),
+    /// Any other variable, by name: the model says whether it is an output it differentiates.
+    Other(&'static str),
+}
+
+/// Fills `out[k]` with the derivative of `unknowns[k]` (table indices) that `value` gives for
+/// it; `value` answers None for a variable that is no allowed unknown, which is refused with
+/// the allowed kinds named. The part of a directional derivative that every model shares.
+pub fn unknowns_along<M: Model>(
+    unknowns: &[usize],
+    out: &mut [f64],
+    mut value: impl FnMut(Unknown) -> Option<f64>,
+) -> Result<(), ModelError> {
+    for (o, &u) in out.iter_mut().zip(unknowns) {
+        let v = &M::variables()[u];
+        let unknown = match (
+            v.derivative_of.and_then(state_index::<M>),
+            state_index::<M>(v.name),
+        ) {
+            (Some(i), _) => Unknown::Derivative(i),
+            (None, Some(i)) => Unknown::State(i),
+            (None, None) => Unknown::Other(v.name),
+        };
+        *o = value(unknown).ok_or_else(|| {
+            ModelError(format!(
+                "vUnknown_ref names {}; the unknowns must be state derivatives, states or Real \
+                 outputs",
+                v.name
+            ))
+        })?;
+    }
+    Ok(())
+}
+
 /// Whether every Real output of `m` is finite, each evaluated by its getter: the default of
 /// [`Model::outputs_finite`], and the reference of a model's own.
 pub fn real_outputs_finite<M: Model>(m: &M) -> bool {

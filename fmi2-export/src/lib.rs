@@ -1,31 +1,29 @@
-//! A generic FMI 2.0 co-simulation export layer.
+//! A generic FMI 2.0 export layer (co-simulation and model exchange).
 //!
-//! A model is a plain Rust struct that implements [`Model`]: a variable table (names, value
-//! references, causality, units, bounds, getters and setters) and its physics (`update`,
-//! `start`, `do_step`). This crate owns everything of FMI: the state machine, argument checks,
-//! logging through the importer's logger, FMU states and their serialization, the
-//! modelDescription.xml and the GUID, both derived from the variable table.
+//! A model is a plain Rust struct that implements [`Model`] (crate `fmi-model`): a variable
+//! table (names, value references, causality, units, bounds, getters and setters) and its
+//! physics (`update`, `start`, `do_step`). This crate owns everything of the C API: the state
+//! machine, argument checks, logging through the importer's logger, FMU states and their
+//! serialization.
 //! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model.
 
 pub mod api;
 pub mod calls;
-pub mod description;
-pub mod docs;
 #[cfg(feature = "testing")]
 pub mod fuzz;
 pub mod instance;
-pub mod logging;
-pub mod model;
 pub mod resources;
 pub mod snapshot;
 pub mod state;
 #[cfg(feature = "testing")]
 pub mod testing;
-pub mod units;
 pub mod values;
 
-pub use description::{guid, model_description};
-pub use model::*;
+// The model's side (trait, table, description, docs) lives in fmi-model, which knows no C;
+// the layer re-exports it so that an FMU crate needs only this one.
+pub use fmi_model::model::*;
+pub use fmi_model::{description, docs, field, logging, model, units};
+pub use fmi_model::{guid, model_description};
 
 #[doc(hidden)]
 pub use fmi_sys;

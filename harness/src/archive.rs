@@ -263,6 +263,35 @@ impl Checked {
         self.declared
     }
 
+    /// The contents of entry `name`, read into memory, if the archive has it; more than `max`
+    /// bytes is an error (sizes in the table can lie: no more than that is inflated).
+    pub fn read(&mut self, name: &str, max: u64) -> anyhow::Result<Option<Vec<u8>>> {
+        let fmu = self.fmu.clone();
+        let mut e = match self.zip.by_name(name) {
+            Ok(e) => e,
+            Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+            Err(e) => return Err(bad(&fmu, format!("entry \"{name}\" is unreadable: {e}"))),
+        };
+        let too_large = |n: u64| {
+            bad(
+                &fmu,
+                format!("{name} has {n} bytes, more than the {max} this importer reads"),
+            )
+        };
+        if e.size() > max {
+            return Err(too_large(e.size()));
+        }
+        let mut out = Vec::with_capacity(e.size() as usize);
+        (&mut e)
+            .take(max + 1)
+            .read_to_end(&mut out)
+            .map_err(|err| bad(&fmu, format!("entry \"{name}\": {err}")))?;
+        if out.len() as u64 > max {
+            return Err(too_large(out.len() as u64));
+        }
+        Ok(Some(out))
+    }
+
     /// Extracts the entries `wanted` names into a new private folder.
     pub fn extract_matching(self, wanted: impl Fn(&str) -> bool) -> anyhow::Result<Extracted> {
         let Checked {

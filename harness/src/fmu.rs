@@ -138,69 +138,38 @@ struct Hot {
     do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
 }
 
-/// A loaded FMU: its files, its description and its library, shared by its instances.
-#[derive(Clone)]
-pub struct Fmu {
+/// An FMU as its modelDescription.xml describes it, checked (FMI 2.0, CoSimulation, an
+/// unambiguous description): all that a system is planned from, before any library is loaded.
+#[derive(Debug, Clone)]
+pub struct Description {
     pub path: PathBuf,
     pub md: ModelDescription,
-    inner: Arc<Loaded>,
 }
 
-struct Loaded {
-    binding: Fmi2Binding,
-    hot: Hot,
-    // Kept alive while the library is loaded: its resources folder is the FMU's.
-    extracted: Extracted,
-}
-
-impl Fmu {
-    /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
-    /// binary and its functions.
-    pub fn open(path: &Path) -> anyhow::Result<Fmu> {
-        Fmu::open_within(path, &mut archive::Budget::default())
-    }
-
-    /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
-    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
-        let extracted = archive::extract_matching(path, budget, archive::needed_on(PLATFORM))?;
-        Fmu::load(path, extracted)
-    }
-
-    /// The bytes its extraction wrote.
-    pub fn extracted_bytes(&self) -> u64 {
-        self.inner.extracted.written
-    }
-
-    /// [`Fmu::open`] of an archive whose table of contents is checked (its budget taken): the
-    /// part that may run on another thread.
-    pub fn open_checked(path: &Path, checked: archive::Checked) -> anyhow::Result<Fmu> {
-        Fmu::load(
+impl Description {
+    /// Reads and checks the description of the archive `path` (its table of contents checked
+    /// as for extraction), without writing anything or loading its binary.
+    pub fn read(path: &Path) -> anyhow::Result<Description> {
+        let mut checked = archive::check(path, &mut archive::Budget::default())?;
+        let xml = checked.read("modelDescription.xml", MAX_DESCRIPTION)?;
+        Description::parse(
             path,
-            checked.extract_matching(archive::needed_on(PLATFORM))?,
+            xml.ok_or_else(|| "the archive has no such entry".to_string()),
         )
     }
 
-    /// The FMU of `path` from its extraction: modelDescription.xml, the binary, its
-    /// functions.
-    fn load(path: &Path, extracted: Extracted) -> anyhow::Result<Fmu> {
+    /// The description of `path` from the contents of its modelDescription.xml, or why they
+    /// could not be read.
+    fn parse(path: &Path, xml: Result<Vec<u8>, String>) -> anyhow::Result<Description> {
         // The log is where the warnings below go.
         fmu_log::install();
-        let xml_path = extracted.path().join("modelDescription.xml");
-        if let Ok(meta) = std::fs::metadata(&xml_path) {
-            if meta.len() > MAX_DESCRIPTION {
-                return Err(anyhow!(
-                    "{}: modelDescription.xml has {} bytes, more than the {MAX_DESCRIPTION} this importer reads",
-                    path.display(),
-                    meta.len()
-                ));
-            }
-        }
-        let xml = std::fs::read_to_string(&xml_path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::InvalidData => anyhow!(
+        let xml =
+            xml.map_err(|e| anyhow!("{}: no readable modelDescription.xml: {e}", path.display()))?;
+        let xml = String::from_utf8(xml).map_err(|_| {
+            anyhow!(
                 "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
                 path.display()
-            ),
-            _ => anyhow!("{}: no readable modelDescription.xml: {e}", path.display()),
+            )
         })?;
         let md =
             model_description::from_xml(&xml).map_err(|e| anyhow!("{}: {e}", path.display()))?;
@@ -240,11 +209,110 @@ impl Fmu {
                 cs.model_identifier
             ));
         }
+        Ok(Description {
+            path: path.to_path_buf(),
+            md,
+        })
+    }
+
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.md.variable(name)
+    }
+
+    /// Whether instances of this FMU may share one loaded library (the standard lets an FMU
+    /// say it cannot be instantiated twice in one process; each instance then gets its own
+    /// extraction and library).
+    pub fn shareable(&self) -> bool {
+        shareable(&self.md)
+    }
+}
+
+/// See [`Description::shareable`].
+fn shareable(md: &ModelDescription) -> bool {
+    !md.co_simulation
+        .as_ref()
+        .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+}
+
+/// The model identifier: the name of the binary (checked in [`Description::parse`]).
+fn model_identifier(md: &ModelDescription) -> &str {
+    md.co_simulation
+        .as_ref()
+        .map_or("", |cs| cs.model_identifier.as_str())
+}
+
+/// A loaded FMU: its files, its description and its library, shared by its instances.
+#[derive(Clone)]
+pub struct Fmu {
+    pub path: PathBuf,
+    pub md: ModelDescription,
+    inner: Arc<Loaded>,
+}
+
+struct Loaded {
+    binding: Fmi2Binding,
+    hot: Hot,
+    // Kept alive while the library is loaded: its resources folder is the FMU's.
+    extracted: Extracted,
+}
+
+impl Fmu {
+    /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
+    /// binary and its functions.
+    pub fn open(path: &Path) -> anyhow::Result<Fmu> {
+        Fmu::open_within(path, &mut archive::Budget::default())
+    }
+
+    /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
+    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
+        let extracted = archive::extract_matching(path, budget, archive::needed_on(PLATFORM))?;
+        Fmu::load(Fmu::describe_extracted(path, &extracted)?, extracted)
+    }
+
+    /// The bytes its extraction wrote.
+    pub fn extracted_bytes(&self) -> u64 {
+        self.inner.extracted.written
+    }
+
+    /// The FMU that `description` describes, from its archive whose table of contents is
+    /// checked (its budget taken): the part that may run on another thread. The description
+    /// is not read again.
+    pub fn open_checked(
+        description: Description,
+        checked: archive::Checked,
+    ) -> anyhow::Result<Fmu> {
+        let needed = archive::needed_on(PLATFORM);
+        let extracted =
+            checked.extract_matching(|name| name != "modelDescription.xml" && needed(name))?;
+        Fmu::load(description, extracted)
+    }
+
+    /// The description in the extraction of `path`.
+    fn describe_extracted(path: &Path, extracted: &Extracted) -> anyhow::Result<Description> {
+        let xml_path = extracted.path().join("modelDescription.xml");
+        if let Ok(meta) = std::fs::metadata(&xml_path) {
+            if meta.len() > MAX_DESCRIPTION {
+                return Err(anyhow!(
+                    "{}: modelDescription.xml has {} bytes, more than the {MAX_DESCRIPTION} this importer reads",
+                    path.display(),
+                    meta.len()
+                ));
+            }
+        }
+        Description::parse(path, std::fs::read(&xml_path).map_err(|e| e.to_string()))
+    }
+
+    /// The FMU `description` describes from its extraction: the binary and its functions.
+    fn load(description: Description, extracted: Extracted) -> anyhow::Result<Fmu> {
+        let Description { path, md } = description;
+        let path = path.as_path();
+        let identifier = model_identifier(&md).to_string();
         let binary = extracted
             .path()
             .join("binaries")
             .join(PLATFORM)
-            .join(format!("{}.so", cs.model_identifier));
+            .join(format!("{identifier}.so"));
         if !binary.is_file() {
             let mut found: Vec<&str> = extracted
                 .entries
@@ -255,9 +323,8 @@ impl Fmu {
             found.sort_unstable();
             found.dedup();
             return Err(anyhow!(
-                "{}: no binary binaries/{PLATFORM}/{}.so (platforms in the archive: {})",
+                "{}: no binary binaries/{PLATFORM}/{identifier}.so (platforms in the archive: {})",
                 path.display(),
-                cs.model_identifier,
                 if found.is_empty() {
                     "none".into()
                 } else {
@@ -324,15 +391,9 @@ impl Fmu {
         })
     }
 
-    /// Whether instances of this FMU may share one loaded library (the standard lets an FMU
-    /// say it cannot be instantiated twice in one process; each instance then gets its own
-    /// extraction and library).
+    /// See [`Description::shareable`].
     pub fn shareable(&self) -> bool {
-        !self
-            .md
-            .co_simulation
-            .as_ref()
-            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+        shareable(&self.md)
     }
 
     /// Whether `other` is this same loaded library.
@@ -361,6 +422,8 @@ impl Fmu {
         let b = &self.inner.binding;
         fmu_log::forget(name);
         in_progress::mark(name, "fmi2Instantiate");
+        // SAFETY: the library exports fmi2Instantiate (checked at load); the strings are live
+        // and NUL-terminated, the callbacks live as long as the instance (kept in it).
         let c = unsafe {
             b.fmi2Instantiate(
                 n.as_ptr(),
@@ -391,10 +454,12 @@ impl Fmu {
 }
 
 unsafe extern "C" fn libc_calloc(n: usize, size: usize) -> *mut std::ffi::c_void {
+    // SAFETY: C's calloc, which any arguments may be given; FMI's allocateMemory promises it.
     unsafe { calloc(n, size) }
 }
 
 unsafe extern "C" fn libc_free(p: *mut std::ffi::c_void) {
+    // SAFETY: p is NULL or came from libc_calloc (FMI's freeMemory contract).
     unsafe { free(p) }
 }
 
@@ -514,6 +579,8 @@ impl Instance {
         stop: Option<f64>,
     ) -> Result<(), CallError> {
         in_progress::mark(&self.name, "fmi2SetupExperiment");
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         let s = unsafe {
             self.b().fmi2SetupExperiment(
                 self.component,
@@ -529,18 +596,24 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2EnterInitializationMode", |b| unsafe {
             b.fmi2EnterInitializationMode(self.component)
         })
     }
 
     pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2ExitInitializationMode", |b| unsafe {
             b.fmi2ExitInitializationMode(self.component)
         })
     }
 
     pub fn terminate(&self) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2Terminate", |b| unsafe {
             b.fmi2Terminate(self.component)
         })
@@ -549,12 +622,16 @@ impl Instance {
     /// Back to the state after instantiation, with the start values (fmi2Reset).
     pub fn reset(&self) -> Result<(), CallError> {
         fmu_log::forget(&self.name);
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2Reset", |b| unsafe { b.fmi2Reset(self.component) })
     }
 
     #[inline]
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
         let f = self.inner.hot.do_step;
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2DoStep", |_| unsafe { f(self.component, t, h, 1) })
     }
 
@@ -587,6 +664,8 @@ impl Instance {
     #[inline]
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
         let f = self.inner.hot.get_real;
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetReal", |_| unsafe {
             f(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
@@ -595,30 +674,40 @@ impl Instance {
     #[inline]
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
         let f = self.inner.hot.set_real;
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2SetReal", |_| unsafe {
             f(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
     pub fn get_integer(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetInteger", |b| unsafe {
             b.fmi2GetInteger(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2SetInteger", |b| unsafe {
             b.fmi2SetInteger(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
 
     pub fn get_boolean(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetBoolean", |b| unsafe {
             b.fmi2GetBoolean(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr())
         })
     }
 
     pub fn set_boolean(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2SetBoolean", |b| unsafe {
             b.fmi2SetBoolean(self.component, vr.as_ptr(), vr.len(), values.as_ptr())
         })
@@ -628,6 +717,8 @@ impl Instance {
     pub fn get_string(&self, v: &ScalarVariable) -> Result<String, CallError> {
         let vr = [v.value_reference];
         let mut p: fmi2String = std::ptr::null();
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetString", |b| unsafe {
             b.fmi2GetString(self.component, vr.as_ptr(), 1, &mut p)
         })?;
@@ -683,25 +774,15 @@ impl Instance {
         }
     }
 
-    /// Sets one variable to a value checked against its type.
-    pub fn set_given(
-        &self,
-        v: &ScalarVariable,
-        value: &crate::scenario::Given,
-    ) -> Result<(), CallError> {
-        use crate::scenario::Given;
+    /// Writes one String variable.
+    pub fn set_string(&self, v: &ScalarVariable, text: &str) -> Result<(), CallError> {
         let vr = [v.value_reference];
-        match value {
-            Given::Real(x) => self.set_real(&vr, &[*x]),
-            Given::Integer(i) => self.set_integer(&vr, &[*i]),
-            Given::Boolean(b) => self.set_boolean(&vr, &[*b as i32]),
-            Given::Text(t) => {
-                let c = cstr(t);
-                self.call("fmi2SetString", |b| unsafe {
-                    b.fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
-                })
-            }
-        }
+        let c = cstr(text);
+        // SAFETY: self.component is a live instance of this library (freed only on drop), and
+        // each pointer is to a live buffer of the length passed.
+        self.call("fmi2SetString", |b| unsafe {
+            b.fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
+        })
     }
 
     /// Terminates (when it can) and frees the instance.
@@ -712,6 +793,8 @@ impl Instance {
     fn release(&mut self) {
         if !self.freed {
             in_progress::mark(&self.name, "fmi2FreeInstance");
+            // SAFETY: self.component is a live instance of this library (freed only on drop), and
+            // each pointer is to a live buffer of the length passed.
             unsafe { self.b().fmi2FreeInstance(self.component) };
             in_progress::clear();
             self.freed = true;

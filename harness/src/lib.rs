@@ -5,7 +5,8 @@
 //!   status-checked calls; [`fmu_log`]: where the FMUs' log lines go.
 //! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
 //! - [`plan`]: names resolved, connections validated, the exchange ordered by direct
-//!   feedthrough, from the descriptions alone; [`master`]: the loaded system and its run.
+//!   feedthrough, from the descriptions alone; [`described`]: a scenario's system from its
+//!   FMUs' descriptions, nothing loaded; [`master`]: the loaded system and its run.
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
 //! - [`sweep`]: many runs of one scenario with varied parameters, on every core.
@@ -13,6 +14,7 @@
 
 pub mod archive;
 pub mod check;
+pub mod described;
 pub mod fmu;
 pub mod fmu_log;
 pub mod master;

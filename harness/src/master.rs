@@ -1,5 +1,5 @@
-//! The co-simulation master: loads the FMUs of a scenario, makes its [`plan`] from their
-//! descriptions, and runs it.
+//! The co-simulation master: loads and instantiates the FMUs of a [`Described`] system, and
+//! runs it.
 //!
 //! At each communication point t_k the outputs are read in dependency order and passed on at
 //! once, so an output with direct feedthrough (the controller's voltages) is computed from
@@ -7,13 +7,14 @@
 //! t_k to t_k+1 with its inputs held.
 use anyhow::anyhow;
 
-use crate::fmu::{CallError, Fmu, Instance};
-use crate::plan::{self, Link, Named, Op, Plan, Resolved, VarRef, BATCH};
+pub use crate::described::Described;
+use crate::fmu::{CallError, Description, Fmu, Instance};
+use crate::plan::{Op, VarRef, BATCH};
 pub use crate::results::{End, Run};
 use crate::scenario::{Given, Scenario};
-use crate::signal::Source;
-use model_description::VariableType;
-use std::path::PathBuf;
+use model_description::{ScalarVariable, VariableType};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// An FMU instance of the system.
 pub struct Member {
@@ -22,13 +23,10 @@ pub struct Member {
     pub instance: Instance,
 }
 
-/// A system ready to run.
+/// A system ready to run: a [`Described`] system with its FMUs loaded and instantiated.
 pub struct System {
+    pub described: Described,
     pub members: Vec<Member>,
-    pub links: Vec<Link>,
-    inputs: Vec<(VarRef, Source)>,
-    /// The exchange of one communication point, in dependency order.
-    plan: Vec<Op>,
     /// Value buffer: one slot per connected output.
     buffer: Vec<f64>,
     /// The String values of the buffer's slots.
@@ -36,14 +34,8 @@ pub struct System {
     /// The String values of one recorded row, and which recorded columns are Strings.
     record_texts: Vec<String>,
     text_columns: Vec<usize>,
-    /// The connected output of each slot, for messages.
-    slot_names: Vec<String>,
     /// The values of one batched get or set call.
     scratch: Vec<f64>,
-    /// Whether the exchange must be iterated (an algebraic loop the scenario asks to solve).
-    iterate: bool,
-    pub recorded: Vec<VarRef>,
-    record_ops: Vec<Op>,
 }
 
 impl System {
@@ -57,115 +49,72 @@ impl System {
         Ok(())
     }
 
-    /// The variable each of the scenario's external inputs drives, in the scenario's order.
-    pub fn input_targets(&self) -> impl Iterator<Item = &VarRef> {
-        self.inputs.iter().map(|(to, _)| to)
+    /// The scenario the system runs.
+    pub fn scenario(&self) -> &Scenario {
+        &self.described.scenario
+    }
+
+    /// The variables recorded, in the order of the run's columns.
+    pub fn recorded(&self) -> &[VarRef] {
+        &self.described.recorded
     }
 }
 
-/// The most bytes a run's recorded values may take in memory.
-const MAX_RECORDING: u64 = 4 << 30;
-
-/// The members as the plan sees them.
-fn named(members: &[Member]) -> Vec<Named<'_>> {
-    members
-        .iter()
-        .map(|m| Named {
-            name: &m.name,
-            md: &m.fmu.md,
-        })
-        .collect()
-}
-
 impl System {
-    /// Opens the FMUs of `s`, resolves and checks its names and plans the exchange from their
-    /// descriptions, and only then instantiates them.
+    /// Describes the system of `s` from its FMUs' descriptions, then loads and instantiates
+    /// it: every name and check of the scenario is settled before any FMU code runs.
     pub fn build(s: &Scenario, logging_on: bool) -> anyhow::Result<System> {
+        System::instantiate(Described::read(s)?, logging_on)
+    }
+
+    /// Loads the FMUs of `described` (each distinct file once, together on threads) and
+    /// instantiates its members.
+    pub fn instantiate(described: Described, logging_on: bool) -> anyhow::Result<System> {
         let mut budget = crate::archive::Budget::default();
-        let paths: Vec<PathBuf> = s.fmus.iter().map(|spec| s.resolve(&spec.path)).collect();
-        let keys: Vec<PathBuf> = paths
+        let descriptions: Vec<&Description> =
+            described.members.iter().map(|m| &m.description).collect();
+        let keys: Vec<PathBuf> = descriptions
             .iter()
-            .map(|p| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()))
+            .map(|d| std::fs::canonicalize(&d.path).unwrap_or_else(|_| d.path.clone()))
             .collect();
-        let mut opening = open_distinct(&paths, &keys, &mut budget);
+        let mut opening = open_distinct(&descriptions, &keys, &mut budget);
         let mut fmus: Vec<Fmu> = Vec::new();
         // Instances of one FMU file share its extraction and its library (one copy of the
         // code for the instruction cache, one extraction on disk), unless the FMU says it can
         // be instantiated only once per process.
         let mut opened: Vec<(PathBuf, Fmu)> = Vec::new();
-        for (i, spec) in s.fmus.iter().enumerate() {
+        for (i, m) in described.members.iter().enumerate() {
             let key = &keys[i];
             let fmu = match opened.iter().find(|(p, f)| p == key && f.shareable()) {
                 Some((_, f)) => f.clone(),
                 None => {
                     let fmu = match opening[i].take() {
                         Some(first) => first,
-                        None => Fmu::open_within(&paths[i], &mut budget),
+                        None => {
+                            let d = &m.description;
+                            crate::archive::check(&d.path, &mut budget)
+                                .and_then(|c| Fmu::open_checked(d.clone(), c))
+                        }
                     }
-                    .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", spec.name))?;
+                    .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", m.name))?;
                     opened.push((key.clone(), fmu.clone()));
                     fmu
                 }
             };
-            check_step_size(s, &spec.name, &fmu)?;
             fmus.push(fmu);
         }
-        let named: Vec<Named> = s
-            .fmus
-            .iter()
-            .zip(&fmus)
-            .map(|(spec, fmu)| Named {
-                name: &spec.name,
-                md: &fmu.md,
-            })
-            .collect();
-        let Resolved {
-            links,
-            inputs: targets,
-            recorded,
-        } = plan::resolve(s, &named)?;
-        let Plan {
-            ops: plan,
-            slots,
-            sources,
-            iterate,
-        } = plan::exchange(&named, &links, s.algebraic_loops)?;
-        let slot_names = sources.iter().map(|v| plan::full_name(&named, v)).collect();
-        let record_ops = plan::record(&recorded);
-        let (n, every) = (s.steps(), s.record_every());
-        let rows = n / every + 1 + usize::from(n % every != 0);
-        let bytes = rows as f64 * (recorded.len() + 1) as f64 * 8.0;
-        if bytes > MAX_RECORDING as f64 {
-            return Err(anyhow!(
-                "recording {rows} rows of {} values takes {:.1} GB, more than the {:.1} GB allowed; \
-                 record fewer variables or a longer output_interval",
-                recorded.len() + 1,
-                bytes / 1e9,
-                MAX_RECORDING as f64 / 1e9
-            ));
-        }
-        let mut inputs = Vec::new();
-        for (i, (inp, to)) in s.inputs.iter().zip(targets).enumerate() {
-            let what = format!("input {} (-> {})", i + 1, inp.to);
-            inputs.push((
-                to,
-                Source::new(&inp.signal, &s.dir).map_err(|e| anyhow!("{what}: {e}"))?,
-            ));
-        }
         let mut members = Vec::new();
-        for (spec, fmu) in s.fmus.iter().zip(fmus) {
-            let instance = fmu.instantiate(&spec.name, logging_on)?;
+        for (m, fmu) in described.members.iter().zip(fmus) {
+            let instance = fmu.instantiate(&m.name, logging_on)?;
             members.push(Member {
-                name: spec.name.clone(),
+                name: m.name.clone(),
                 fmu,
                 instance,
             });
         }
+        let (slots, recorded) = (described.plan.slots, &described.recorded);
         Ok(System {
             members,
-            links,
-            inputs,
-            plan,
             buffer: vec![0.0; slots],
             texts: vec![String::new(); slots],
             record_texts: vec![String::new(); recorded.len()],
@@ -175,16 +124,13 @@ impl System {
                 .filter(|(_, v)| v.var.kind == VariableType::String)
                 .map(|(i, _)| i)
                 .collect(),
-            slot_names,
             scratch: vec![0.0; BATCH],
-            iterate,
-            recorded,
-            record_ops,
+            described,
         })
     }
 
     fn exchange(&mut self, t: f64, s: &Scenario) -> Result<(), CallError> {
-        for (i, (to, src)) in self.inputs.iter().enumerate() {
+        for (i, (to, src)) in self.described.inputs.iter().enumerate() {
             let x = src.at(t);
             if !x.is_finite() && !s.allow_non_finite {
                 return Err(CallError::Failed(format!(
@@ -216,7 +162,7 @@ impl System {
             }
             self.members[to.member].instance.set(&to.var, x)?;
         }
-        if !self.iterate {
+        if !self.described.plan.iterate {
             return self.pass_on(s);
         }
         for _ in 0..s.max_iterations {
@@ -245,10 +191,10 @@ impl System {
     /// One pass of the exchange plan: the connected outputs read, each passed on.
     #[inline]
     fn pass_on(&mut self, s: &Scenario) -> Result<(), CallError> {
-        let finite = (!s.allow_non_finite).then_some(&self.slot_names[..]);
+        let finite = (!s.allow_non_finite).then_some(&self.described.slot_names[..]);
         run_ops(
             &self.members,
-            &self.plan,
+            &self.described.plan.ops,
             &mut self.buffer,
             &mut self.texts,
             &mut self.scratch,
@@ -259,10 +205,10 @@ impl System {
     /// Appends the recorded values to `out`, and the recorded String values to `texts`.
     fn record(&mut self, out: &mut Vec<f64>, texts: &mut Vec<String>) -> Result<(), CallError> {
         let start = out.len();
-        out.resize(start + self.recorded.len(), 0.0);
+        out.resize(start + self.described.recorded.len(), 0.0);
         run_ops(
             &self.members,
-            &self.record_ops,
+            &self.described.record_ops,
             &mut out[start..],
             &mut self.record_texts,
             &mut self.scratch,
@@ -274,15 +220,17 @@ impl System {
         Ok(())
     }
 
-    /// Runs the scenario; `progress` is called with the fraction done.
-    pub fn run(&mut self, s: &Scenario, mut progress: impl FnMut(f64)) -> anyhow::Result<Run> {
+    /// Runs the system's scenario; `progress` is called with the fraction done.
+    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> anyhow::Result<Run> {
+        let s = Arc::clone(&self.described.scenario);
+        let s = &*s;
         let stop = Some(s.stop);
         for (spec, m) in s.fmus.iter().zip(&self.members) {
             m.instance.setup_experiment(s.tolerance, s.start, stop)?;
             for (name, value) in &spec.parameters {
-                let v = m.fmu.variable(name).expect("checked in build");
+                let v = m.fmu.variable(name).expect("checked when described");
                 let given = value.for_type(v.kind)?;
-                m.instance.set_given(v, &given).map_err(|e| {
+                set_given(&m.instance, v, &given).map_err(|e| {
                     anyhow!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
                 })?;
             }
@@ -296,9 +244,10 @@ impl System {
         }
         let mut run = Run {
             columns: self
+                .described
                 .recorded
                 .iter()
-                .map(|v| plan::full_name(&named(&self.members), v))
+                .map(|v| self.described.full_name(v))
                 .collect(),
             rows: Vec::new(),
             text_columns: self.text_columns.clone(),
@@ -398,13 +347,14 @@ impl System {
 /// in the scenario's order (each taking its size from `budget`), then extracted and loaded
 /// on a thread each, so that a system of several FMUs starts in about the time of its largest.
 fn open_distinct(
-    paths: &[PathBuf],
+    descriptions: &[&Description],
     keys: &[PathBuf],
     budget: &mut crate::archive::Budget,
 ) -> Vec<Option<anyhow::Result<Fmu>>> {
+    let paths: Vec<&Path> = descriptions.iter().map(|d| d.path.as_path()).collect();
     let first = |i: usize| !keys[..i].contains(&keys[i]);
     let checked: Vec<Option<anyhow::Result<crate::archive::Checked>>> = (0..paths.len())
-        .map(|i| first(i).then(|| crate::archive::check(&paths[i], budget)))
+        .map(|i| first(i).then(|| crate::archive::check(paths[i], budget)))
         .collect();
     let declared: Vec<u64> = checked
         .iter()
@@ -413,32 +363,32 @@ fn open_distinct(
             _ => 0,
         })
         .collect();
-    let open = |path: &PathBuf, c: anyhow::Result<crate::archive::Checked>| {
-        c.and_then(|c| Fmu::open_checked(path, c))
+    let open = |d: &Description, c: anyhow::Result<crate::archive::Checked>| {
+        c.and_then(|c| Fmu::open_checked(d.clone(), c))
     };
     let opened: Vec<Option<anyhow::Result<Fmu>>> =
         if declared.iter().filter(|d| **d > 0).count() < 2 {
             checked
                 .into_iter()
-                .zip(paths)
-                .map(|(c, path)| c.map(|c| open(path, c)))
+                .zip(descriptions)
+                .map(|(c, d)| c.map(|c| open(d, c)))
                 .collect()
         } else {
             std::thread::scope(|scope| {
                 let running: Vec<_> = checked
                     .into_iter()
-                    .zip(paths)
-                    .map(|(c, path)| {
+                    .zip(descriptions)
+                    .map(|(c, d)| {
                         c.map(|c| {
                             std::thread::Builder::new()
                                 .name("heli-open".into())
-                                .spawn_scoped(scope, move || open(path, c))
+                                .spawn_scoped(scope, move || open(d, c))
                         })
                     })
                     .collect();
                 running
                     .into_iter()
-                    .zip(paths)
+                    .zip(&paths)
                     .map(|(r, path)| {
                         r.map(|r| match r {
                             Ok(thread) => thread.join().unwrap_or_else(|_| {
@@ -461,27 +411,6 @@ fn open_distinct(
         budget.give_back(d - written);
     }
     opened
-}
-
-/// An FMU that cannot handle a variable communication step size must get the scenario's
-/// step every time, the last one included.
-fn check_step_size(s: &Scenario, name: &str, fmu: &Fmu) -> anyhow::Result<()> {
-    let variable_ok = fmu
-        .md
-        .co_simulation
-        .as_ref()
-        .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
-    let last = s.step_size(s.steps() - 1);
-    if variable_ok || (last - s.step).abs() <= 1e-9 * s.step {
-        return Ok(());
-    }
-    Err(anyhow!(
-        "[[fmu]] \"{name}\": the FMU cannot handle a variable communication step size \
-         (canHandleVariableCommunicationStepSize is false), but stop - start = {} is not a \
-         multiple of step = {}: the last step would be {last}; make it a multiple",
-        s.stop - s.start,
-        s.step
-    ))
 }
 
 /// Runs `ops` through `buffer` (and `texts`, the String values of the same slots). With
@@ -527,12 +456,10 @@ fn run_ops(
             Op::GetOne { source, slot } if source.var.kind == VariableType::String => {
                 texts[*slot] = members[source.member].instance.get_string(&source.var)?;
             }
-            Op::SetOne { target, slot } if target.var.kind == VariableType::String => {
-                let text = Given::Text(texts[*slot].clone());
-                members[target.member]
-                    .instance
-                    .set_given(&target.var, &text)?
-            }
+            Op::SetOne { target, slot } if target.var.kind == VariableType::String => members
+                [target.member]
+                .instance
+                .set_string(&target.var, &texts[*slot])?,
             Op::GetOne { source, slot } => {
                 buffer[*slot] = members[source.member].instance.get(&source.var)?;
                 if let Some(names) = finite {
@@ -545,6 +472,17 @@ fn run_ops(
         }
     }
     Ok(())
+}
+
+/// Sets one variable to a value checked against its type.
+fn set_given(instance: &Instance, v: &ScalarVariable, value: &Given) -> Result<(), CallError> {
+    let vr = [v.value_reference];
+    match value {
+        Given::Real(x) => instance.set_real(&vr, &[*x]),
+        Given::Integer(i) => instance.set_integer(&vr, &[*i]),
+        Given::Boolean(b) => instance.set_boolean(&vr, &[*b as i32]),
+        Given::Text(t) => instance.set_string(v, t),
+    }
 }
 
 #[inline]

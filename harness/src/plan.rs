@@ -192,6 +192,17 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> anyhow::Result<Resolved> {
             .collect::<Result<Vec<_>, _>>()?
     };
     // Parameters are checked here so that a typo is named before anything runs.
+    check_parameters(s, members)?;
+    Ok(Resolved {
+        links,
+        inputs,
+        recorded,
+    })
+}
+
+/// Checks that each parameter of `s` names a variable that takes a start value, and that its
+/// value fits the variable's type.
+pub fn check_parameters(s: &Scenario, members: &[Named]) -> anyhow::Result<()> {
     for (spec, m) in s.fmus.iter().zip(members) {
         for name in spec.parameters.keys() {
             let v = m.md.variable(name).ok_or_else(|| {
@@ -211,11 +222,7 @@ pub fn resolve(s: &Scenario, members: &[Named]) -> anyhow::Result<Resolved> {
             })?;
         }
     }
-    Ok(Resolved {
-        links,
-        inputs,
-        recorded,
-    })
+    Ok(())
 }
 
 /// An output may drive an input of the same type and unit.

@@ -10,7 +10,7 @@
 use anyhow::anyhow;
 
 use crate::archive::{self, Budget, Extracted};
-use crate::master::System;
+use crate::described::Described;
 use crate::scenario::{Given, Scenario, Value};
 use model_description::{format_f64, VariableType};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -59,7 +59,7 @@ fn type_element(kind: VariableType) -> &'static str {
 /// The scenario's TOML without what the SSD itself says (FMUs, connections, signals); without
 /// a record list, the one the scenario records (every output of its own FMUs, not those of
 /// the signal sources).
-fn annotation_toml(text: &str, system: &System) -> anyhow::Result<String> {
+fn annotation_toml(text: &str, system: &Described) -> anyhow::Result<String> {
     let mut table: toml::Table = toml::from_str(text).map_err(anyhow::Error::from)?;
     table.remove("fmu");
     table.remove("connection");
@@ -116,13 +116,18 @@ type TableCopy = (String, PathBuf);
 /// The signal sources of scenario `s`, and the tables they need.
 fn signal_components(
     s: &Scenario,
-    system: &System,
+    system: &Described,
 ) -> anyhow::Result<(Vec<SignalComponent>, Vec<TableCopy>)> {
     use crate::scenario::Signal;
     let mut taken: std::collections::BTreeSet<String> =
         system.members.iter().map(|m| m.name.clone()).collect();
     let (mut components, mut tables) = (Vec::new(), Vec::<TableCopy>::new());
-    for (i, (inp, to)) in s.inputs.iter().zip(system.input_targets()).enumerate() {
+    for (i, (inp, to)) in s
+        .inputs
+        .iter()
+        .zip(system.inputs.iter().map(|(to, _)| to))
+        .enumerate()
+    {
         let member = &system.members[to.member].name;
         if to.var.kind != VariableType::Real {
             return Err(anyhow!(
@@ -218,15 +223,16 @@ fn parameter_set(w: &mut W, parameters: &[(String, String, String)]) {
     end(w, "ssd:ParameterBindings");
 }
 
-/// Writes the system of scenario `s` (read from `scenario_file`) as an SSP package `to`; its
-/// signals are instances of `signal_fmu` (HeliSignal.fmu; needed only if there are signals).
+/// Writes the described system (its scenario read from `scenario_file`) as an SSP package
+/// `to`; its signals are instances of `signal_fmu` (HeliSignal.fmu; needed only if there are
+/// signals). No FMU is loaded.
 pub fn export(
-    s: &Scenario,
+    system: &Described,
     scenario_file: &Path,
-    system: &System,
     signal_fmu: &Path,
     to: &Path,
 ) -> anyhow::Result<()> {
+    let s = &*system.scenario;
     let (signals, tables) = signal_components(s, system)?;
     if !signals.is_empty() && !signal_fmu.is_file() {
         return Err(anyhow!(
@@ -259,12 +265,12 @@ pub fn export(
     let mut sources: BTreeMap<String, PathBuf> = BTreeMap::new();
     for (spec, m) in s.fmus.iter().zip(&system.members) {
         let file = m
-            .fmu
+            .description
             .path
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
-        sources.insert(file.clone(), m.fmu.path.clone());
+        sources.insert(file.clone(), m.description.path.clone());
         start(
             &mut w,
             "ssd:Component",
@@ -286,7 +292,7 @@ pub fn export(
                 .any(|l| system.members[l.to.member].name == m.name && l.to.var.name == name)
                 || signals.iter().any(|g| g.to.0 == m.name && g.to.1 == name)
         };
-        for v in m.fmu.md.model_variables.iter().filter(|v| {
+        for v in m.description.md.model_variables.iter().filter(|v| {
             v.causality == model_description::Causality::Output
                 || (v.causality == model_description::Causality::Input && connected(&v.name))
         }) {
@@ -309,9 +315,9 @@ pub fn export(
             let mut values = Vec::new();
             for (pname, value) in &spec.parameters {
                 let v = m
-                    .fmu
+                    .description
                     .variable(pname)
-                    .expect("checked when the system was built");
+                    .expect("checked when the system was described");
                 let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
                 values.push((pname.clone(), text, element));
             }

@@ -18,6 +18,7 @@
 //! Lists and grids make a Cartesian product; each of its points runs `samples` times.
 use anyhow::anyhow;
 
+use crate::described::Described;
 use crate::master::{End, System};
 use crate::scenario::{Scenario, Value};
 use crate::summary::{summarize, Summary};
@@ -322,24 +323,20 @@ pub fn scenario_of(base: &Scenario, names: &[String], values: &[f64]) -> anyhow:
 }
 
 /// The plan of `sweep` on `base`, relative variations taken from each parameter's base value:
-/// the scenario's, else the FMU's start value (the FMUs are opened once for it).
+/// the scenario's, else the FMU's start value (from the descriptions; nothing is loaded).
 pub fn plan_for(sweep: &SweepFile, base: &Scenario) -> anyhow::Result<Plan> {
-    let probe = System::build(base, false)?;
+    let described = Described::read(base)?;
     plan(sweep, |name| {
         let (instance, parameter) =
             crate::scenario::split_name(name).map_err(|e| anyhow!("[[vary]] {e}"))?;
-        let member = probe
-            .members
-            .iter()
-            .find(|m| m.name == instance)
+        let md = described
+            .description(instance)
             .ok_or_else(|| anyhow!("[[vary]] \"{name}\": there is no instance \"{instance}\""))?;
         let spec = base.fmus.iter().find(|f| f.name == instance);
         if let Some(Value::Float(x)) = spec.and_then(|f| f.parameters.get(parameter)) {
             return Ok(*x);
         }
-        member
-            .fmu
-            .variable(parameter)
+        md.variable(parameter)
             .and_then(|v| v.start.as_deref())
             .and_then(|s| s.parse::<f64>().ok())
             .ok_or_else(|| {
@@ -529,12 +526,18 @@ impl Sweep {
                         let values = plan.runs[i].clone();
                         let s = scenario_of(base, &plan.names, &values)?;
                         let result = match system {
-                            Some(sys) => sys.reset().and_then(|()| sys.run(&s, |_| {})),
+                            Some(sys) => sys.reset().and_then(|()| {
+                                sys.described.set_parameters(&plan.names, &values)?;
+                                sys.run(|_| {})
+                            }),
                             None => {
                                 let mut sys = System::build(template, false)
                                     .map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;
                                 builds.fetch_add(1, Ordering::Relaxed);
-                                let r = sys.run(&s, |_| {});
+                                let r = sys
+                                    .described
+                                    .set_parameters(&plan.names, &values)
+                                    .and_then(|()| sys.run(|_| {}));
                                 *system = Some(sys);
                                 r
                             }

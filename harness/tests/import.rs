@@ -53,7 +53,7 @@ fn run(body: &str) -> Result<harness::master::Run, String> {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), body)?;
     let mut sys = System::build(&s, false).map_err(|e| e.to_string())?;
-    sys.run(&s, |_| {}).map_err(|e| e.to_string())
+    sys.run(|_| {}).map_err(|e| e.to_string())
 }
 
 const HEAD: &str = "stop = 1.0\nstep = 0.1\n";
@@ -137,18 +137,11 @@ fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shar
          [[input]]\nto = \"b.u\"\nsignal = {{ kind = \"table\", path = \"u.csv\", column = \"u\", interpolation = \"hold\" }}\n"
     );
     let s = scenario(dir.path(), &body).unwrap();
-    let direct = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    let direct = System::build(&s, false).unwrap().run(|_| {}).unwrap();
     let package = dir.path().join("s.ssp");
     std::fs::write(&package, "an older package").unwrap();
-    let system = System::build(&s, false).unwrap();
-    harness::ssp::export(
-        &s,
-        &dir.path().join("s.toml"),
-        &system,
-        &signal_fmu(),
-        &package,
-    )
-    .unwrap();
+    let system = harness::described::Described::read(&s).unwrap();
+    harness::ssp::export(&system, &dir.path().join("s.toml"), &signal_fmu(), &package).unwrap();
     let entries: Vec<String> = zip::ZipArchive::new(std::fs::File::open(&package).unwrap())
         .unwrap()
         .file_names()
@@ -167,7 +160,7 @@ fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shar
     assert!(loaded.scenario.inputs.is_empty());
     let from_ssp = System::build(&loaded.scenario, false)
         .unwrap()
-        .run(&loaded.scenario, |_| {})
+        .run(|_| {})
         .unwrap();
     assert_eq!(from_ssp, direct);
     // Nothing but the package is left in the folder (no temporary file).
@@ -645,7 +638,8 @@ fn the_extraction_folder_is_removed() {
 }
 
 #[test]
-fn a_system_of_several_fmu_files_opens_them_together_and_names_the_first_that_fails() {
+fn a_system_of_several_fmu_files_opens_them_together_and_names_the_first_description_then_the_first_binary_that_fails(
+) {
     let dir = tempfile::tempdir().unwrap();
     let not_zip = dir.path().join("broken.fmu");
     std::fs::write(&not_zip, b"hello").unwrap();
@@ -666,10 +660,13 @@ fn a_system_of_several_fmu_files_opens_them_together_and_names_the_first_that_fa
     let sys = System::build(&s, false).unwrap();
     assert_eq!(sys.members.len(), 2);
     drop(sys);
-    // Whatever fails first in the scenario's order is named, be it the archive or what is in it.
+    // Every description is read before any binary is loaded: an unreadable archive is named
+    // before a missing binary, whatever their order; among equals, the first in the scenario.
     for (first, second, named) in [
         (not_zip.as_path(), no_binary.path(), "a"),
-        (no_binary.path(), not_zip.as_path(), "a"),
+        (no_binary.path(), not_zip.as_path(), "b"),
+        (not_zip.as_path(), not_zip.as_path(), "a"),
+        (no_binary.path(), no_binary.path(), "a"),
         (gain_fmu().as_path(), not_zip.as_path(), "b"),
         (gain_fmu().as_path(), no_binary.path(), "b"),
     ] {
@@ -874,16 +871,9 @@ fn an_ssp_names_nothing_outside_itself() {
         &format!("{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"),
     )
     .unwrap();
-    let system = System::build(&s, false).unwrap();
+    let system = harness::described::Described::read(&s).unwrap();
     let good = dir.path().join("good.ssp");
-    harness::ssp::export(
-        &s,
-        &dir.path().join("s.toml"),
-        &system,
-        &signal_fmu(),
-        &good,
-    )
-    .unwrap();
+    harness::ssp::export(&system, &dir.path().join("s.toml"), &signal_fmu(), &good).unwrap();
     // The same package with its component's source pointing out of it.
     let mut src = zip::ZipArchive::new(std::fs::File::open(&good).unwrap()).unwrap();
     let evil = dir.path().join("evil.ssp");
@@ -1032,7 +1022,7 @@ fn strings_travel_as_parameters_connections_and_records() {
         fmu.display()
     );
     let s = scenario(dir.path(), &body).unwrap();
-    let r = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    let r = System::build(&s, false).unwrap().run(|_| {}).unwrap();
     assert_eq!(r.end, End::Complete);
     assert_eq!(r.text_columns, [0, 1]);
     assert_eq!(r.texts.len(), 2 * 11);
@@ -1087,7 +1077,7 @@ fn a_boolean_input_takes_a_table_of_true_and_false_and_refuses_other_numbers() {
         &body("{ kind = \"table\", path = \"hold.csv\", column = \"hold\", interpolation = \"hold\" }"),
     )
     .unwrap();
-    let r = System::build(&s, false).unwrap().run(&s, |_| {}).unwrap();
+    let r = System::build(&s, false).unwrap().run(|_| {}).unwrap();
     assert_eq!(r.end, End::Complete);
     let x = r.column("g.x").unwrap();
     assert!(
@@ -1098,7 +1088,7 @@ fn a_boolean_input_takes_a_table_of_true_and_false_and_refuses_other_numbers() {
     // Refused at the first exchange, in initialization mode.
     let e = System::build(&s, false)
         .unwrap()
-        .run(&s, |_| {})
+        .run(|_| {})
         .unwrap_err()
         .to_string();
     assert!(
@@ -1142,7 +1132,7 @@ fn instances_of_one_fmu_file_share_one_library_unless_it_can_be_instantiated_onl
         .unwrap();
         let mut sys = System::build(&s, false).unwrap();
         assert_eq!(sys.members[0].fmu.same_library(&sys.members[1].fmu), shared);
-        assert_eq!(sys.run(&s, |_| {}).unwrap().end, End::Complete);
+        assert_eq!(sys.run(|_| {}).unwrap().end, End::Complete);
     }
 }
 
@@ -1188,10 +1178,7 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
     for (values, o) in plan.runs.iter().zip(&one) {
         // The same variation as a scenario of its own, in a fresh system.
         let alone = harness::sweep::scenario_of(&s, &plan.names, values).unwrap();
-        let run = System::build(&alone, false)
-            .unwrap()
-            .run(&alone, |_| {})
-            .unwrap();
+        let run = System::build(&alone, false).unwrap().run(|_| {}).unwrap();
         let summary = harness::summary::summarize(&run, &alone.summary).unwrap();
         assert_eq!(o.summary.as_ref(), Some(&summary));
         assert_eq!(o.traces[0], run.column("a.x").unwrap());

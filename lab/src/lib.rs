@@ -4,5 +4,7 @@
 //! - [`sim`]: the simulation and the lab's controls, without HTTP (tested with a fake clock).
 //! - [`server`]: the web server: the embedded page, server-sent events, commands, downloads.
 
+#![forbid(unsafe_code)]
+
 pub mod server;
 pub mod sim;

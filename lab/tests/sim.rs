@@ -92,7 +92,7 @@ fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_
     let s = harness::scenario::Scenario::load(&dir.path().join("t.toml")).unwrap();
     let run = harness::master::System::build(&s, false)
         .unwrap()
-        .run(&s, |_| {})
+        .run(|_| {})
         .unwrap();
     // The row of t = 4.999, the lab's last (the harness's last step, to 5.0, is shortened).
     let last = |c: &str| {
@@ -204,7 +204,7 @@ fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
     let s = harness::scenario::Scenario::load(&dir.path().join("session.toml")).unwrap();
     let run = harness::master::System::build(&s, false)
         .unwrap()
-        .run(&s, |_| {})
+        .run(|_| {})
         .unwrap();
     assert!(run.column("controller.psi_ref").unwrap().contains(&0.1));
 }

@@ -5,6 +5,8 @@
 //! The reader is used by the harness on FMUs we did not write: its errors name the line, the
 //! element and the attribute.
 
+#![forbid(unsafe_code)]
+
 mod check;
 mod read;
 mod types;

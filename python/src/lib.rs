@@ -2,6 +2,8 @@
 //! package (`heli/__init__.py`) makes numpy arrays and pandas DataFrames of what it returns.
 //! Every error is a `heli.HeliError` with the message `heli` would print; the runs release the
 //! GIL.
+
+#![forbid(unsafe_code)]
 use harness::master::{End, System};
 use harness::scenario::{Scenario, Value};
 use harness::sweep::{self, Cell};
@@ -86,7 +88,7 @@ fn run<'py>(
     let (run, summary) = py
         .detach(|| -> anyhow::Result<_> {
             let mut system = System::build(&s, harness::fmu_log::verbose())?;
-            let run = system.run(&s, |_| {})?;
+            let run = system.run(|_| {})?;
             let summary = harness::summary::summarize(&run, &s.summary)
                 .ok()
                 .map(|sum| serde_json::to_string(&sum))

@@ -3,7 +3,8 @@
 #![allow(non_snake_case)]
 
 use crate::lead::{self, Design, Discrete, Lti, NW, NZ};
-use fmi2_export::{ModelError, StepContext, StepError};
+use fmi_model::cpu::Cpu;
+use fmi_model::{ModelError, StepContext, StepError, Unknown};
 use nalgebra::SVector;
 
 /// The decoupled controllers of the lab: a double lead (2.9) on phi, a lead (2.8) on psi.
@@ -23,13 +24,12 @@ pub struct HeliController {
     pub psi_ref: f64,
     sys: Lti,
     /// The largest magnitudes in C and in D of `sys`, and of the feed-forward voltages: the
-    /// outputs' bound in [`fmi2_export::Model::outputs_finite`].
+    /// outputs' bound in [`fmi_model::Model::outputs_finite`].
     largest: [f64; 3],
     discrete: Option<Discrete>,
     z: SVector<f64, NZ>,
-    /// Whether the CPU has AVX, asked once when the instance is made (see the plant's).
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    avx: bool,
+    /// The CPU's features, asked once when the instance is made.
+    cpu: Cpu,
 }
 
 /// The largest magnitude in `values` (NaN if one is NaN).
@@ -38,14 +38,6 @@ fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
         0.0,
         |m: f64, v| if v.is_nan() { f64::NAN } else { m.max(v.abs()) },
     )
-}
-
-/// Whether the CPU has AVX (false off x86-64).
-fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return std::arch::is_x86_feature_detected!("avx");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
 }
 
 impl Default for HeliController {
@@ -66,7 +58,7 @@ impl Default for HeliController {
             largest: [0.0; 3],
             discrete: None,
             z: SVector::zeros(),
-            avx: has_avx(),
+            cpu: Cpu::detect(),
         };
         c.keep_largest();
         c
@@ -96,8 +88,8 @@ impl HeliController {
             U_FF_psi,
             ..HeliController::default()
         };
-        fmi2_export::Model::update(&mut c)?;
-        fmi2_export::Model::start(&mut c, 0.0);
+        fmi_model::Model::update(&mut c)?;
+        fmi_model::Model::start(&mut c, 0.0);
         Ok(c)
     }
 
@@ -109,31 +101,17 @@ impl HeliController {
     /// Advances the controller from t to t + h with its inputs held: the exact zero-order hold.
     #[inline]
     pub fn advance(&mut self, h: f64) -> Result<(), StepError> {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx {
-            // SAFETY: the CPU has AVX (detected when the instance was made).
-            return unsafe { self.advance_avx(h) };
-        }
-        self.advance_portable_out_of_line(h)
+        self.advance_on(self.cpu, h)
     }
 
-    /// [`HeliController::advance_portable`] in a function of its own, so that the AVX path
-    /// does not pay its prologue.
-    #[inline(never)]
-    fn advance_portable_out_of_line(&mut self, h: f64) -> Result<(), StepError> {
-        self.advance_portable(h)
-    }
-
-    /// [`HeliController::advance`] compiled for AVX: the same operations in the same order (no
-    /// fused multiply-add), so the same results bit for bit, in three-operand instructions.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn advance_avx(&mut self, h: f64) -> Result<(), StepError> {
-        self.advance_portable(h)
+    fmi_model::avx_multiversion! {
+        /// [`HeliController::advance_inline`] in the build for `cpu`.
+        fn advance_on(&mut self, cpu, h: f64) -> Result<(), StepError>
+            = advance_inline, portable advance_portable, avx advance_avx;
     }
 
     #[inline(always)]
-    fn advance_portable(&mut self, h: f64) -> Result<(), StepError> {
+    fn advance_inline(&mut self, h: f64) -> Result<(), StepError> {
         if self.discrete.as_ref().is_none_or(|d| d.h != h) {
             self.discrete = Some(lead::discretize(&self.sys, h));
         }
@@ -171,10 +149,10 @@ impl HeliController {
     }
 }
 
-impl fmi2_export::Model for HeliController {
-    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+impl fmi_model::Model for HeliController {
+    const INFO: fmi_model::ModelInfo = crate::variables::INFO;
 
-    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+    fn variables() -> &'static [fmi_model::Variable<Self>] {
         crate::variables::VARIABLES
     }
 
@@ -249,37 +227,24 @@ impl fmi2_export::Model for HeliController {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), ModelError> {
-        let vars = Self::variables();
         // w = [phi_ref, psi_ref, y_H, y_V], as in `inputs`.
         let (dz, dw) =
-            fmi2_export::direction::<Self>(knowns, seed, &["phi_ref", "psi_ref", "y_H", "y_V"])?;
+            fmi_model::direction::<Self>(knowns, seed, &["phi_ref", "psi_ref", "y_H", "y_V"])?;
         let (dz, dw) = (
             SVector::<f64, NZ>::from_column_slice(&dz),
             SVector::<f64, NW>::from_column_slice(&dw),
         );
         let ddz = self.sys.A * dz + self.sys.B * dw;
         let dy = self.sys.C * dz + self.sys.D * dw;
-        for (o, &u) in out.iter_mut().zip(unknowns) {
-            let v = &vars[u];
-            let state = fmi2_export::state_index::<Self>;
-            *o = match (v.derivative_of.and_then(state), v.name) {
-                (Some(i), _) => ddz[i],
-                (None, "U_R") => self.sign_phi * dy[0],
-                (None, "U_S") => self.sign_psi * dy[1],
-                (None, "e_phi") => dy[2],
-                (None, "e_psi") => dy[3],
-                (None, name) => match state(name) {
-                    Some(i) => dz[i],
-                    None => {
-                        return Err(ModelError(format!(
-                            "vUnknown_ref names {name}; the unknowns must be state \
-                             derivatives, states or outputs"
-                        )))
-                    }
-                },
-            };
-        }
-        Ok(())
+        fmi_model::unknowns_along::<Self>(unknowns, out, |u| match u {
+            Unknown::Derivative(i) => Some(ddz[i]),
+            Unknown::State(i) => Some(dz[i]),
+            Unknown::Other("U_R") => Some(self.sign_phi * dy[0]),
+            Unknown::Other("U_S") => Some(self.sign_psi * dy[1]),
+            Unknown::Other("e_phi") => Some(dy[2]),
+            Unknown::Other("e_psi") => Some(dy[3]),
+            Unknown::Other(_) => None,
+        })
     }
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {

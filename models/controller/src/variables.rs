@@ -1,7 +1,7 @@
 //! HeliController's variable table.
 
 use crate::controller::HeliController;
-use fmi2_export::{field, Access, DefaultExperiment, ModelInfo, Variable};
+use fmi_model::{field, Access, DefaultExperiment, ModelInfo, Variable};
 
 /// Who the controller is.
 pub const INFO: ModelInfo = ModelInfo {

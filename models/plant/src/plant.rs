@@ -6,7 +6,8 @@ use crate::dual::{Dual, Number};
 use crate::ode;
 use crate::physics::{self, ix, Attitude, Coefficients, Equilibrium, LinearModel, Params, State};
 use crate::trig::Anchor;
-use fmi2_export::{ModelError, StepContext, StepError};
+use fmi_model::cpu::Cpu;
+use fmi_model::{ModelError, StepContext, StepError, Unknown};
 
 /// The relative tolerance when the importer gives none to fmi2SetupExperiment (the parameter
 /// `tolerance`): Runge-Kutta 4(3), one step per millisecond, the angles within 1e-9 rad of an
@@ -185,11 +186,8 @@ pub struct HeliPlant {
     carried: Option<Carried>,
     /// The parameters and model the carried derivative is of.
     carried_params: (Params, bool),
-    /// Whether the CPU has AVX, asked once when the instance is made: the first question
-    /// runs cpuid several times, a trap to the hypervisor each in a virtual machine (about
-    /// 30 us in all here), which would otherwise fall on the first doStep.
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    avx: bool,
+    /// The CPU's features, asked once when the instance is made (see [`Cpu`]).
+    cpu: Cpu,
 }
 
 /// The derivative at the end of a doStep and what it holds for: that state and contact mode,
@@ -250,14 +248,6 @@ fn output_bound(p: &Params) -> f64 {
     }
 }
 
-/// Whether the CPU has AVX (false off x86-64).
-fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return std::arch::is_x86_feature_detected!("avx");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
-}
-
 impl Default for HeliPlant {
     /// Helipar.m's parameters, inputs and rotor speeds at the equilibrium, at rest at 0 rad.
     fn default() -> Self {
@@ -288,9 +278,9 @@ impl Default for HeliPlant {
             anchor: Anchor::new(0.0),
             carried: None,
             carried_params: (p, false),
-            avx: has_avx(),
+            cpu: Cpu::detect(),
         };
-        fmi2_export::Model::start(&mut plant, 0.0);
+        fmi_model::Model::start(&mut plant, 0.0);
         plant
     }
 }
@@ -707,41 +697,19 @@ impl HeliPlant {
         events: &mut dyn FnMut(&str),
     ) -> Result<(), StepError> {
         let rtol = rtol.unwrap_or(self.tolerance).max(1e-13);
-        #[cfg(target_arch = "x86_64")]
-        if self.avx {
-            // SAFETY: the CPU has AVX (detected when the instance was made).
-            return unsafe { self.integrate_avx(t, t + h, rtol, events) };
-        }
-        self.integrate_portable(t, t + h, rtol, events)
+        self.integrate_on(self.cpu, t, t + h, rtol, events)
     }
 
-    /// [`HeliPlant::integrate`] in a function of its own, so that the AVX path does not pay
-    /// its prologue (its frame is kilobytes).
-    #[inline(never)]
-    fn integrate_portable(
-        &mut self,
-        t0: f64,
-        t_end: f64,
-        rtol: f64,
-        events: &mut dyn FnMut(&str),
-    ) -> Result<(), StepError> {
-        self.integrate(t0, t_end, rtol, events)
-    }
-
-    /// [`HeliPlant::integrate`] compiled for AVX: the same operations in the same order (no
-    /// fused multiply-add, which would round differently), so the same results bit for bit,
-    /// in three-operand instructions instead of SSE2's two, which need a register copy before
-    /// about every other arithmetic operation (a tenth fewer instructions per step).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn integrate_avx(
-        &mut self,
-        t0: f64,
-        t_end: f64,
-        rtol: f64,
-        events: &mut dyn FnMut(&str),
-    ) -> Result<(), StepError> {
-        self.integrate(t0, t_end, rtol, events)
+    fmi_model::avx_multiversion! {
+        /// [`HeliPlant::integrate`] in the build for `cpu`.
+        fn integrate_on(
+            &mut self,
+            cpu,
+            t0: f64,
+            t_end: f64,
+            rtol: f64,
+            events: &mut dyn FnMut(&str),
+        ) -> Result<(), StepError> = integrate, portable integrate_portable, avx integrate_avx;
     }
 
     /// Checks what no single variable's range can express.
@@ -781,10 +749,10 @@ impl HeliPlant {
     }
 }
 
-impl fmi2_export::Model for HeliPlant {
-    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+impl fmi_model::Model for HeliPlant {
+    const INFO: fmi_model::ModelInfo = crate::variables::INFO;
 
-    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+    fn variables() -> &'static [fmi_model::Variable<Self>] {
         crate::variables::VARIABLES
     }
 
@@ -930,31 +898,18 @@ impl fmi2_export::Model for HeliPlant {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), ModelError> {
-        let vars = Self::variables();
-        let (dx, du) = fmi2_export::direction::<Self>(knowns, seed, &["U_R", "U_S"])?;
+        let (dx, du) = fmi_model::direction::<Self>(knowns, seed, &["U_R", "U_S"])?;
         let dx: State = dx.try_into().expect("six states");
         let (ddx, du_r, du_s) = self.derivative_along(&dx, du[0], du[1]);
-        let state = fmi2_export::state_index::<Self>;
-        for (o, &u) in out.iter_mut().zip(unknowns) {
-            let v = &vars[u];
-            *o = match (v.derivative_of.and_then(state), v.name) {
-                (Some(i), _) => ddx[i],
-                (None, "y_H") => self.p.k_messH * dx[ix::PHI_H],
-                (None, "y_V") => self.p.k_messV * dx[ix::PHI_V],
-                (None, "i_R") => (du_r - self.p.c_GR * dx[ix::OMEGA_R]) / self.p.R_R,
-                (None, "i_S") => (du_s - self.p.c_GS * dx[ix::OMEGA_S]) / self.p.R_S,
-                (None, name) => match state(name) {
-                    Some(i) => dx[i],
-                    None => {
-                        return Err(ModelError(format!(
-                            "vUnknown_ref names {name}; the unknowns must be state \
-                             derivatives or Real outputs"
-                        )))
-                    }
-                },
-            };
-        }
-        Ok(())
+        fmi_model::unknowns_along::<Self>(unknowns, out, |u| match u {
+            Unknown::Derivative(i) => Some(ddx[i]),
+            Unknown::State(i) => Some(dx[i]),
+            Unknown::Other("y_H") => Some(self.p.k_messH * dx[ix::PHI_H]),
+            Unknown::Other("y_V") => Some(self.p.k_messV * dx[ix::PHI_V]),
+            Unknown::Other("i_R") => Some((du_r - self.p.c_GR * dx[ix::OMEGA_R]) / self.p.R_R),
+            Unknown::Other("i_S") => Some((du_s - self.p.c_GS * dx[ix::OMEGA_S]) / self.p.R_S),
+            Unknown::Other(_) => None,
+        })
     }
 
     fn load_internal(&mut self, data: &[f64]) -> Result<(), ModelError> {
@@ -1039,7 +994,7 @@ impl fmi2_export::Model for HeliPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2_export::Model;
+    use fmi_model::Model;
 
     #[test]
     fn outputs_are_finite_exactly_where_every_output_variable_is() {
@@ -1076,7 +1031,7 @@ mod tests {
                     for &v in &values {
                         m.x = [1.0, 0.1, -0.2, 2.0, 0.3, 0.4];
                         m.x[i] = v;
-                        let expected = fmi2_export::real_outputs_finite(&m);
+                        let expected = fmi_model::real_outputs_finite(&m);
                         assert_eq!(m.outputs_finite(), expected, "x = {:?}, {:?}", m.x, m.p);
                         checked[usize::from(expected)] += 1;
                     }

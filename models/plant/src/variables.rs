@@ -3,7 +3,7 @@
 
 use crate::physics::ix::{OMEGA_H, OMEGA_R, OMEGA_S, OMEGA_V, PHI_H, PHI_V};
 use crate::plant::HeliPlant;
-use fmi2_export::{field, Access, DefaultExperiment, ModelInfo, Variable};
+use fmi_model::{field, Access, DefaultExperiment, ModelInfo, Variable};
 
 /// Who the plant is.
 pub const INFO: ModelInfo = ModelInfo {

@@ -4,6 +4,8 @@
 //! - [`shape`]: the signals (constant, step, ramp, sine, table) and the reading of tables.
 //! - [`source`]: the model of HeliSignal.fmu; [`variables`]: its variable table.
 
+#![forbid(unsafe_code)]
+
 pub mod shape;
 pub mod source;
 pub mod variables;

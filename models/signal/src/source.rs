@@ -1,7 +1,7 @@
 //! HeliSignal.fmu's model: one signal of time on output `y`, from its parameters (and for a
 //! table, `resources/table.csv`), evaluated at each communication point.
 use crate::shape::{read_table, Column, Shape};
-use fmi2_export::{ModelError, StepContext, StepError};
+use fmi_model::{ModelError, StepContext, StepError};
 use std::path::PathBuf;
 
 /// The kinds of signal, the values of parameter `kind`.
@@ -227,10 +227,10 @@ impl HeliSignal {
     }
 }
 
-impl fmi2_export::Model for HeliSignal {
-    const INFO: fmi2_export::ModelInfo = crate::variables::INFO;
+impl fmi_model::Model for HeliSignal {
+    const INFO: fmi_model::ModelInfo = crate::variables::INFO;
 
-    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+    fn variables() -> &'static [fmi_model::Variable<Self>] {
         crate::variables::VARIABLES
     }
 

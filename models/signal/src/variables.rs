@@ -1,7 +1,7 @@
 //! HeliSignal's variable table.
 
 use crate::source::HeliSignal;
-use fmi2_export::{field, Access, DefaultExperiment, ModelInfo, Variable};
+use fmi_model::{field, Access, DefaultExperiment, ModelInfo, Variable};
 
 /// Who the signal source is.
 pub const INFO: ModelInfo = ModelInfo {

@@ -2,7 +2,7 @@
 //! as the first argument; `heli dist` packs them with the shared library into HeliController.fmu.
 
 fn main() -> std::process::ExitCode {
-    fmi2_export::docs::describe_main::<heli_controller::HeliController>(include_str!(
+    fmi_model::docs::describe_main::<heli_controller::HeliController>(include_str!(
         "../../doc/index.html"
     ))
 }

@@ -2,5 +2,5 @@
 //! as the first argument; `heli dist` packs them with the shared library into HeliPlant.fmu.
 
 fn main() -> std::process::ExitCode {
-    fmi2_export::docs::describe_main::<heli_plant::HeliPlant>(include_str!("../../doc/index.html"))
+    fmi_model::docs::describe_main::<heli_plant::HeliPlant>(include_str!("../../doc/index.html"))
 }

@@ -2,7 +2,5 @@
 //! as the first argument; `heli dist` packs them with the shared library into HeliSignal.fmu.
 
 fn main() -> std::process::ExitCode {
-    fmi2_export::docs::describe_main::<heli_signal::HeliSignal>(include_str!(
-        "../../doc/index.html"
-    ))
+    fmi_model::docs::describe_main::<heli_signal::HeliSignal>(include_str!("../../doc/index.html"))
 }
