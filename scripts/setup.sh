@@ -87,6 +87,22 @@ apt_install() {
     fi
 }
 
+# The Rust checks beyond the build: the toolchain of the declared minimum supported Rust
+# version (rust-version in Cargo.toml, every crate inherits it), and the WebAssembly target
+# the model crates must build for.
+MSRV=$(sed -n 's/^rust-version = "\(.*\)"$/\1/p' "$ROOT/Cargo.toml")
+export MSRV
+ensure_rust_checks() {
+    if ! rustup run "$MSRV" rustc --version >/dev/null 2>&1; then
+        echo "setup: rustup toolchain install $MSRV (the declared rust-version)" >&2
+        rustup toolchain install "$MSRV" --profile minimal >&2
+    fi
+    if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+        echo "setup: rustup target add wasm32-unknown-unknown" >&2
+        rustup target add wasm32-unknown-unknown >&2
+    fi
+}
+
 # The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it; the browser
 # tests of heli lab drive Debian's chromium (Playwright, from tests/requirements.txt).
 ensure_test_tools() {

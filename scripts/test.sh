@@ -1,14 +1,24 @@
 #!/usr/bin/env bash
-# Runs every check and test: formatting, clippy, the Rust tests, packaging of the FMUs, and the
+# Runs every check and test: formatting, clippy, rustdoc, the MSRV and WebAssembly builds, the Rust
+# tests (release, and debug for the model and export crates), packaging of the FMUs, and the
 # Python tests that load the FMUs in fmpy.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ensure_tools
 ensure_venv
 ensure_test_tools
+ensure_rust_checks
 cd "$ROOT"
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+# The declared minimum supported Rust version builds everything (its own target folder: the
+# two compilers' artifacts do not mix).
+CARGO_TARGET_DIR="$ROOT/target/msrv" cargo "+$MSRV" check --workspace --all-targets --quiet
+# The model crates know no C: they build for WebAssembly (the browser lab runs them there).
+cargo check --target wasm32-unknown-unknown -p fmi-model -p heli-plant -p heli-controller -p heli-signal --quiet
 cargo test --workspace --release
+# Debug assertions run in the model and export crates.
+cargo test -p fmi-model -p fmi2-export -p heli-plant -p heli-controller -p heli-signal
 cargo run --release -q -p heli -- dist
 ensure_python_package
 "$PYTHON" -m pytest tests -q

@@ -19,7 +19,7 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Build the FMU crates in release mode and pack them into <out>/<modelIdentifier>.fmu,
+    /// Build the FMU crates in release mode and pack them into OUT/MODEL_IDENTIFIER.fmu,
     /// binaries for linux64 (against glibc 2.17), win64 and darwin64 (x86_64 and arm64), cross-built
     /// with zig (cargo-zigbuild).
     Dist {
@@ -35,7 +35,7 @@ pub enum Command {
     Run {
         /// The scenario file (.toml), or an SSP package (.ssp) written by `heli ssp`.
         scenario: PathBuf,
-        /// Where the results go: <out>/<scenario name>.csv, .svg, .summary.txt.
+        /// Where the results go: OUT/NAME.csv, .svg, .summary.txt (NAME: the scenario's file name).
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// No progress bar.
@@ -92,7 +92,7 @@ pub enum Command {
         /// Worker threads (default: one per core).
         #[arg(long)]
         workers: Option<usize>,
-        /// Also write each run's recording, as <out>/<stem>/run<index>.csv.
+        /// Also write each run's recording, as OUT/STEM/runINDEX.csv.
         #[arg(long)]
         runs: bool,
         /// No progress bar.

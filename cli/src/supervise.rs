@@ -267,7 +267,7 @@ impl SignalLine {
     }
 }
 
-/// Writes "heli: <what> during <function> of FMU instance \"<name>\"\n" to stderr: fixed
+/// Writes `heli: <what> during <function> of FMU instance "<name>"` and a newline to stderr: fixed
 /// buffers and write(2) only, as a signal handler must.
 fn report(what: &[u8]) {
     // SAFETY: current() is read on the thread that made the call (the contract).

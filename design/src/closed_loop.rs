@@ -95,9 +95,9 @@ pub struct NonlinearRun {
     pub final_phi_V_deg: f64,
     pub peak_U_R: f64,
     pub peak_U_S: f64,
-    /// Time during which either voltage exceeded its limit [s].
+    /// Time during which either voltage exceeded its limit \[s\].
     pub time_saturated: f64,
-    /// Last time |phi_H| exceeded 0.2 deg (2 % of the initial 10 deg) [s].
+    /// Last time |phi_H| exceeded 0.2 deg (2 % of the initial 10 deg) \[s\].
     pub settling_time_phi_H: Option<f64>,
 }
 

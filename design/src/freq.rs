@@ -17,15 +17,15 @@ pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// The margins of a loop, as Matlab's `margin` reports them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Margins {
-    /// Gain crossover frequency |L(jw)| = 1 [rad/s] (the one with the smallest phase margin).
+    /// Gain crossover frequency |L(jw)| = 1 \[rad/s\] (the one with the smallest phase margin).
     pub crossover: Option<f64>,
-    /// 180 deg + arg L(j crossover) [deg].
+    /// 180 deg + arg L(j crossover) \[deg\].
     pub phase_margin: Option<f64>,
-    /// Phase crossover frequency arg L(jw) = -180 deg [rad/s] (the one with the smallest |gain margin|).
+    /// Phase crossover frequency arg L(jw) = -180 deg \[rad/s\] (the one with the smallest |gain margin|).
     pub phase_crossover: Option<f64>,
-    /// -20 log10 |L(j phase_crossover)| [dB].
+    /// -20 log10 |L(j phase_crossover)| \[dB\].
     pub gain_margin_db: Option<f64>,
-    /// How much pure delay the loop tolerates: phase margin / crossover [s].
+    /// How much pure delay the loop tolerates: phase margin / crossover \[s\].
     pub delay_margin: Option<f64>,
 }
 
@@ -270,11 +270,11 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepFigures {
     pub final_value: f64,
-    /// 10 % to 90 % of the final value [s].
+    /// 10 % to 90 % of the final value \[s\].
     pub rise_time: Option<f64>,
     /// (peak - final)/|final| [%].
     pub overshoot_percent: f64,
-    /// Last time outside the 2 % band [s].
+    /// Last time outside the 2 % band \[s\].
     pub settling_time: Option<f64>,
 }
 

@@ -242,7 +242,7 @@ fn zig_lib_dir() -> anyhow::Result<PathBuf> {
     ))
 }
 
-/// An LLVM tool: on PATH, or Debian's /usr/lib/llvm-<version>/bin.
+/// An LLVM tool: on PATH, or Debian's `/usr/lib/llvm-<version>/bin`.
 pub fn llvm_tool(name: &str) -> anyhow::Result<PathBuf> {
     if Command::new(name).arg("--version").output().is_ok() {
         return Ok(PathBuf::from(name));

@@ -12,11 +12,11 @@ pub struct AxisFigures {
     pub name: String,
     pub initial: f64,
     pub target: f64,
-    /// From 10 % to 90 % of the way from the initial value to the target [s].
+    /// From 10 % to 90 % of the way from the initial value to the target \[s\].
     pub rise_time: Option<f64>,
     /// Beyond the target, relative to the distance travelled [%].
     pub overshoot_percent: Option<f64>,
-    /// Last time the output is outside 2 % of the distance (or of the initial error) [s].
+    /// Last time the output is outside 2 % of the distance (or of the initial error) \[s\].
     pub settling_time: Option<f64>,
     /// target - output at the end.
     pub steady_state_error: f64,

@@ -177,7 +177,7 @@ fn draw(kind: &Kind, seed: u64, run: usize, v: usize) -> f64 {
     }
 }
 
-/// The parameter values of every run: one row per run, one value per [[vary]] entry.
+/// The parameter values of every run: one row per run, one value per `[[vary]]` entry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     pub names: Vec<String>,
@@ -707,7 +707,7 @@ pub fn cells(o: &Outcome, base: &Scenario) -> Vec<Cell> {
 }
 
 /// The envelope of the summary axes' outputs over all runs: per recorded time of the longest
-/// run, the smallest and the largest value, as a run with columns "<output> min" and "max".
+/// run, the smallest and the largest value, as a run with columns `<output> min` and `max`.
 pub fn envelope(outcomes: &[Outcome], base: &Scenario) -> crate::results::Run {
     let times = outcomes
         .iter()

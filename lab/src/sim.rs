@@ -21,7 +21,7 @@ pub const SAMPLE_EVERY: u64 = 10;
 pub const T_TRIP: f64 = 0.1;
 /// Manual mode: full joystick deflection adds this much to U_FF (main, rear rotor).
 pub const MANUAL_VOLTS: [f64; 2] = [10.0, 8.0];
-/// Reference tracking: full joystick deflection is this reference (phi, psi) [rad].
+/// Reference tracking: full joystick deflection is this reference (phi, psi) \[rad\].
 pub const JOYSTICK_RANGE: [f64; 2] = [
     45.0 * std::f64::consts::PI / 180.0,
     std::f64::consts::PI / 2.0,
@@ -70,7 +70,7 @@ pub enum Command {
     },
     /// The shipped design (the controller FMU's start values) on the Controller page.
     LoadDesign,
-    /// The Phi or Psi field of Reference Tracking [rad]; axis 0 is phi, 1 psi.
+    /// The Phi or Psi field of Reference Tracking \[rad\]; axis 0 is phi, 1 psi.
     SetReference {
         axis: usize,
         value: f64,
@@ -90,7 +90,7 @@ pub enum Command {
     Record {
         on: bool,
     },
-    /// Settings: the start angle phi_H of the next START [rad] (the real helicopter starts on
+    /// Settings: the start angle phi_H of the next START \[rad\] (the real helicopter starts on
     /// its lower stop).
     SetStartAngle {
         value: f64,

@@ -811,7 +811,7 @@ impl fmi_model::Model for HeliPlant {
     }
 
     /// The outputs are the state, the sensor voltages and the currents: within the parameters'
-    /// [`output_bound`] all are finite (a NaN fails the comparison); else each is checked.
+    /// `output_bound` all are finite (a NaN fails the comparison); else each is checked.
     #[inline]
     fn outputs_finite(&self) -> bool {
         let x = self.state();
