@@ -1,6 +1,6 @@
 //! `heli dist`: builds this repository's FMUs and packs each into `<out>/<modelIdentifier>.fmu`.
 
-use harness::pack::{self, Platforms};
+use heli_dist::{self, Platforms};
 use std::path::{Path, PathBuf};
 
 /// Builds the FMU crates in release mode and writes `<out>/<id>.fmu`: the linux64 binaries
@@ -14,5 +14,5 @@ pub fn dist(out: &Path, host_only: bool) -> anyhow::Result<Vec<PathBuf>> {
     } else {
         Platforms::All
     };
-    pack::build_and_pack(root, pack::REPOSITORY_FMUS, out, platforms)
+    heli_dist::build_and_pack(root, heli_dist::REPOSITORY_FMUS, out, platforms)
 }

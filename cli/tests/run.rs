@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 fn gain_fmu() -> PathBuf {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
-        let gain = harness::pack::FmuCrate {
+        let gain = heli_dist::FmuCrate {
             package: "test-fmu-gain",
             library: "test_fmu_gain",
             describe_package: "test-fmu-gain",
@@ -17,7 +17,7 @@ fn gain_fmu() -> PathBuf {
         };
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus-cli");
-        harness::pack::build_and_pack(root, &[gain], &out, harness::pack::Platforms::Host)
+        heli_dist::build_and_pack(root, &[gain], &out, heli_dist::Platforms::Host)
             .expect("builds Gain.fmu")
             .remove(0)
     })

@@ -10,7 +10,6 @@
 //! - [`results`], [`summary`], [`plot`], [`check`]: what comes out of a run.
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
 //! - [`sweep`]: many runs of one scenario with varied parameters, on every core.
-//! - [`pack`]: building and packing FMUs made with `fmi2-export`.
 
 pub mod archive;
 pub mod check;
@@ -19,7 +18,6 @@ pub mod fmu;
 pub mod fmu_log;
 pub mod master;
 pub mod number;
-pub mod pack;
 pub mod plan;
 pub mod plot;
 pub mod results;

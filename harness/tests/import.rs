@@ -14,18 +14,18 @@ fn test_fmus() -> &'static [PathBuf] {
     static FMUS: OnceLock<Vec<PathBuf>> = OnceLock::new();
     FMUS.get_or_init(|| {
         let crates = [
-            harness::pack::FmuCrate {
+            heli_dist::FmuCrate {
                 package: "test-fmu-gain",
                 library: "test_fmu_gain",
                 describe_package: "test-fmu-gain",
                 describe: "test-fmu-gain-describe",
                 model_identifier: "Gain",
             },
-            *harness::pack::repository_fmu("HeliSignal").expect("a repository FMU"),
+            *heli_dist::repository_fmu("HeliSignal").expect("a repository FMU"),
         ];
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus");
-        harness::pack::build_and_pack(root, &crates, &out, harness::pack::Platforms::Host)
+        heli_dist::build_and_pack(root, &crates, &out, heli_dist::Platforms::Host)
             .expect("builds Gain.fmu and HeliSignal.fmu")
     })
 }

@@ -10,12 +10,11 @@ fn fmus() -> &'static (PathBuf, PathBuf) {
     static FMUS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
     FMUS.get_or_init(|| {
         let crates = ["HeliPlant", "HeliController"]
-            .map(|id| *harness::pack::repository_fmu(id).expect("a repository FMU"));
+            .map(|id| *heli_dist::repository_fmu(id).expect("a repository FMU"));
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("lab-test-fmus");
-        let built =
-            harness::pack::build_and_pack(root, &crates, &out, harness::pack::Platforms::Host)
-                .expect("builds the FMUs");
+        let built = heli_dist::build_and_pack(root, &crates, &out, heli_dist::Platforms::Host)
+            .expect("builds the FMUs");
         (built[0].clone(), built[1].clone())
     })
 }

@@ -1,5 +1,11 @@
-//! Packing FMUs made with `fmi2-export`: build their crates with cargo, then zip each crate's
-//! modelDescription.xml, documentation and shared library into `<out>/<modelIdentifier>.fmu`.
+//! Packing FMUs made with `fmi2-export`: build their crates with cargo (cross-built for every
+//! platform with cargo-zigbuild, darwin's joined by llvm-lipo), then zip each crate's
+//! modelDescription.xml, documentation and shared libraries into `<out>/<modelIdentifier>.fmu`.
+//! The repository's own FMUs are [`REPOSITORY_FMUS`]; the harness, which imports any FMU,
+//! knows none of this.
+
+#![forbid(unsafe_code)]
+
 use anyhow::anyhow;
 
 use std::fs;
