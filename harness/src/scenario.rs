@@ -94,58 +94,7 @@ pub struct Connection {
     pub to: String,
 }
 
-/// How a table is interpolated between its rows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Interpolation {
-    #[default]
-    Linear,
-    Hold,
-}
-
-/// An external input signal.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum Signal {
-    Constant {
-        value: f64,
-    },
-    /// `before` until `time`, then `after`.
-    Step {
-        time: f64,
-        before: f64,
-        after: f64,
-    },
-    /// `from` until `start`, linearly to `to` at `end`, then `to`.
-    Ramp {
-        start: f64,
-        end: f64,
-        from: f64,
-        to: f64,
-    },
-    /// offset + amplitude sin(2 pi frequency t + phase), frequency in Hz, phase in rad.
-    Sine {
-        amplitude: f64,
-        frequency: f64,
-        #[serde(default)]
-        phase: f64,
-        #[serde(default)]
-        offset: f64,
-    },
-    /// A CSV table (relative to the scenario file) with a time column and a value column.
-    Table {
-        path: PathBuf,
-        #[serde(default = "time_column")]
-        time: String,
-        column: String,
-        #[serde(default)]
-        interpolation: Interpolation,
-    },
-}
-
-fn time_column() -> String {
-    "time".into()
-}
+pub use heli_signal::spec::{Interpolation, Spec as Signal};
 
 /// `to = "controller.phi_ref"` driven by `signal`.
 #[derive(Debug, Clone, Deserialize)]

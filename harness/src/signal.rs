@@ -1,8 +1,8 @@
 //! External input signals of a scenario, evaluated at communication points.
 use anyhow::anyhow;
 
-use crate::scenario::{Interpolation, Signal};
-use heli_signal::{Column, Shape};
+use crate::scenario::Signal;
+use heli_signal::Shape;
 use std::path::Path;
 
 /// A scenario's signal ready to evaluate, by the code HeliSignal.fmu evaluates it with.
@@ -13,67 +13,10 @@ pub struct Source {
     row: std::cell::Cell<usize>,
 }
 
-/// The shape of a scenario's signal; a table's rows are read from its CSV file (relative to
-/// `dir`) when `read_rows`, else left empty.
-pub fn shape_of(signal: &Signal, dir: &Path, read_rows: bool) -> anyhow::Result<Shape> {
-    Ok(match signal.clone() {
-        Signal::Constant { value } => Shape::Constant { value },
-        Signal::Step {
-            time,
-            before,
-            after,
-        } => Shape::Step {
-            time,
-            before,
-            after,
-        },
-        Signal::Ramp {
-            start,
-            end,
-            from,
-            to,
-        } => Shape::Ramp {
-            start,
-            end,
-            from,
-            to,
-        },
-        Signal::Sine {
-            amplitude,
-            frequency,
-            phase,
-            offset,
-        } => Shape::Sine {
-            amplitude,
-            frequency,
-            phase,
-            offset,
-        },
-        Signal::Table {
-            path,
-            time,
-            column,
-            interpolation,
-        } => {
-            let (times, values) = if read_rows {
-                heli_signal::read_table(&dir.join(path), Column::Name(&time), Column::Name(&column))
-                    .map_err(|e| anyhow!(e))?
-            } else {
-                (vec![], vec![])
-            };
-            Shape::Table {
-                times,
-                values,
-                hold: interpolation == Interpolation::Hold,
-            }
-        }
-    })
-}
-
 impl Source {
     /// The signal of a scenario; a table is read from its CSV file (relative to `dir`).
     pub fn new(signal: &Signal, dir: &Path) -> anyhow::Result<Source> {
-        let shape = shape_of(signal, dir, true)?;
+        let shape = signal.shape(dir, true).map_err(|e| anyhow!(e))?;
         if let Some(why) = shape.problem() {
             return Err(anyhow!(why));
         }

@@ -166,7 +166,7 @@ fn signal_components(
             };
             columns = (index(time)? as i32, index(column)? as i32);
         }
-        let shape = crate::signal::shape_of(&inp.signal, &s.dir, false)?;
+        let shape = inp.signal.shape(&s.dir, false).map_err(|e| anyhow!(e))?;
         let parameters = heli_signal::parameters(&shape, columns)
             .into_iter()
             .map(|(name, p)| {

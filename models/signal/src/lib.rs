@@ -3,11 +3,14 @@
 //!
 //! - [`shape`]: the signals (constant, step, ramp, sine, table) and the reading of tables.
 //! - [`source`]: the model of HeliSignal.fmu; [`variables`]: its variable table.
+//! - `spec` (feature `serde`): the signal as a scenario file states it, and its shape.
 
 #![forbid(unsafe_code)]
 
 pub mod shape;
 pub mod source;
+#[cfg(feature = "serde")]
+pub mod spec;
 pub mod variables;
 
 pub use shape::{read_table, Column, Shape};
