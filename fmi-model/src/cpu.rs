@@ -39,7 +39,8 @@ impl Cpu {
 /// Inside an `impl` block: a method `$name` that runs `$body` (an `#[inline(always)]` method
 /// of the same arguments) compiled for AVX where the [`Cpu`] it is given has AVX, else its
 /// portable build; the two builds are the methods `$portable` and `$avx` (the latter an
-/// `unsafe fn` for x86-64 only, which tests may call directly where the CPU has AVX).
+/// `unsafe fn` for x86-64 only, which tests may call directly where the CPU has AVX), all
+/// three with the visibility given.
 ///
 /// ```ignore
 /// fmi_model::avx_multiversion! {
@@ -70,7 +71,7 @@ macro_rules! avx_multiversion {
         #[doc = concat!("[`Self::", stringify!($body), "`] in a function of its own, so that \
             the AVX path does not pay its prologue.")]
         #[inline(never)]
-        fn $portable(&mut self $(, $arg: $ty)*) -> $ret {
+        $vis fn $portable(&mut self $(, $arg: $ty)*) -> $ret {
             self.$body($($arg),*)
         }
 
@@ -81,7 +82,7 @@ macro_rules! avx_multiversion {
         /// The CPU must have AVX.
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = "avx")]
-        unsafe fn $avx(&mut self $(, $arg: $ty)*) -> $ret {
+        $vis unsafe fn $avx(&mut self $(, $arg: $ty)*) -> $ret {
             self.$body($($arg),*)
         }
     };
