@@ -156,7 +156,7 @@ pub fn sweep(
     let outcomes = sweep.run(&all, runs.then_some(runs_folder.as_path()), &|done| {
         bar.set_position(done as u64)
     })?;
-    let (base, plan) = (&sweep.base, &sweep.plan);
+    let (base, plan) = (&sweep.base, &sweep.runs);
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;

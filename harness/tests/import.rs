@@ -1143,11 +1143,11 @@ const SWEEP_SCENARIO: &str = "stop = 1.0\nstep = 0.1\nrecord = [\"a.x\", \"a.y\"
     [summary]\naxis = [{ name = \"x\", output = \"a.x\" }]\n\
     limit = [{ signal = \"a.y\", limit = 3.0 }]\n";
 
-fn sweep_of(dir: &Path, body: &str) -> (harness::sweep::Plan, Scenario) {
+fn sweep_of(dir: &Path, body: &str) -> (harness::sweep::Runs, Scenario) {
     let s = scenario(dir, SWEEP_SCENARIO).unwrap();
     std::fs::write(dir.join("w.toml"), body).unwrap();
     let file = harness::sweep::SweepFile::load(&dir.join("w.toml")).unwrap();
-    let plan = harness::sweep::plan(&file, |_| Ok(2.0)).unwrap();
+    let plan = harness::sweep::runs_of(&file, |_| Ok(2.0)).unwrap();
     (plan, s)
 }
 
@@ -1160,22 +1160,23 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
          [[vary]]\nparameter = \"a.k\"\nvalues = [1.0, 4.0]\n\
          [[vary]]\nparameter = \"a.c\"\nuniform = { low = 0.9, high = 1.1 }\nrelative = true\n",
     );
-    assert_eq!(plan.runs.len(), 6);
+    assert_eq!(plan.values.len(), 6);
     assert!(
-        plan.runs[..3].iter().all(|r| r[0] == 1.0) && plan.runs[3..].iter().all(|r| r[0] == 4.0)
+        plan.values[..3].iter().all(|r| r[0] == 1.0)
+            && plan.values[3..].iter().all(|r| r[0] == 4.0)
     );
     assert!(
-        plan.runs.iter().all(|r| (1.8..=2.2).contains(&r[1])),
+        plan.values.iter().all(|r| (1.8..=2.2).contains(&r[1])),
         "{:?}",
-        plan.runs
+        plan.values
     );
-    let one = harness::sweep::run(&s, &plan, 1, None, &|_| {}).unwrap();
-    let three = harness::sweep::run(&s, &plan, 3, Some(dir.path()), &|_| {}).unwrap();
+    let one = harness::sweep::run_all(&s, &plan, 1, None, &|_| {}).unwrap();
+    let three = harness::sweep::run_all(&s, &plan, 3, Some(dir.path()), &|_| {}).unwrap();
     assert_eq!(
         harness::sweep::table(&plan, &one, &s),
         harness::sweep::table(&plan, &three, &s)
     );
-    for (values, o) in plan.runs.iter().zip(&one) {
+    for (values, o) in plan.values.iter().zip(&one) {
         // The same variation as a scenario of its own, in a fresh system.
         let alone = harness::sweep::scenario_of(&s, &plan.names, values).unwrap();
         let run = System::build(&alone, false).unwrap().run(|_| {}).unwrap();
@@ -1183,7 +1184,7 @@ fn a_sweep_equals_separate_runs_bit_for_bit_whatever_the_number_of_workers() {
         assert_eq!(o.summary.as_ref(), Some(&summary));
         assert_eq!(o.traces[0], run.column("a.x").unwrap());
         // The per-run CSV of the three-worker sweep is the run's.
-        let i = plan.runs.iter().position(|r| r == values).unwrap();
+        let i = plan.values.iter().position(|r| r == values).unwrap();
         let written = harness::results::read_csv(&dir.path().join(format!("run{i}.csv"))).unwrap();
         assert_eq!(
             written.column("a.x").unwrap(),
@@ -1203,7 +1204,7 @@ fn a_sweep_run_in_parts_keeps_its_systems_and_its_parts_rows_join_to_the_whole_t
     );
     let whole = harness::sweep::table(
         &plan,
-        &harness::sweep::run(&s, &plan, 2, None, &|_| {}).unwrap(),
+        &harness::sweep::run_all(&s, &plan, 2, None, &|_| {}).unwrap(),
         &s,
     );
     // One worker: it must build its system once for both parts.
@@ -1247,7 +1248,7 @@ fn a_failing_run_is_a_row_with_its_message_and_the_sweep_goes_on() {
         dir.path(),
         "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.error_at\"\nvalues = [0.5, 100.0, 0.3]\n",
     );
-    let outcomes = harness::sweep::run(&s, &plan, 2, None, &|_| {}).unwrap();
+    let outcomes = harness::sweep::run_all(&s, &plan, 2, None, &|_| {}).unwrap();
     let status: Vec<&str> = outcomes.iter().map(|o| o.status).collect();
     assert_eq!(status, ["failed", "complete", "failed"]);
     assert!(
@@ -1272,8 +1273,8 @@ fn sweep_files_are_checked_with_the_entry_that_is_wrong() {
     let plan = |body: &str| {
         std::fs::write(dir.path().join("w.toml"), body).unwrap();
         harness::sweep::SweepFile::load(&dir.path().join("w.toml"))
-            .and_then(|f| harness::sweep::plan(&f, |_| Ok(2.0)))
-            .map(|p| (p.names, p.runs.len()))
+            .and_then(|f| harness::sweep::runs_of(&f, |_| Ok(2.0)))
+            .map(|p| (p.names, p.values.len()))
             .map_err(|e| e.to_string())
     };
     let head = "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.k\"\n";
@@ -1319,7 +1320,7 @@ fn sweep_files_are_checked_with_the_entry_that_is_wrong() {
         dir.path(),
         "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.gain\"\nvalues = [1.0]\n",
     );
-    let e = harness::sweep::run(&s, &p, 1, None, &|_| {})
+    let e = harness::sweep::run_all(&s, &p, 1, None, &|_| {})
         .unwrap_err()
         .to_string();
     assert!(e.contains("gain"), "{e}");
@@ -1338,12 +1339,12 @@ fn random_draws_depend_on_the_seed_and_the_run_only() {
     let (b, _) = sweep_of(dir.path(), &body(1, 200));
     let (c, _) = sweep_of(dir.path(), &body(2, 100));
     assert_eq!(
-        a.runs[..],
-        b.runs[..100],
+        a.values[..],
+        b.values[..100],
         "more samples extend, they do not reshuffle"
     );
-    assert_ne!(a.runs, c.runs);
-    assert!(a.runs.iter().all(|r| (0.5..=1.5).contains(&r[0])));
-    let mean = a.runs.iter().map(|r| r[0]).sum::<f64>() / 100.0;
+    assert_ne!(a.values, c.values);
+    assert!(a.values.iter().all(|r| (0.5..=1.5).contains(&r[0])));
+    let mean = a.values.iter().map(|r| r[0]).sum::<f64>() / 100.0;
     assert!((mean - 1.0).abs() < 0.1, "{mean}");
 }

@@ -143,15 +143,15 @@ impl Sweep {
             })
             .map_err(error)?;
         Ok(Sweep {
-            columns: sweep::columns(&inner.plan, &inner.base),
-            header: sweep::header(&inner.plan, &inner.base),
-            runs: inner.plan.runs.len(),
-            names: inner.plan.names.clone(),
+            columns: sweep::columns(&inner.runs, &inner.base),
+            header: sweep::header(&inner.runs, &inner.base),
+            runs: inner.runs.values.len(),
+            names: inner.runs.names.clone(),
             inner: Mutex::new(inner),
         })
     }
 
-    /// The number of runs in the plan.
+    /// The number of runs of the sweep.
     #[getter]
     fn runs(&self) -> usize {
         self.runs
@@ -185,7 +185,7 @@ impl Sweep {
             .builds()
     }
 
-    /// Runs the runs `which` (indices of the plan). Returns their table rows as `heli sweep`
+    /// Runs the runs `which` (indices of the sweep's runs). Returns their table rows as `heli sweep`
     /// writes them, and the table's columns as lists (None for an empty number).
     fn run<'py>(
         &self,

@@ -1,0 +1,111 @@
+//! The figures of a sweep: the angles' envelope over all runs and the histograms.
+
+use anyhow::anyhow;
+
+use super::outcome::Outcome;
+use crate::master::End;
+use crate::scenario::Scenario;
+use std::path::Path;
+
+/// The envelope of the summary axes' outputs over all runs: per recorded time of the longest
+/// run, the smallest and the largest value, as a run with columns `<output> min` and `max`.
+pub fn envelope(outcomes: &[Outcome], base: &Scenario) -> crate::results::Run {
+    let times = outcomes
+        .iter()
+        .map(|o| &o.times)
+        .max_by_key(|t| t.len())
+        .cloned()
+        .unwrap_or_default();
+    let mut columns = Vec::new();
+    for a in &base.summary.axis {
+        columns.push(format!("{} min", a.output));
+        columns.push(format!("{} max", a.output));
+    }
+    let width = 1 + columns.len();
+    let mut rows = vec![f64::NAN; times.len() * width];
+    for (k, t) in times.iter().enumerate() {
+        rows[k * width] = *t;
+    }
+    for o in outcomes {
+        for (a, trace) in o.traces.iter().enumerate() {
+            for (k, y) in trace.iter().enumerate().filter(|(_, y)| y.is_finite()) {
+                let (lo, hi) = (k * width + 1 + 2 * a, k * width + 2 + 2 * a);
+                rows[lo] = if rows[lo].is_nan() {
+                    *y
+                } else {
+                    rows[lo].min(*y)
+                };
+                rows[hi] = if rows[hi].is_nan() {
+                    *y
+                } else {
+                    rows[hi].max(*y)
+                };
+            }
+        }
+    }
+    crate::results::Run {
+        columns,
+        rows,
+        text_columns: vec![],
+        texts: vec![],
+        end: End::Complete,
+    }
+}
+
+/// An SVG histogram of `values` (the finite ones) in 30 bins.
+pub fn write_histogram(
+    values: &[f64],
+    label: &str,
+    title: &str,
+    path: &Path,
+) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+    let (lo, hi) = if v.is_empty() {
+        (0.0, 1.0)
+    } else if hi - lo < 1e-12 {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        (lo, hi)
+    };
+    let bins = 30usize;
+    let width = (hi - lo) / bins as f64;
+    let mut counts = vec![0u32; bins];
+    for x in &v {
+        counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(1).max(1);
+    let mut svg = String::new();
+    {
+        let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow!(e.to_string());
+        let root = SVGBackend::with_string(&mut svg, (800, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo..hi, 0u32..top + 1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(label)
+            .y_desc("runs")
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(counts.iter().enumerate().map(|(i, c)| {
+                let x0 = lo + i as f64 * width;
+                Rectangle::new([(x0, 0), (x0 + width, *c)], BLUE.mix(0.6).filled())
+            }))
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    crate::results::write_atomically(path, |w| {
+        use std::io::Write;
+        w.write_all(svg.as_bytes())
+    })
+}
