@@ -142,6 +142,35 @@ def test_summary_reports_the_figures(results):
     assert 'controller.U_R: peak' in text and 'plant.overcurrent: true for' in text
 
 
+def test_check_cannot_pass_wrongly_and_refuses_bad_tolerances(results, tmp_path):
+    csv, _, _ = results['task9_2_nonlinear']
+    lines = csv.read_text().splitlines()
+    # A duplicated time row holding 999, in the result or in the reference.
+    cells = lines[5].split(',')
+    cells[1] = '999'
+    duplicated = tmp_path / 'duplicated.csv'
+    duplicated.write_text('\n'.join(lines[:6] + [','.join(cells)] + lines[6:]) + '\n')
+    for a, b in [(duplicated, csv), (csv, duplicated)]:
+        r = heli('check', a, b)
+        assert r.returncode != 0 and 'does not come after' in r.stderr, r.stderr
+    # A reference cell that is empty or n/a is an error naming its line and column.
+    for cell in ['', 'n/a']:
+        cells = lines[1].split(',')
+        cells[2] = cell
+        bad = tmp_path / 'bad_cell.csv'
+        bad.write_text('\n'.join([lines[0], ','.join(cells)] + lines[2:]) + '\n')
+        r = heli('check', csv, bad)
+        assert r.returncode != 0 and 'line 2' in r.stderr and 'plant.phi_V' in r.stderr, r.stderr
+    # Negative, NaN or infinite tolerances are refused by name; nothing panics.
+    for option, value in [('--abs', '-1'), ('--rel', 'nan'), ('--band', '-1'), ('--band', 'inf')]:
+        r = heli('check', f'{option}={value}', csv, csv)
+        assert r.returncode == 1 and f'{option} ' in r.stderr, r.stderr
+        assert 'panicked' not in r.stderr, r.stderr
+    r = heli('check', '--var', 'plant.phi_H=-1,0', csv, csv)
+    assert r.returncode != 0 and 'abs = -1' in r.stderr, r.stderr
+    assert heli('check', csv, csv).returncode == 0
+
+
 def test_check_names_the_first_violation(results, tmp_path):
     csv, _, _ = results['task9_2_nonlinear']
     ref = (ROOT / 'references' / 'task9_2_nonlinear.csv').read_text().splitlines()

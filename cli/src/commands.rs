@@ -46,17 +46,38 @@ pub fn check(
         let bad = || anyhow!("--var {v}: expected NAME=ABS,REL");
         let (name, tol) = v.split_once('=').ok_or_else(bad)?;
         let (a, r) = tol.split_once(',').ok_or_else(bad)?;
-        per.push((
-            name.to_string(),
-            method(a.parse().map_err(|_| bad())?, r.parse().map_err(|_| bad())?),
+        let m = method(a.parse().map_err(|_| bad())?, r.parse().map_err(|_| bad())?);
+        if let Some(why) = m.problem() {
+            return Err(anyhow!("--var {v}: {why}"));
+        }
+        per.push((name.to_string(), m));
+    }
+    let options = [
+        ("--abs", abs),
+        ("--rel", rel),
+        ("--band", band.unwrap_or(0.0)),
+    ];
+    if let Some(why) = method(abs, rel).problem() {
+        let (name, x) = options
+            .iter()
+            .find(|(n, _)| why.starts_with(&n[2..]))
+            .copied()
+            .unwrap_or(("the tolerances", f64::NAN));
+        return Err(anyhow!(
+            "{name} {x}: {}",
+            why.split_once(": ").map_or(why.as_str(), |w| w.1)
         ));
     }
     let res = results::read_csv(result)?;
     let refr = results::read_csv(reference)?;
     match check::compare(&res, &refr, method(abs, rel), &per)? {
         None => {
+            let text = match refr.text_columns.as_slice() {
+                [] => String::new(),
+                t => format!(" (text columns, not compared: {})", t.join(", ")),
+            };
             println!(
-                "{}: all {} variables of {} agree",
+                "{}: all {} variables of {} agree{text}",
                 result.display(),
                 refr.columns.len(),
                 reference.display()

@@ -14,6 +14,30 @@ pub enum Method {
     Band { abs: f64, rel: f64, time_rel: f64 },
 }
 
+impl Method {
+    /// Why the method's numbers cannot be tolerances, if they cannot: each must be a finite
+    /// number >= 0 (and the band's time fraction below 1).
+    pub fn problem(&self) -> Option<String> {
+        let (abs, rel, time_rel) = match *self {
+            Method::Tolerance { abs, rel } => (abs, rel, None),
+            Method::Band { abs, rel, time_rel } => (abs, rel, Some(time_rel)),
+        };
+        let bad = |name: &str, x: f64| {
+            (!(x.is_finite() && x >= 0.0))
+                .then(|| format!("{name} = {x}: a tolerance must be a finite number >= 0"))
+        };
+        bad("abs", abs).or_else(|| bad("rel", rel)).or_else(|| {
+            time_rel.and_then(|t| {
+                bad("band", t).or_else(|| {
+                    (t >= 1.0).then(|| {
+                        format!("band = {t}: the band's half-width is a fraction of the duration, below 1")
+                    })
+                })
+            })
+        })
+    }
+}
+
 /// The first value that breaks the comparison.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Violation {
@@ -109,6 +133,14 @@ pub fn compare(
     if result.time.is_empty() || reference.time.is_empty() {
         return Err(anyhow!("a table has no rows"));
     }
+    if let Some(why) = method.problem() {
+        return Err(anyhow!(why));
+    }
+    for (name, m) in per_variable {
+        if let Some(why) = m.problem() {
+            return Err(anyhow!("{name}: {why}"));
+        }
+    }
     check_span(result, reference)?;
     for (i, name) in reference.columns.iter().enumerate() {
         let Some(got) = result.column(name) else {
@@ -191,6 +223,7 @@ mod tests {
             columns: vec!["y".into()],
             time: time.to_vec(),
             values: vec![y.to_vec()],
+            text_columns: vec![],
         }
     }
 
@@ -223,6 +256,58 @@ mod tests {
                 .to_string();
             assert!(e.contains("the result covers t = 0.5 to 10"), "{e}");
             assert_eq!(compare(&reference, &reference, method, &[]).unwrap(), None);
+        }
+    }
+
+    #[test]
+    fn a_negative_nan_or_infinite_tolerance_is_refused_and_nothing_panics() {
+        let t = table(&[0.0, 1.0], &[0.0, 0.0]);
+        for (method, why) in [
+            (
+                Method::Tolerance {
+                    abs: -1.0,
+                    rel: 0.0,
+                },
+                "abs = -1",
+            ),
+            (
+                Method::Tolerance {
+                    abs: 0.0,
+                    rel: f64::NAN,
+                },
+                "rel = NaN",
+            ),
+            (
+                Method::Band {
+                    abs: 0.0,
+                    rel: 0.0,
+                    time_rel: -1.0,
+                },
+                "band = -1",
+            ),
+            (
+                Method::Band {
+                    abs: 0.0,
+                    rel: 0.0,
+                    time_rel: f64::INFINITY,
+                },
+                "band = inf",
+            ),
+            (
+                Method::Band {
+                    abs: 0.0,
+                    rel: 0.0,
+                    time_rel: 1.0,
+                },
+                "band = 1",
+            ),
+        ] {
+            let e = compare(&t, &t, method, &[]).unwrap_err().to_string();
+            assert!(e.contains(why), "{e}");
+            let e = compare(&t, &t, TOL, &[("y".into(), method)])
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("y: ") && e.contains(why), "{e}");
         }
     }
 

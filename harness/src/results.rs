@@ -168,6 +168,8 @@ pub struct Table {
     pub columns: Vec<String>,
     pub time: Vec<f64>,
     pub values: Vec<Vec<f64>>,
+    /// The columns of text (String variables), which are not compared.
+    pub text_columns: Vec<String>,
 }
 
 impl Table {
@@ -207,33 +209,59 @@ pub fn read_csv(path: &Path) -> anyhow::Result<Table> {
         .records()
         .collect::<Result<_, _>>()
         .map_err(|e| anyhow!("{p}: {e}"))?;
-    // A column whose first value is not a number is text (a String variable): left out.
+    // A column with a number in it is numeric, and then every cell must be one; a column of
+    // text alone (a String variable) is left out.
     let numeric: Vec<bool> = (0..headers.len())
         .map(|i| {
             i == 0
                 || rows
-                    .first()
-                    .and_then(|r| r.get(i))
-                    .is_none_or(|f| number(f).is_some())
+                    .iter()
+                    .any(|r| r.get(i).is_some_and(|f| number(f).is_some()))
         })
         .collect();
+    for (i, h) in headers.iter().enumerate().skip(1) {
+        let empty = rows.iter().all(|r| r.get(i).is_none_or(str::is_empty));
+        if !rows.is_empty() && empty {
+            return Err(anyhow!("{p}: column \"{h}\" has no values"));
+        }
+    }
     let kept: Vec<usize> = (1..headers.len()).filter(|&i| numeric[i]).collect();
     let mut t = Table {
         columns: kept.iter().map(|&i| headers[i].clone()).collect(),
         time: Vec::new(),
         values: vec![Vec::new(); kept.len()],
+        text_columns: (1..headers.len())
+            .filter(|&i| !numeric[i])
+            .map(|i| headers[i].clone())
+            .collect(),
     };
     for (n, row) in rows.iter().enumerate() {
         for (i, field) in row.iter().enumerate().filter(|(i, _)| numeric[*i]) {
             let x = number(field).ok_or_else(|| {
+                let what = if field.is_empty() {
+                    "an empty cell".to_string()
+                } else {
+                    format!("\"{field}\"")
+                };
                 anyhow!(
-                    "{p} line {}: \"{field}\" in column \"{}\" is not a number",
+                    "{p} line {}: {what} in column \"{}\" is not a number",
                     n + 2,
                     headers[i]
                 )
             })?;
             match kept.iter().position(|&k| k == i) {
-                None => t.time.push(x),
+                None => {
+                    if let Some(&before) = t.time.last() {
+                        if x.partial_cmp(&before) != Some(std::cmp::Ordering::Greater) {
+                            return Err(anyhow!(
+                                "{p} line {}: time {x} does not come after the row before's {before}: \
+                                 the times of a result must increase (a duplicated or reordered row?)",
+                                n + 2
+                            ));
+                        }
+                    }
+                    t.time.push(x)
+                }
                 Some(k) => t.values[k].push(x),
             }
         }
@@ -244,6 +272,53 @@ pub fn read_csv(path: &Path) -> anyhow::Result<Table> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn read(text: &str) -> anyhow::Result<Table> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.csv");
+        std::fs::write(&path, text).unwrap();
+        read_csv(&path)
+    }
+
+    #[test]
+    fn a_result_whose_times_repeat_or_go_back_is_refused_naming_the_line() {
+        let e = read("time,y\n0,1\n0.5,2\n0.5,999\n1,3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 4: time 0.5 does not come after") && e.contains("duplicated"),
+            "{e}"
+        );
+        let e = read("time,y\n0,1\n1,2\n0.5,3\n").unwrap_err().to_string();
+        assert!(
+            e.contains("line 4: time 0.5 does not come after the row before's 1"),
+            "{e}"
+        );
+        let e = read("time,y\n0,1\nnan,2\n").unwrap_err().to_string();
+        assert!(e.contains("line 3: time NaN does not come after"), "{e}");
+    }
+
+    #[test]
+    fn an_empty_or_non_numeric_cell_of_a_numeric_column_is_an_error_naming_row_and_column() {
+        let e = read("time,y,z\n0,,1\n1,2,3\n").unwrap_err().to_string();
+        assert!(
+            e.contains("line 2: an empty cell in column \"y\" is not a number"),
+            "{e}"
+        );
+        let e = read("time,y\n0,n/a\n1,2\n").unwrap_err().to_string();
+        assert!(
+            e.contains("line 2: \"n/a\" in column \"y\" is not a number"),
+            "{e}"
+        );
+        let e = read("time,y\n0,\n1,\n").unwrap_err().to_string();
+        assert!(e.contains("column \"y\" has no values"), "{e}");
+        // A column of text alone is a String variable's: left out, and said.
+        let t = read("time,y,s\n0,1,\"a\"\n1,2,\"b\"\n").unwrap();
+        assert_eq!(
+            (t.columns, t.text_columns),
+            (vec!["y".into()], vec!["s".to_string()])
+        );
+    }
 
     #[test]
     fn a_failed_write_keeps_the_old_file_and_leaves_nothing_behind() {
