@@ -177,8 +177,12 @@ def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page
     assert abs(t1 - t2) < 0.5, (t1, t2)
     other.close()
 
+    secret = page.evaluate('SECRET')
+    origin = lab.rstrip('/')
+
     def post(body):
-        request = urllib.request.Request(lab + 'command', data=body, method='POST')
+        request = urllib.request.Request(lab + 'command', data=body, method='POST',
+                                         headers={'Origin': origin, 'X-Heli-Secret': secret})
         try:
             with urllib.request.urlopen(request, timeout=5) as r:
                 return r.status, json.loads(r.read())
@@ -202,6 +206,71 @@ def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page
     page.keyboard.press('Space')
 
 
+def secret_of(url):
+    """The secret of a running lab, from its page, as the page's script reads it."""
+    import urllib.request
+    with urllib.request.urlopen(url, timeout=5) as r:
+        return re.search(r'name="heli-secret" content="([0-9a-f]{32})"', r.read().decode()).group(1)
+
+
+def command(url, body, origin=None, secret=None, host=None):
+    """POST /command as the lab's own page sends it (its Origin and secret), or with those given."""
+    import urllib.request
+    headers = {'Origin': url.rstrip('/') if origin is None else origin,
+               'X-Heli-Secret': secret_of(url) if secret is None else secret}
+    if host:
+        headers['Host'] = host
+    return urllib.request.urlopen(urllib.request.Request(url + 'command', data=body, method='POST',
+                                                         headers={k: v for k, v in headers.items() if v}),
+                                  timeout=5)
+
+
+def test_no_foreign_page_host_or_network_can_drive_the_lab(lab, page):
+    import urllib.error
+    import urllib.request
+    port = lab.rstrip('/').rsplit(':', 1)[1]
+    start = b'{"action": "set_mode", "mode": "manual"}'
+    # A page served by another name (DNS rebinding): refused, for reading and for commands.
+    for path in ['', 'session.toml', 'events']:
+        request = urllib.request.Request(lab + path, headers={'Host': f'attacker.example:{port}'})
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(request, timeout=5)
+        assert e.value.code == 421 and 'answers to 127.0.0.1' in e.value.read().decode()
+    # Commands from a foreign page (a text/plain POST needs no preflight), a null origin, none,
+    # or without this start's secret: refused, and nothing changes.
+    for origin, secret, why in [('http://evil.example', None, 'not from origin http://evil.example'),
+                                ('null', None, 'origin null'),
+                                ('', None, 'origin (none)'),
+                                (None, '0' * 32, 'needs the X-Heli-Secret'),
+                                (None, '', 'needs the X-Heli-Secret')]:
+        with pytest.raises(urllib.error.HTTPError) as e:
+            command(lab, start, origin=origin, secret=secret)
+        assert e.value.code == 403 and why in e.value.read().decode(), why
+    assert status(page)['mode'] != 'manual'
+    # The page's own commands work (localhost is the same server).
+    assert command(lab, b'{"action": "set_reference", "axis": 0, "value": 0.0}').status == 200
+    # Beyond loopback only when asked, and then every request needs the secret.
+    r = subprocess.run([str(HELI), 'lab', '--port', '0', '--host', '0.0.0.0', '--dist', str(ROOT / 'dist')],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode != 0 and '--expose' in r.stderr, r.stderr
+    server = subprocess.Popen([str(HELI), 'lab', '--port', '0', '--host', '127.0.0.2', '--expose',
+                               '--dist', str(ROOT / 'dist')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = server.stdout.readline()
+        url = re.search(r'(http://127\.0\.0\.2:\d+/)\?secret=([0-9a-f]{32})', line)
+        assert url, line
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(url.group(1), timeout=5)
+        assert e.value.code == 403
+        with urllib.request.urlopen(url.group(0), timeout=5) as ok:
+            assert url.group(2) in ok.read().decode()
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+    assert 'beyond this machine' in server.stderr.read()
+
+
 def test_ctrl_c_ends_the_lab_and_leaves_no_extraction_folder(plant_fmu, controller_fmu, tmp_path):
     import os
     import signal
@@ -211,8 +280,7 @@ def test_ctrl_c_ends_the_lab_and_leaves_no_extraction_folder(plant_fmu, controll
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     url = re.search(r'http://127\.0\.0\.1:\d+/', server.stdout.readline()).group(0)
     assert list(tmp_path.iterdir()), 'the FMUs are extracted while the lab runs'
-    urllib.request.urlopen(urllib.request.Request(url + 'command', data=b'{"action": "start"}', method='POST'),
-                           timeout=5).read()
+    command(url, b'{"action": "start"}').read()
     server.send_signal(signal.SIGINT)
     assert server.wait(timeout=20) == 0, server.stderr.read()
     assert list(tmp_path.iterdir()) == []

@@ -108,6 +108,10 @@ pub enum Command {
         /// The address to listen on; the default serves this machine only.
         #[arg(long, default_value = "127.0.0.1")]
         host: String,
+        /// Serve an address beyond loopback (--host): anyone who reaches it and has the secret
+        /// printed with the URL can drive the simulation.
+        #[arg(long)]
+        expose: bool,
         /// Open the page in the default browser.
         #[arg(long)]
         open: bool,

@@ -109,9 +109,10 @@ pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<
     Ok(())
 }
 
-pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
+pub fn lab(host: &str, expose: bool, port: u16, open: bool, dist: &Path) -> Result<()> {
     let options = heli_lab::server::Options {
         host: host.to_string(),
+        expose,
         port,
         plant: dist.join("HeliPlant.fmu"),
         controller: dist.join("HeliController.fmu"),
@@ -120,11 +121,19 @@ pub fn lab(host: &str, port: u16, open: bool, dist: &Path) -> Result<()> {
     // removed): the signals are blocked here, before any thread starts, and one thread waits
     // for them.
     let signals = crate::supervise::block_stop_signals();
-    heli_lab::server::serve(options, |url, stopper| {
+    let host = host.to_string();
+    heli_lab::server::serve(options, move |url, stopper| {
         std::thread::spawn(move || {
             crate::supervise::wait_for(&signals);
             stopper.stop();
         });
+        if expose {
+            eprintln!(
+                "heli lab: served beyond this machine on {host}: anyone who reaches the address \
+                 with the secret in the URL below can drive the simulation and download the \
+                 session"
+            );
+        }
         println!("heli lab: {url} (Ctrl-C ends it)");
         if open {
             let opener = if cfg!(target_os = "macos") {

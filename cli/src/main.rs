@@ -35,9 +35,10 @@ fn main() -> ExitCode {
         Command::Lab {
             port,
             host,
+            expose,
             open,
             dist,
-        } => commands::lab(&host, port, open, &dist),
+        } => commands::lab(&host, expose, port, open, &dist),
         Command::Run {
             scenario,
             out,

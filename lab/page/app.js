@@ -3,6 +3,8 @@
 
 const $ = (id) => document.getElementById(id);
 const DEG = Math.PI / 180;
+// This start's secret: commands carry it, and beyond loopback every request does.
+const SECRET = document.querySelector('meta[name="heli-secret"]').content;
 let status = null;
 let history = [];           // samples of the last 20 s
 const joystick = { x: 0, y: 0, keys: { x: 0, y: 0 }, pad: null, sent: '' };
@@ -19,7 +21,8 @@ function say(text, error) {
 async function send(command, field) {
   try {
     const r = await fetch('/command', {
-      method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(command),
+      method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Heli-Secret': SECRET },
+      body: JSON.stringify(command),
     });
     const answer = await r.json();
     if (!r.ok) {
@@ -155,7 +158,7 @@ setInterval(readJoystick, 20);
 
 // --- the event stream ---
 
-const events = new EventSource('/events');
+const events = new EventSource('/events?secret=' + SECRET);
 events.onmessage = (e) => {
   const data = JSON.parse(e.data);
   if (data.reset) history = [];

@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 pub struct Options {
     /// 127.0.0.1 unless the user asks for another address.
     pub host: String,
+    /// Serve an address beyond loopback: every request must then carry the secret.
+    pub expose: bool,
     /// 0: any free port.
     pub port: u16,
     pub plant: PathBuf,
@@ -33,9 +35,15 @@ enum Job {
 pub struct Stopper {
     server: Arc<tiny_http::Server>,
     jobs: mpsc::Sender<(Job, Reply)>,
+    guard: Guard,
 }
 
 impl Stopper {
+    /// The secret of this start (tests send it as the page does).
+    pub fn secret(&self) -> &str {
+        self.guard.secret()
+    }
+
     /// Ends the simulation (waiting for it to clean up) and makes `serve` return.
     pub fn stop(&self) {
         let (reply, done) = mpsc::channel();
@@ -61,6 +69,94 @@ struct Published {
 
 type Reply = mpsc::Sender<Result<String, String>>;
 
+/// Who may use the server: requests for this server's own names only (a page served under
+/// another name, as DNS rebinding makes one, is refused), commands only from its own page
+/// (their Origin) and with the secret of this start, which the page receives and a foreign
+/// page cannot read. Served beyond loopback, every request needs the secret.
+#[derive(Clone)]
+pub struct Guard {
+    /// The Host values of this server: `127.0.0.1:PORT`, `localhost:PORT`, `[::1]:PORT`.
+    hosts: Vec<String>,
+    secret: String,
+    exposed: bool,
+}
+
+/// The header that carries the secret of a command.
+pub const SECRET_HEADER: &str = "X-Heli-Secret";
+
+impl Guard {
+    fn new(port: u16, exposed: bool) -> anyhow::Result<Guard> {
+        let mut bytes = [0u8; 16];
+        getrandom::fill(&mut bytes)
+            .map_err(|e| anyhow!("no random numbers for the secret: {e}"))?;
+        Ok(Guard {
+            hosts: ["127.0.0.1", "localhost", "[::1]"]
+                .iter()
+                .map(|h| format!("{h}:{port}"))
+                .collect(),
+            secret: bytes.iter().map(|b| format!("{b:02x}")).collect(),
+            exposed,
+        })
+    }
+
+    /// The secret of this start.
+    pub fn secret(&self) -> &str {
+        &self.secret
+    }
+
+    /// Why `request` may not be served, with its status, if it may not.
+    fn refuse(&self, request: &tiny_http::Request, command: bool) -> Option<(u16, String)> {
+        let header = |name: &'static str| {
+            request
+                .headers()
+                .iter()
+                .find(|h| h.field.equiv(name))
+                .map(|h| h.value.as_str().to_string())
+        };
+        let query_secret = request
+            .url()
+            .split_once('?')
+            .and_then(|(_, q)| q.split('&').find_map(|kv| kv.strip_prefix("secret=")))
+            .map(str::to_string);
+        let secret_ok = |s: Option<String>| s.as_deref() == Some(self.secret.as_str());
+        let host = header("Host").unwrap_or_default();
+        if !self.exposed && !self.hosts.iter().any(|h| h.eq_ignore_ascii_case(&host)) {
+            return Some((
+                421,
+                format!(
+                    "this server answers to {} only, not to the host \"{host}\"",
+                    self.hosts.join(", ")
+                ),
+            ));
+        }
+        if self.exposed && !secret_ok(query_secret.clone()) && !secret_ok(header(SECRET_HEADER)) {
+            return Some((
+                403,
+                "this lab is served beyond loopback: give its secret".into(),
+            ));
+        }
+        if command {
+            let origin = header("Origin").unwrap_or_else(|| "(none)".into());
+            let own = origin
+                .strip_prefix("http://")
+                .is_some_and(|o| o.eq_ignore_ascii_case(&host));
+            if !own {
+                return Some((
+                    403,
+                    format!("commands come from the lab's own page, not from origin {origin}"),
+                ));
+            }
+            if !secret_ok(header(SECRET_HEADER)) {
+                return Some((
+                    403,
+                    format!("a command needs the {SECRET_HEADER} of this start"),
+                ));
+            }
+        }
+        None
+    }
+}
+
 const PAGE: &str = include_str!("../page/index.html");
 const SCRIPT: &str = include_str!("../page/app.js");
 const STYLE: &str = include_str!("../page/style.css");
@@ -70,15 +166,33 @@ const MAX_BODY: usize = 16 * 1024;
 /// Serves the lab until [`Stopper::stop`]; `ready` gets the URL once the server listens, and
 /// the stopper.
 pub fn serve(options: Options, ready: impl FnOnce(&str, Stopper)) -> anyhow::Result<()> {
+    let loopback = matches!(
+        options.host.as_str(),
+        "127.0.0.1" | "localhost" | "::1" | "[::1]"
+    );
+    if !loopback && !options.expose {
+        return Err(anyhow!(
+            "--host {} serves the lab beyond this machine: anyone who reaches the address could \
+             drive the simulation; pass --expose to do so (every request then needs the secret \
+             printed with the URL)",
+            options.host
+        ));
+    }
     let address = format!("{}:{}", options.host, options.port);
     let server = Arc::new(
         tiny_http::Server::http(&address)
             .map_err(|e| anyhow!("cannot listen on {address}: {e}"))?,
     );
-    let url = match server.server_addr() {
-        tiny_http::ListenAddr::IP(a) => format!("http://{a}/"),
+    let port = match server.server_addr() {
+        tiny_http::ListenAddr::IP(a) => a.port(),
         #[allow(unreachable_patterns)]
-        _ => format!("http://{address}/"),
+        _ => options.port,
+    };
+    let guard = Guard::new(port, options.expose)?;
+    let url = if options.expose {
+        format!("http://{}:{port}/?secret={}", options.host, guard.secret())
+    } else {
+        format!("http://127.0.0.1:{port}/")
     };
     let published = Arc::new(Mutex::new(Published::default()));
     let (jobs, inbox) = mpsc::channel::<(Job, Reply)>();
@@ -99,12 +213,14 @@ pub fn serve(options: Options, ready: impl FnOnce(&str, Stopper)) -> anyhow::Res
         Stopper {
             server: server.clone(),
             jobs: jobs.clone(),
+            guard: guard.clone(),
         },
     );
     for request in server.incoming_requests() {
         let jobs = jobs.clone();
         let published = published.clone();
-        std::thread::spawn(move || handle(request, jobs, published));
+        let guard = guard.clone();
+        std::thread::spawn(move || handle(request, jobs, published, &guard));
     }
     Ok(())
 }
@@ -193,9 +309,14 @@ fn handle(
     mut request: tiny_http::Request,
     jobs: mpsc::Sender<(Job, Reply)>,
     p: Arc<Mutex<Published>>,
+    guard: &Guard,
 ) {
     let method = request.method().clone();
     let url = request.url().split('?').next().unwrap_or("").to_string();
+    let command = method == tiny_http::Method::Post;
+    if let Some((status, why)) = guard.refuse(&request, command) {
+        return respond(request, status, "application/json", error_json(&why));
+    }
     let ask = |job: Job| -> Result<String, String> {
         let (reply, answer) = mpsc::channel();
         jobs.send((job, reply))
@@ -206,7 +327,10 @@ fn handle(
     };
     use tiny_http::Method::{Get, Post};
     match (method, url.as_str()) {
-        (Get, "/") => respond(request, 200, "text/html; charset=utf-8", PAGE.into()),
+        (Get, "/") => {
+            let page = PAGE.replace("{{secret}}", guard.secret());
+            respond(request, 200, "text/html; charset=utf-8", page)
+        }
         (Get, "/app.js") => respond(
             request,
             200,
