@@ -60,10 +60,11 @@ ensure_tools() {
         echo "$want" > "$TOOLS/.pinned"
     fi
     export PATH="$TOOLS/bin:$PATH"
-    # win64 and darwin64: the Rust targets; mingw-w64's dlltool (zig links win64, rustc's import
-    # libraries need it); LLVM's lipo joins darwin64's x86_64 and arm64 libraries.
+    # aarch64-linux, win64, darwin64 and aarch64-darwin: the Rust targets; mingw-w64's dlltool
+    # (zig links win64, rustc's import libraries need it); LLVM's lipo joins darwin64's x86_64
+    # and arm64 libraries into one universal file.
     local target
-    for target in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+    for target in aarch64-unknown-linux-gnu x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
         if ! rustup target list --installed 2>/dev/null | grep -qx "$target"; then
             echo "setup: rustup target add $target" >&2
             rustup target add "$target" >&2
@@ -78,6 +79,18 @@ apt_install() {
     local command=$1
     shift
     command -v "$command" >/dev/null 2>&1 && return
+    apt_packages "$@"
+}
+
+# apt_install_for FILE PACKAGE...: installs the packages (as root) unless FILE exists.
+apt_install_for() {
+    local file=$1
+    shift
+    [ -e "$file" ] && return
+    apt_packages "$@"
+}
+
+apt_packages() {
     if [ "$(id -u)" -eq 0 ]; then
         echo "setup: installing $*" >&2
         apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null
@@ -103,9 +116,12 @@ ensure_rust_checks() {
     fi
 }
 
-# The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it; the browser
-# tests of heli lab drive Debian's chromium (Playwright, from tests/requirements.txt).
+# The tests of the win64 binaries: mingw-w64's gcc builds a loader, Wine runs it; of the
+# aarch64-linux binaries: zig builds a loader, qemu-user runs it with Debian's arm64 glibc; the
+# browser tests of heli lab drive Debian's chromium (Playwright, from tests/requirements.txt).
 ensure_test_tools() {
+    apt_install qemu-aarch64 qemu-user
+    apt_install_for /usr/aarch64-linux-gnu/lib/ld-linux-aarch64.so.1 libc6-arm64-cross
     apt_install x86_64-w64-mingw32-gcc gcc-mingw-w64-x86-64
     apt_install wine wine64
     apt_install chromium chromium

@@ -1,5 +1,5 @@
 //! Packing FMUs made with `fmi2-export`: build their crates with cargo (cross-built for every
-//! platform with cargo-zigbuild, darwin's joined by llvm-lipo), then zip each crate's
+//! platform with cargo-zigbuild), then zip each crate's
 //! modelDescription.xml, documentation and shared libraries into `<out>/<modelIdentifier>.fmu`.
 //! The repository's own FMUs are [`REPOSITORY_FMUS`]; the harness, which imports any FMU,
 //! knows none of this.
@@ -73,10 +73,42 @@ fn run(cmd: &mut Command) -> anyhow::Result<()> {
 pub enum Platforms {
     /// linux64 only, with this machine's toolchain and glibc.
     Host,
-    /// linux64 against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later),
-    /// win64 and darwin64 (x86_64 and arm64 in one file), all cross-built with zig through
-    /// cargo-zigbuild.
+    /// The folders of FMI 2.0.4 (section 2.3): linux64, win64 and darwin64 for x86-64 (darwin64
+    /// universal, see [`DARWIN_TARGETS`]), and by their FMI 3.0 platform tuples aarch64-linux
+    /// and aarch64-darwin; the Linux binaries
+    /// against glibc 2.17 (the manylinux2014 floor: RHEL 7, Ubuntu 16.04 and later); all
+    /// cross-built with zig through cargo-zigbuild.
     All,
+}
+
+/// What each platform folder is, for the FMU's documentation.
+pub fn platform_text(folder: &str) -> &'static str {
+    match folder {
+        "linux64" => "Linux on x86-64, glibc 2.17 and later",
+        "aarch64-linux" => "Linux on 64-bit ARM (Raspberry Pi OS 64-bit, ARM servers, Docker on Apple silicon), glibc 2.17 and later",
+        "win64" => "Windows 10 and later on x86-64",
+        "darwin64" => "macOS 10.12 and later on Intel, and 11 and later on Apple silicon (one universal file, for the importers that look here on any Mac)",
+        "aarch64-darwin" => "macOS 11 and later on Apple silicon",
+        _ => "",
+    }
+}
+
+/// Replaces `{{platforms}}` in the staged FMU's documentation/index.html with the list of the
+/// platform folders it carries.
+fn name_platforms(staging: &Path, platforms: &[&str]) -> anyhow::Result<()> {
+    let page = staging.join("documentation").join("index.html");
+    let Ok(text) = fs::read_to_string(&page) else {
+        return Ok(());
+    };
+    let list: Vec<String> = platforms
+        .iter()
+        .map(|p| format!("<li><code>binaries/{p}</code>: {}</li>", platform_text(p)))
+        .collect();
+    let text = text.replace(
+        "{{platforms}}",
+        &format!("<ul>\n{}\n</ul>", list.join("\n")),
+    );
+    fs::write(&page, text).map_err(|e| anyhow!("cannot write {}: {e}", page.display()))
 }
 
 /// The Rust target that cargo-zigbuild links against glibc 2.17.
@@ -85,7 +117,14 @@ pub const GLIBC_217_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The Rust target of the win64 binaries (linked by zig; mingw-w64's dlltool is needed).
 pub const WIN64_TARGET: &str = "x86_64-pc-windows-gnu";
 
-/// The Rust targets of darwin64's universal binary (FMI 2 tools on Apple silicon look there too).
+/// The Rust target of aarch64-linux, linked against glibc 2.17 as linux64's.
+pub const AARCH64_LINUX_TARGET: &str = "aarch64-unknown-linux-gnu.2.17";
+
+/// The Rust targets of macOS: Apple silicon's library goes to aarch64-darwin, the folder FMI
+/// 2.0.4 names for it (linked by LLVM's ld64, which signs the arm64 code ad hoc, as Apple
+/// silicon requires), and darwin64 holds one universal file of both, because importers of
+/// FMI 2.0 such as fmpy load binaries/darwin64 on any Mac (an importer that follows the
+/// standard takes the file's x86_64 part there).
 pub const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
 
 const HOW_TO_INSTALL: &str = "scripts/setup.sh (ensure_tools) installs what the cross builds \
@@ -145,6 +184,10 @@ pub fn build_and_pack(
             let files = fmus.iter().map(|f| dir.join(so(f.library))).collect();
             binaries.push(("linux64", "so", files));
 
+            let dir = zigbuild(AARCH64_LINUX_TARGET, &|_| {})?;
+            let files = fmus.iter().map(|f| dir.join(so(f.library))).collect();
+            binaries.push(("aarch64-linux", "so", files));
+
             let dll = |name: &str| format!("{name}.dll");
             let dir = zigbuild(WIN64_TARGET, &|_| {})?;
             let files = fmus.iter().map(|f| dir.join(dll(f.library))).collect();
@@ -180,6 +223,11 @@ pub fn build_and_pack(
                 files.push(file);
             }
             binaries.push(("darwin64", "dylib", files));
+            let arm64 = fmus
+                .iter()
+                .map(|f| slices[1].join(dylib(f.library)))
+                .collect();
+            binaries.push(("aarch64-darwin", "dylib", arm64));
         }
     }
     fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
@@ -188,6 +236,8 @@ pub fn build_and_pack(
         let staging = out.join(format!(".{}", f.model_identifier));
         let _ = fs::remove_dir_all(&staging);
         run(Command::new(release.join(f.describe)).arg(&staging))?;
+        let platforms: Vec<&str> = binaries.iter().map(|(p, _, _)| *p).collect();
+        name_platforms(&staging, &platforms)?;
         for (platform, extension, files) in &binaries {
             let bin = staging.join("binaries").join(platform);
             fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
@@ -248,25 +298,6 @@ fn zig_lib_dir() -> anyhow::Result<PathBuf> {
     ))
 }
 
-/// An LLVM tool: on PATH, or Debian's `/usr/lib/llvm-<version>/bin`.
-pub fn llvm_tool(name: &str) -> anyhow::Result<PathBuf> {
-    if Command::new(name).arg("--version").output().is_ok() {
-        return Ok(PathBuf::from(name));
-    }
-    let mut found: Vec<PathBuf> = fs::read_dir("/usr/lib")
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
-        .map(|e| e.path().join("bin").join(name))
-        .filter(|p| p.is_file())
-        .collect();
-    found.sort();
-    found
-        .pop()
-        .ok_or_else(|| anyhow!("cannot find {name}\n{HOW_TO_INSTALL}"))
-}
-
 /// How an FMU's entry is packed: its binaries stored, the rest deflated. An importer extracts
 /// one platform's library at every start; stored, that is a copy instead of inflating it
 /// (2 ms of the 13 ms of `heli run`'s Task 9.2 per FMU here), for 1.9 MB more per FMU of our
@@ -314,4 +345,23 @@ fn collect(root: &Path, dir: &Path, out: &mut Vec<(String, PathBuf)>) -> anyhow:
         }
     }
     Ok(())
+}
+
+/// An LLVM tool: on PATH, or Debian's `/usr/lib/llvm-<version>/bin`.
+pub fn llvm_tool(name: &str) -> anyhow::Result<PathBuf> {
+    if Command::new(name).arg("--version").output().is_ok() {
+        return Ok(PathBuf::from(name));
+    }
+    let mut found: Vec<PathBuf> = fs::read_dir("/usr/lib")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .map(|e| e.path().join("bin").join(name))
+        .filter(|p| p.is_file())
+        .collect();
+    found.sort();
+    found
+        .pop()
+        .ok_or_else(|| anyhow!("cannot find {name}\n{HOW_TO_INSTALL}"))
 }
