@@ -16,6 +16,7 @@ pub mod check;
 pub mod described;
 pub mod fmu;
 pub mod fmu_log;
+pub mod input;
 pub mod master;
 pub mod number;
 pub mod plan;

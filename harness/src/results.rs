@@ -183,6 +183,7 @@ impl Table {
 
 /// Reads a result CSV whose first column is time.
 pub fn read_csv(path: &Path) -> anyhow::Result<Table> {
+    crate::input::check(path, crate::input::MAX_TABLE)?;
     let p = path.display();
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)

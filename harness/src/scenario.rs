@@ -215,8 +215,7 @@ fn iteration_tolerance() -> f64 {
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> anyhow::Result<Scenario> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow!("{}: cannot read: {e}", path.display()))?;
+        let text = crate::input::read_text(path, crate::input::MAX_TEXT)?;
         let mut s: Scenario =
             toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         s.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -225,6 +224,12 @@ impl Scenario {
     }
 
     fn check(&self) -> anyhow::Result<()> {
+        let mut seen = std::collections::HashSet::new();
+        if let Some(twice) = self.record.iter().find(|r| !seen.insert(r.as_str())) {
+            return Err(anyhow!(
+                "record names \"{twice}\" twice: each variable is recorded once"
+            ));
+        }
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(anyhow!("step = {} must be a finite number > 0", self.step));
         }

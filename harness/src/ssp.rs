@@ -407,8 +407,7 @@ pub fn export(
         ],
         true,
     );
-    let text = std::fs::read_to_string(scenario_file)
-        .map_err(|e| anyhow!("{}: {e}", scenario_file.display()))?;
+    let text = crate::input::read_text(scenario_file, crate::input::MAX_TEXT)?;
     start(&mut w, "ssd:Annotations", &[], false);
     start(&mut w, "ssc:Annotation", &[("type", ANNOTATION)], false);
     start(
@@ -506,8 +505,8 @@ fn local(name: &[u8]) -> String {
 pub fn load(path: &Path) -> anyhow::Result<Loaded> {
     let extracted = archive::extract(path, &mut Budget::default())?;
     let ssd_path = extracted.path().join("SystemStructure.ssd");
-    let text = std::fs::read_to_string(&ssd_path)
-        .map_err(|e| anyhow!("{}: no SystemStructure.ssd: {e}", path.display()))?;
+    let text = crate::input::read_text(&ssd_path, crate::input::MAX_TEXT)
+        .map_err(|e| anyhow!("{}: no readable SystemStructure.ssd: {e}", path.display()))?;
     let mut r = quick_xml::Reader::from_str(&text);
     r.config_mut().trim_text(true);
     let (mut components, mut connections, mut parameters) = (Vec::new(), Vec::new(), Vec::new());

@@ -1348,3 +1348,55 @@ fn random_draws_depend_on_the_seed_and_the_run_only() {
     let mean = a.values.iter().map(|r| r[0]).sum::<f64>() / 100.0;
     assert!((mean - 1.0).abs() < 0.1, "{mean}");
 }
+
+#[test]
+fn a_device_as_scenario_sweep_result_or_table_is_refused_before_it_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let zero = dir.path().join("zero.csv");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let not_a_file = |e: String| assert!(e.contains("not a regular file"), "{e}");
+    not_a_file(Scenario::load(&zero).unwrap_err().to_string());
+    not_a_file(
+        harness::sweep::SweepFile::load(&zero)
+            .unwrap_err()
+            .to_string(),
+    );
+    not_a_file(harness::results::read_csv(&zero).unwrap_err().to_string());
+    let body = format!(
+        "{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n[[input]]\nto = \"a.u\"\n\
+         signal = {{ kind = \"table\", path = \"zero.csv\", column = \"u\" }}\n"
+    );
+    not_a_file(
+        scenario(dir.path(), &body)
+            .and_then(|s| {
+                System::build(&s, false)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            })
+            .unwrap_err(),
+    );
+}
+
+#[test]
+fn a_variable_recorded_twice_and_a_sweep_of_too_many_runs_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let twice = format!(
+        "{HEAD}record = [\"a.y\", \"a.x\", \"a.y\"]\n[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"
+    );
+    let e = scenario(dir.path(), &twice).unwrap_err();
+    assert!(e.contains("record names \"a.y\" twice"), "{e}");
+    scenario(dir.path(), SWEEP_SCENARIO).unwrap();
+    std::fs::write(
+        dir.path().join("w.toml"),
+        "scenario = \"s.toml\"\nsamples = 10000000\n[[vary]]\nparameter = \"a.k\"\nuniform = { low = 1.0, high = 2.0 }\n",
+    )
+    .unwrap();
+    let file = harness::sweep::SweepFile::load(&dir.path().join("w.toml")).unwrap();
+    let e = harness::sweep::runs_of(&file, |_| Ok(2.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("10000000 runs, more than the 1000000 a sweep may have"),
+        "{e}"
+    );
+}

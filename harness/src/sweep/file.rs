@@ -101,8 +101,7 @@ impl SweepFile {
     }
 
     pub fn load(path: &Path) -> anyhow::Result<SweepFile> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow!("{}: cannot read: {e}", path.display()))?;
+        let text = crate::input::read_text(path, crate::input::MAX_TEXT)?;
         let mut s: SweepFile =
             toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         s.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();

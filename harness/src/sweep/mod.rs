@@ -15,14 +15,15 @@
 //! parameter = "controller.K_phi"
 //! values = [10.0, 12.0]                 # or grid = { from = 10.0, to = 14.0, count = 5 }
 //! ```
-//! Lists and grids make a Cartesian product; each of its points runs `samples` times.
+//! Lists and grids make a Cartesian product; each of its points runs `samples` times; a sweep
+//! has at most [`runs::MAX_RUNS`] (10^6) runs.
 
 mod draw;
 mod file;
 mod outcome;
 mod plots;
 mod pool;
-mod runs;
+pub mod runs;
 mod table;
 
 pub use file::{Grid, Normal, Range, SweepFile, Vary};

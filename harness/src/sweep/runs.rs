@@ -7,6 +7,9 @@ use super::file::{Kind, SweepFile};
 use crate::described::Described;
 use crate::scenario::{Scenario, Value};
 
+/// The most runs a sweep may have: its plan is made in memory (about 100 bytes a run).
+pub const MAX_RUNS: usize = 1_000_000;
+
 /// The parameter values of every run: one row per run, one value per `[[vary]]` entry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Runs {
@@ -35,8 +38,15 @@ pub fn runs_of(
     let points: usize = listed.iter().map(|v| v.len()).product();
     let total = points
         .checked_mul(sweep.samples)
-        .filter(|n| *n <= 10_000_000)
-        .ok_or_else(|| anyhow!("the sweep has more than 10^7 runs"))?;
+        .filter(|n| *n <= MAX_RUNS)
+        .ok_or_else(|| {
+            anyhow!(
+                "the sweep has {points} grid points x {} samples = {} runs, more than the \
+                 {MAX_RUNS} a sweep may have",
+                sweep.samples,
+                points as u128 * sweep.samples as u128
+            )
+        })?;
     let mut runs = Vec::with_capacity(total);
     for run in 0..total {
         let (mut point, mut row) = (run / sweep.samples, Vec::new());

@@ -145,6 +145,9 @@ impl std::fmt::Display for Column<'_> {
     }
 }
 
+/// The largest table file a signal reads.
+pub const MAX_TABLE_FILE: u64 = 1 << 30;
+
 /// Reads columns `time` and `value` of a CSV file with a header row; `true`/`false` are 1/0.
 /// The error names the file, the line and the column.
 pub fn read_table(
@@ -153,6 +156,21 @@ pub fn read_table(
     value: Column,
 ) -> Result<(Vec<f64>, Vec<f64>), String> {
     let where_ = file.display();
+    // A regular file of a bounded size: a device or a pipe would be read forever.
+    match std::fs::metadata(file) {
+        Ok(m) if !m.is_file() => {
+            return Err(format!(
+                "{where_}: not a regular file (a folder, a device or a pipe)"
+            ))
+        }
+        Ok(m) if m.len() > MAX_TABLE_FILE => {
+            return Err(format!(
+                "{where_}: {} bytes, more than the {MAX_TABLE_FILE} a signal table may have",
+                m.len()
+            ))
+        }
+        _ => {}
+    }
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(file)
