@@ -18,6 +18,7 @@ pub mod fmu;
 pub mod fmu_log;
 pub mod input;
 pub mod master;
+pub mod names;
 pub mod number;
 pub mod plan;
 pub mod plot;

@@ -105,12 +105,18 @@ pub fn full_name(members: &[Named], v: &VarRef) -> String {
     format!("{}.{}", members[v.member].name, v.var.name)
 }
 
+/// "Did you mean" for a variable `name` that `md` does not have.
+fn variable_hint(md: &ModelDescription, name: &str) -> String {
+    crate::names::did_you_mean(name, md.model_variables.iter().map(|v| v.name.as_str()))
+}
+
 /// The variable that "instance.variable" names.
 pub fn lookup(members: &[Named], full: &str) -> anyhow::Result<VarRef> {
     let (inst, var) = split_name(full)?;
     let m = members.iter().position(|m| m.name == inst).ok_or_else(|| {
         anyhow!(
-            "\"{full}\": there is no instance \"{inst}\" (the instances are {})",
+            "\"{full}\": there is no instance \"{inst}\"{} (the instances are {})",
+            crate::names::did_you_mean(inst, members.iter().map(|m| m.name)),
             members
                 .iter()
                 .map(|m| m.name)
@@ -119,9 +125,13 @@ pub fn lookup(members: &[Named], full: &str) -> anyhow::Result<VarRef> {
         )
     })?;
     let md = members[m].md;
-    let v = md
-        .variable(var)
-        .ok_or_else(|| anyhow!("\"{full}\": {} has no variable \"{var}\"", md.model_name))?;
+    let v = md.variable(var).ok_or_else(|| {
+        anyhow!(
+            "\"{full}\": {} has no variable \"{var}\"{}",
+            md.model_name,
+            variable_hint(md, var)
+        )
+    })?;
     Ok(VarRef {
         member: m,
         var: v.clone(),
@@ -207,9 +217,10 @@ pub fn check_parameters(s: &Scenario, members: &[Named]) -> anyhow::Result<()> {
         for name in spec.parameters.keys() {
             let v = m.md.variable(name).ok_or_else(|| {
                 anyhow!(
-                    "[[fmu]] \"{}\": {} has no variable \"{name}\"",
+                    "[[fmu]] \"{}\": {} has no variable \"{name}\"{}",
                     spec.name,
-                    m.md.model_name
+                    m.md.model_name,
+                    variable_hint(m.md, name)
                 )
             })?;
             validate_start_value(&spec.name, name, v)?;

@@ -240,6 +240,14 @@ impl Scenario {
                 self.start
             ));
         }
+        if self.step > self.stop - self.start {
+            return Err(anyhow!(
+                "step = {} is longer than the run, stop - start = {}: make the step shorter \
+                 (a span that is no multiple of the step ends with one shorter step)",
+                self.step,
+                self.stop - self.start
+            ));
+        }
         let ratio = self.output_interval.unwrap_or(self.step) / self.step;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 0.5 {
             return Err(anyhow!(

@@ -430,6 +430,9 @@ pub fn export(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    // As `heli run --out`: the package's folder is made if it is missing.
+    std::fs::create_dir_all(folder)
+        .map_err(|e| anyhow!("cannot create {}: {e}", folder.display()))?;
     let mut temp = tempfile::Builder::new();
     #[cfg(unix)]
     temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask

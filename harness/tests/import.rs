@@ -1400,3 +1400,73 @@ fn a_variable_recorded_twice_and_a_sweep_of_too_many_runs_are_refused_before_any
         "{e}"
     );
 }
+
+#[test]
+fn a_misspelled_name_is_answered_with_the_name_meant_and_a_step_longer_than_the_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let body =
+        format!("{HEAD}[[fmu]]\nname = \"gain\"\npath = \"GAIN\"\nparameters = {{ K = 2.0 }}\n");
+    let e = scenario(dir.path(), &body)
+        .and_then(|s| {
+            System::build(&s, false)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        })
+        .unwrap_err();
+    assert!(
+        e.contains("has no variable \"K\" (did you mean \"k\"?)"),
+        "{e}"
+    );
+    let body = format!("{HEAD}record = [\"gian.y\"]\n[[fmu]]\nname = \"gain\"\npath = \"GAIN\"\n");
+    let e = scenario(dir.path(), &body)
+        .and_then(|s| {
+            System::build(&s, false)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        })
+        .unwrap_err();
+    assert!(
+        e.contains("no instance \"gian\" (did you mean \"gain\"?)"),
+        "{e}"
+    );
+    // A relative variation of a misspelled parameter is named as such, not as one without a
+    // start value.
+    scenario(dir.path(), SWEEP_SCENARIO).unwrap();
+    std::fs::write(
+        dir.path().join("w.toml"),
+        "scenario = \"s.toml\"\n[[vary]]\nparameter = \"a.K\"\nrelative = true\nvalues = [1.0]\n",
+    )
+    .unwrap();
+    let e = harness::sweep::SweepFile::load(&dir.path().join("w.toml"))
+        .and_then(|f| harness::sweep::Sweep::load(&f, 1))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("has no variable \"K\" (did you mean \"k\"?)"),
+        "{e}"
+    );
+    let e = scenario(
+        dir.path(),
+        "stop = 10.0\nstep = 20.0\n[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n",
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("step = 20 is longer than the run, stop - start = 10"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_ssp_package_goes_into_a_folder_that_is_made_if_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(
+        dir.path(),
+        &format!("{HEAD}[[fmu]]\nname = \"a\"\npath = \"GAIN\"\n"),
+    )
+    .unwrap();
+    let system = harness::described::Described::read(&s).unwrap();
+    let to = dir.path().join("new").join("folder").join("s.ssp");
+    harness::ssp::export(&system, &dir.path().join("s.toml"), &signal_fmu(), &to).unwrap();
+    assert!(to.is_file());
+}

@@ -90,15 +90,27 @@ pub fn runs_for(sweep: &SweepFile, base: &Scenario) -> anyhow::Result<Runs> {
     runs_of(sweep, |name| {
         let (instance, parameter) =
             crate::scenario::split_name(name).map_err(|e| anyhow!("[[vary]] {e}"))?;
-        let md = described
-            .description(instance)
-            .ok_or_else(|| anyhow!("[[vary]] \"{name}\": there is no instance \"{instance}\""))?;
+        let md = described.description(instance).ok_or_else(|| {
+            let names = described.members.iter().map(|m| m.name.as_str());
+            anyhow!(
+                "[[vary]] \"{name}\": there is no instance \"{instance}\"{}",
+                crate::names::did_you_mean(instance, names)
+            )
+        })?;
         let spec = base.fmus.iter().find(|f| f.name == instance);
         if let Some(Value::Float(x)) = spec.and_then(|f| f.parameters.get(parameter)) {
             return Ok(*x);
         }
-        md.variable(parameter)
-            .and_then(|v| v.start.as_deref())
+        let v = md.variable(parameter).ok_or_else(|| {
+            let names = md.model_variables.iter().map(|v| v.name.as_str());
+            anyhow!(
+                "[[vary]] \"{name}\": {} has no variable \"{parameter}\"{}",
+                md.model_name,
+                crate::names::did_you_mean(parameter, names)
+            )
+        })?;
+        v.start
+            .as_deref()
             .and_then(|s| s.parse::<f64>().ok())
             .ok_or_else(|| {
                 anyhow!(
