@@ -1,8 +1,8 @@
 //! "Did you mean": the closest of the names a message could have meant.
 
 /// The candidate closest to `name`, if one is close enough to be a slip of the keyboard (at
-/// most a third of its characters edited or swapped, and at most three; a name shorter than three only
-/// by case) or differs only in case.
+/// most a third of its characters edited or swapped, and at most three; a name shorter than
+/// three only by case) or differs only in case.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).min(3);
     candidates
