@@ -133,3 +133,32 @@ def test_a_dask_sweep_on_two_worker_processes_equals_heli_sweep_byte_for_byte(ta
     assert len(builds) == 2 and len(set(pids.values())) == 2, builds
     for worker, sweeps in builds.items():
         assert list(sweeps.values()) == [1], (worker, sweeps)
+
+
+def test_the_error_is_heli_heli_error_the_result_s_repr_is_short_and_the_summary_has_one_shape(plant_fmu,
+                                                                                             controller_fmu):
+    assert heli.HeliError.__module__ == 'heli' and heli.HeliError.__qualname__ == 'HeliError'
+    with pytest.raises(heli.HeliError) as e:
+        heli.run(BASE, {'nope.x': 1.0})
+    assert type(e.value).__module__ + '.' + type(e.value).__name__ == 'heli.HeliError'
+    r = heli.run(BASE)
+    text = repr(r)
+    assert text.startswith('<heli.Result complete: 1001 rows, t = 0 to 10, 9 columns (plant.phi_H,') and len(text) < 200, text
+    # Every figure of the summary is a dict with names, flags as the axes and limits are.
+    s = r.summary
+    assert all(isinstance(x, dict) for k in ('axes', 'limits', 'flags') for x in s[k]), s
+    assert s['flags'][0]['signal'] == 'plant.overcurrent' and s['flags'][0]['time_true'] >= 0.0
+
+
+def test_every_python_snippet_of_the_readme_runs_verbatim(tmp_path, plant_fmu, controller_fmu):
+    import re
+    import sys
+    readme = (ROOT / 'README.md').read_text()
+    snippets = re.findall(r'```python\n(.*?)```', readme, re.S)
+    assert len(snippets) >= 2, snippets
+    for code in snippets:
+        # The Dask snippet's cluster must start in a script's main module.
+        script = tmp_path / 'snippet.py'
+        script.write_text('if __name__ == "__main__":\n' + ''.join('    ' + line + '\n' for line in code.splitlines()))
+        r = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, (code, r.stderr[-3000:])

@@ -36,7 +36,25 @@ pub struct LimitFigures {
 pub struct Summary {
     pub axes: Vec<AxisFigures>,
     pub limits: Vec<LimitFigures>,
+    /// Each flag and how long it is true \[s\]; in JSON, objects as the axes and limits are.
+    #[serde(serialize_with = "flags_as_objects")]
     pub flags: Vec<(String, f64)>,
+}
+
+/// The flags as `{"signal": ..., "time_true": ...}`, one shape with the other figures.
+fn flags_as_objects<S: serde::Serializer>(
+    flags: &[(String, f64)],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Flag<'a> {
+        signal: &'a str,
+        time_true: f64,
+    }
+    serializer.collect_seq(flags.iter().map(|(signal, t)| Flag {
+        signal,
+        time_true: *t,
+    }))
 }
 
 fn col(run: &Run, name: &str) -> anyhow::Result<Vec<f64>> {

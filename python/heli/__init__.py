@@ -24,7 +24,7 @@ from ._native import HeliError
 __all__ = ["HeliError", "Result", "Sweep", "run", "sweep"]
 
 
-@dataclass
+@dataclass(repr=False)
 class Result:
     """A run's recording: `time` and one array per recorded variable ("instance.variable"),
     how it ended ("complete", "terminated", "discarded", "failed") and its summary (the
@@ -46,6 +46,12 @@ class Result:
     def frame(self) -> pd.DataFrame:
         """The recording as a DataFrame with the CSV's columns: time, then each variable."""
         return pd.DataFrame({"time": self.time, **{c: self.values[c] for c in self.columns}})
+
+    def __repr__(self) -> str:
+        span = f"t = {self.time[0]:g} to {self.time[-1]:g}" if len(self.time) else "no rows"
+        shown = ", ".join(self.columns[:4]) + (", ..." if len(self.columns) > 4 else "")
+        summary = "" if self.summary is None else f", summary of {len(self.summary['axes'])} axes"
+        return f"<heli.Result {self.end}: {len(self.time)} rows, {span}, {len(self.columns)} columns ({shown}){summary}>"
 
 
 def run(scenario: str | os.PathLike, parameters: dict | None = None) -> Result:

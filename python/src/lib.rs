@@ -14,8 +14,9 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+// Named by the package users import it from, so that tracebacks show heli.HeliError.
 create_exception!(
-    _native,
+    heli,
     HeliError,
     PyException,
     "What heli reports as an error."
