@@ -68,6 +68,7 @@ impl<const N: usize> Pair<N> for DormandPrince54 {
     type Dense = Dense<N>;
     const ORDER: i32 = 5;
 
+    /// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
     #[inline(always)]
     fn attempt(
         f: &mut impl Rhs<N>,
@@ -78,7 +79,56 @@ impl<const N: usize> Pair<N> for DormandPrince54 {
         rtol: f64,
         atol: &[f64; N],
     ) -> Attempt<N, Parts<N>> {
-        step(f, t, x, k1, h, rtol, atol)
+        let k2 = f.eval(t + C[1] * h, &stage(x, [(h * A21, k1)]));
+        let k3 = f.eval(t + C[2] * h, &stage(x, [(h * A31, k1), (h * A32, &k2)]));
+        let k4 = f.eval(
+            t + C[3] * h,
+            &stage(x, [(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
+        );
+        let k5 = f.eval(
+            t + C[4] * h,
+            &stage(
+                x,
+                [
+                    (h * A51, k1),
+                    (h * A52, &k2),
+                    (h * A53, &k3),
+                    (h * A54, &k4),
+                ],
+            ),
+        );
+        let k6 = f.eval(
+            t + h,
+            &stage(
+                x,
+                [
+                    (h * A61, k1),
+                    (h * A62, &k2),
+                    (h * A63, &k3),
+                    (h * A64, &k4),
+                    (h * A65, &k5),
+                ],
+            ),
+        );
+        // The solution sums its increments before adding them to x: one rounding of x per step.
+        let x1: [f64; N] = std::array::from_fn(|i| {
+            x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
+        });
+        let k7 = f.eval(t + h, &x1);
+        let error_squared = weighted_mean_square(x, &x1, rtol, atol, |i| {
+            h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+        });
+        Attempt {
+            x1,
+            last: k7,
+            error_squared,
+            parts: Parts {
+                t,
+                h,
+                x0: *x,
+                k: [*k1, k3, k4, k5, k6],
+            },
+        }
     }
 
     fn dense(s: &Attempt<N, Parts<N>>) -> Dense<N> {
@@ -115,68 +165,5 @@ impl<const N: usize> Dense<N> {
 impl<const N: usize> Continuous<N> for Dense<N> {
     fn at(&self, time: f64) -> [f64; N] {
         Dense::at(self, time)
-    }
-}
-
-/// One Dormand-Prince step. `k1 = f(t, x)`; the error is weighted with `atol + rtol*|x|`.
-#[inline(always)]
-pub fn step<const N: usize>(
-    f: &mut impl Rhs<N>,
-    t: f64,
-    x: &[f64; N],
-    k1: &[f64; N],
-    h: f64,
-    rtol: f64,
-    atol: &[f64; N],
-) -> Attempt<N, Parts<N>> {
-    let k2 = f.eval(t + C[1] * h, &stage(x, [(h * A21, k1)]));
-    let k3 = f.eval(t + C[2] * h, &stage(x, [(h * A31, k1), (h * A32, &k2)]));
-    let k4 = f.eval(
-        t + C[3] * h,
-        &stage(x, [(h * A41, k1), (h * A42, &k2), (h * A43, &k3)]),
-    );
-    let k5 = f.eval(
-        t + C[4] * h,
-        &stage(
-            x,
-            [
-                (h * A51, k1),
-                (h * A52, &k2),
-                (h * A53, &k3),
-                (h * A54, &k4),
-            ],
-        ),
-    );
-    let k6 = f.eval(
-        t + h,
-        &stage(
-            x,
-            [
-                (h * A61, k1),
-                (h * A62, &k2),
-                (h * A63, &k3),
-                (h * A64, &k4),
-                (h * A65, &k5),
-            ],
-        ),
-    );
-    // The solution sums its increments before adding them to x: one rounding of x per step.
-    let x1: [f64; N] = std::array::from_fn(|i| {
-        x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-    });
-    let k7 = f.eval(t + h, &x1);
-    let error_squared = weighted_mean_square(x, &x1, rtol, atol, |i| {
-        h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
-    });
-    Attempt {
-        x1,
-        last: k7,
-        error_squared,
-        parts: Parts {
-            t,
-            h,
-            x0: *x,
-            k: [*k1, k3, k4, k5, k6],
-        },
     }
 }

@@ -21,6 +21,10 @@ impl<const N: usize> Pair<N> for RungeKutta43 {
     type Dense = Hermite<N>;
     const ORDER: i32 = 4;
 
+    /// One step of the classical fourth-order method (c = 0, 1/2, 1/2, 1; b = 1/6, 1/3, 1/3, 1/6)
+    /// from `x` with `k1 = f(t, x)`, with the third-order solution b^ = (1/6, 1/3, 1/3, 0, 1/6)
+    /// embedded through k5 = f(t + h, x1), first same as last: the error estimate is
+    /// h (k4 - k5) / 6, of order h^4, weighted with `atol + rtol*|x|`.
     #[inline(always)]
     fn attempt(
         f: &mut impl Rhs<N>,
@@ -31,7 +35,26 @@ impl<const N: usize> Pair<N> for RungeKutta43 {
         rtol: f64,
         atol: &[f64; N],
     ) -> Attempt<N, Parts<N>> {
-        rk4_step(f, t, x, k1, h, rtol, atol)
+        let k2 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, k1)]));
+        let k3 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, &k2)]));
+        let k4 = f.eval(t + h, &stage(x, [(h, &k3)]));
+        let x1: [f64; N] = std::array::from_fn(|i| {
+            x[i] + h * ((k1[i] + k4[i]) * (1.0 / 6.0) + (k2[i] + k3[i]) * (1.0 / 3.0))
+        });
+        let k5 = f.eval(t + h, &x1);
+        let error_squared =
+            weighted_mean_square(x, &x1, rtol, atol, |i| h * (1.0 / 6.0) * (k4[i] - k5[i]));
+        Attempt {
+            x1,
+            last: k5,
+            error_squared,
+            parts: Parts {
+                t,
+                h,
+                x0: *x,
+                k1: *k1,
+            },
+        }
     }
 
     /// The cubic Hermite continuous extension.
@@ -44,42 +67,6 @@ impl<const N: usize> Pair<N> for RungeKutta43 {
             f0: s.parts.k1,
             f1: s.last,
         }
-    }
-}
-
-/// One step of the classical fourth-order method (c = 0, 1/2, 1/2, 1; b = 1/6, 1/3, 1/3, 1/6)
-/// from `x` with `k1 = f(t, x)`, with the third-order solution b^ = (1/6, 1/3, 1/3, 0, 1/6)
-/// embedded through k5 = f(t + h, x1), first same as last: the error estimate is
-/// h (k4 - k5) / 6, of order h^4, weighted with `atol + rtol*|x|`.
-#[inline(always)]
-pub fn rk4_step<const N: usize>(
-    f: &mut impl Rhs<N>,
-    t: f64,
-    x: &[f64; N],
-    k1: &[f64; N],
-    h: f64,
-    rtol: f64,
-    atol: &[f64; N],
-) -> Attempt<N, Parts<N>> {
-    let k2 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, k1)]));
-    let k3 = f.eval(t + 0.5 * h, &stage(x, [(0.5 * h, &k2)]));
-    let k4 = f.eval(t + h, &stage(x, [(h, &k3)]));
-    let x1: [f64; N] = std::array::from_fn(|i| {
-        x[i] + h * ((k1[i] + k4[i]) * (1.0 / 6.0) + (k2[i] + k3[i]) * (1.0 / 3.0))
-    });
-    let k5 = f.eval(t + h, &x1);
-    let error_squared =
-        weighted_mean_square(x, &x1, rtol, atol, |i| h * (1.0 / 6.0) * (k4[i] - k5[i]));
-    Attempt {
-        x1,
-        last: k5,
-        error_squared,
-        parts: Parts {
-            t,
-            h,
-            x0: *x,
-            k1: *k1,
-        },
     }
 }
 

@@ -1,7 +1,5 @@
 use super::control::{may_exceed, next_step_size};
-use super::dormand_prince::step;
 use super::pair::Pair;
-use super::runge_kutta::rk4_step;
 use super::*;
 
 /// x' = -x + sin(t) from x(0) = 1, exact: 1.5 e^-t + (sin t - cos t)/2.
@@ -19,7 +17,7 @@ fn fifth_order_convergence_and_dense_output() {
         let mut k1 = f(t, &x);
         let mut worst_dense: f64 = 0.0;
         for _ in 0..n {
-            let s = step(&mut f, t, &x, &k1, h, 1e-10, &[1e-10]);
+            let s = <DormandPrince54 as Pair<1>>::attempt(&mut f, t, &x, &k1, h, 1e-10, &[1e-10]);
             let mid = t + 0.37 * h;
             worst_dense =
                 worst_dense.max((DormandPrince54::dense(&s).at(mid)[0] - exact(mid)).abs());
@@ -52,7 +50,7 @@ fn fourth_order_convergence_third_order_estimate_and_hermite_dense_output() {
         let mut worst_dense: f64 = 0.0;
         let mut largest_estimate: f64 = 0.0;
         for _ in 0..n {
-            let s = rk4_step(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
+            let s = <RungeKutta43 as Pair<1>>::attempt(&mut f, t, &x, &k1, h, 0.0, &[1.0]);
             let (x1, k5, error) = (s.x1, s.last, s.error_squared.sqrt());
             let d = RungeKutta43::dense(&s);
             for theta in [0.0, 0.37, 1.0] {
