@@ -232,8 +232,7 @@ pub fn export(
     signal_fmu: &Path,
     to: &Path,
 ) -> anyhow::Result<()> {
-    let s = &*system.scenario;
-    let (signals, tables) = signal_components(s, system)?;
+    let (signals, tables) = signal_components(&system.scenario, system)?;
     if !signals.is_empty() && !signal_fmu.is_file() {
         return Err(anyhow!(
             "the scenario's signals become instances of {SIGNAL_FMU}.fmu, and {} is not a file \
@@ -241,6 +240,18 @@ pub fn export(
             signal_fmu.display()
         ));
     }
+    let (ssd, sources) = system_structure(system, scenario_file, &signals)?;
+    write_package(to, &ssd, &sources, &signals, &tables, signal_fmu)
+}
+
+/// SystemStructure.ssd of the system, and the FMU files its components name (by their names
+/// under resources/).
+fn system_structure(
+    system: &Described,
+    scenario_file: &Path,
+    signals: &[SignalComponent],
+) -> anyhow::Result<(Vec<u8>, BTreeMap<String, PathBuf>)> {
+    let s = &*system.scenario;
     let name = scenario_file
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
@@ -264,139 +275,14 @@ pub fn export(
     start(&mut w, "ssd:Elements", &[], false);
     let mut sources: BTreeMap<String, PathBuf> = BTreeMap::new();
     for (spec, m) in s.fmus.iter().zip(&system.members) {
-        let file = m
-            .description
-            .path
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        sources.insert(file.clone(), m.description.path.clone());
-        start(
-            &mut w,
-            "ssd:Component",
-            &[
-                ("name", &m.name),
-                ("type", "application/x-fmu-sharedlibrary"),
-                ("source", &format!("resources/{file}")),
-            ],
-            false,
-        );
-        start(&mut w, "ssd:Connectors", &[], false);
-        // Every output, but only the inputs that a connection drives: SSP needs no more, and
-        // fmpy.ssp (0.3.32) wires an unconnected input connector to the previous connection's
-        // source.
-        let connected = |name: &str| {
-            system
-                .links
-                .iter()
-                .any(|l| system.members[l.to.member].name == m.name && l.to.var.name == name)
-                || signals.iter().any(|g| g.to.0 == m.name && g.to.1 == name)
-        };
-        for v in m.description.md.model_variables.iter().filter(|v| {
-            v.causality == model_description::Causality::Output
-                || (v.causality == model_description::Causality::Input && connected(&v.name))
-        }) {
-            let kind = if v.causality == model_description::Causality::Input {
-                "input"
-            } else {
-                "output"
-            };
-            start(
-                &mut w,
-                "ssd:Connector",
-                &[("name", &v.name), ("kind", kind)],
-                false,
-            );
-            start(&mut w, type_element(v.kind), &[], true);
-            end(&mut w, "ssd:Connector");
-        }
-        end(&mut w, "ssd:Connectors");
-        if !spec.parameters.is_empty() {
-            let mut values = Vec::new();
-            for (pname, value) in &spec.parameters {
-                let v = m
-                    .description
-                    .variable(pname)
-                    .expect("checked when the system was described");
-                let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
-                values.push((pname.clone(), text, element));
-            }
-            parameter_set(&mut w, &values);
-        }
-        end(&mut w, "ssd:Component");
+        let (file, path) = fmu_component(&mut w, spec, m, system, signals)?;
+        sources.insert(file, path);
     }
-    for g in &signals {
-        start(
-            &mut w,
-            "ssd:Component",
-            &[
-                ("name", &g.name),
-                ("type", "application/x-fmu-sharedlibrary"),
-                ("source", &g.source),
-            ],
-            false,
-        );
-        start(&mut w, "ssd:Connectors", &[], false);
-        start(
-            &mut w,
-            "ssd:Connector",
-            &[("name", "y"), ("kind", "output")],
-            false,
-        );
-        start(&mut w, "ssc:Real", &[], true);
-        end(&mut w, "ssd:Connector");
-        end(&mut w, "ssd:Connectors");
-        let values: Vec<_> = g
-            .parameters
-            .iter()
-            .map(|(name, value)| {
-                let kind = match value {
-                    Given::Integer(_) => VariableType::Integer,
-                    Given::Boolean(_) => VariableType::Boolean,
-                    _ => VariableType::Real,
-                };
-                let (text, element) = parameter_value(value, kind);
-                (name.to_string(), text, element)
-            })
-            .collect();
-        parameter_set(&mut w, &values);
-        end(&mut w, "ssd:Component");
+    for g in signals {
+        signal_component(&mut w, g);
     }
     end(&mut w, "ssd:Elements");
-    if !system.links.is_empty() || !signals.is_empty() {
-        start(&mut w, "ssd:Connections", &[], false);
-        for g in &signals {
-            start(
-                &mut w,
-                "ssd:Connection",
-                &[
-                    ("startElement", &g.name),
-                    ("startConnector", "y"),
-                    ("endElement", &g.to.0),
-                    ("endConnector", &g.to.1),
-                ],
-                true,
-            );
-        }
-        for l in &system.links {
-            let (a, b) = (
-                &system.members[l.from.member].name,
-                &system.members[l.to.member].name,
-            );
-            start(
-                &mut w,
-                "ssd:Connection",
-                &[
-                    ("startElement", a),
-                    ("startConnector", &l.from.var.name),
-                    ("endElement", b),
-                    ("endConnector", &l.to.var.name),
-                ],
-                true,
-            );
-        }
-        end(&mut w, "ssd:Connections");
-    }
+    connections(&mut w, system, signals);
     end(&mut w, "ssd:System");
     start(
         &mut w,
@@ -422,7 +308,167 @@ pub fn export(
     end(&mut w, "ssc:Annotation");
     end(&mut w, "ssd:Annotations");
     end(&mut w, "ssd:SystemStructureDescription");
-    let ssd = w.into_inner();
+    Ok((w.into_inner(), sources))
+}
+
+/// The component of member `m` (its FMU file's name under resources/ and the file): its
+/// connectors and its parameter set.
+fn fmu_component(
+    w: &mut W,
+    spec: &crate::scenario::FmuSpec,
+    m: &crate::described::Member,
+    system: &Described,
+    signals: &[SignalComponent],
+) -> anyhow::Result<(String, PathBuf)> {
+    let file = m
+        .description
+        .path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    start(
+        w,
+        "ssd:Component",
+        &[
+            ("name", &m.name),
+            ("type", "application/x-fmu-sharedlibrary"),
+            ("source", &format!("resources/{file}")),
+        ],
+        false,
+    );
+    start(w, "ssd:Connectors", &[], false);
+    // Every output, but only the inputs that a connection drives: SSP needs no more, and
+    // fmpy.ssp (0.3.32) wires an unconnected input connector to the previous connection's
+    // source.
+    let connected = |name: &str| {
+        system
+            .links
+            .iter()
+            .any(|l| system.members[l.to.member].name == m.name && l.to.var.name == name)
+            || signals.iter().any(|g| g.to.0 == m.name && g.to.1 == name)
+    };
+    for v in m.description.md.model_variables.iter().filter(|v| {
+        v.causality == model_description::Causality::Output
+            || (v.causality == model_description::Causality::Input && connected(&v.name))
+    }) {
+        let kind = if v.causality == model_description::Causality::Input {
+            "input"
+        } else {
+            "output"
+        };
+        start(
+            w,
+            "ssd:Connector",
+            &[("name", &v.name), ("kind", kind)],
+            false,
+        );
+        start(w, type_element(v.kind), &[], true);
+        end(w, "ssd:Connector");
+    }
+    end(w, "ssd:Connectors");
+    if !spec.parameters.is_empty() {
+        let mut values = Vec::new();
+        for (pname, value) in &spec.parameters {
+            let v = m
+                .description
+                .variable(pname)
+                .expect("checked when the system was described");
+            let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
+            values.push((pname.clone(), text, element));
+        }
+        parameter_set(w, &values);
+    }
+    end(w, "ssd:Component");
+    Ok((file, m.description.path.clone()))
+}
+
+/// The component of signal `g`: an instance of HeliSignal.fmu with the signal's parameters.
+fn signal_component(w: &mut W, g: &SignalComponent) {
+    start(
+        w,
+        "ssd:Component",
+        &[
+            ("name", &g.name),
+            ("type", "application/x-fmu-sharedlibrary"),
+            ("source", &g.source),
+        ],
+        false,
+    );
+    start(w, "ssd:Connectors", &[], false);
+    start(
+        w,
+        "ssd:Connector",
+        &[("name", "y"), ("kind", "output")],
+        false,
+    );
+    start(w, "ssc:Real", &[], true);
+    end(w, "ssd:Connector");
+    end(w, "ssd:Connectors");
+    let values: Vec<_> = g
+        .parameters
+        .iter()
+        .map(|(name, value)| {
+            let kind = match value {
+                Given::Integer(_) => VariableType::Integer,
+                Given::Boolean(_) => VariableType::Boolean,
+                _ => VariableType::Real,
+            };
+            let (text, element) = parameter_value(value, kind);
+            (name.to_string(), text, element)
+        })
+        .collect();
+    parameter_set(w, &values);
+    end(w, "ssd:Component");
+}
+
+/// The connections: each signal to the input it drives, then the scenario's.
+fn connections(w: &mut W, system: &Described, signals: &[SignalComponent]) {
+    if system.links.is_empty() && signals.is_empty() {
+        return;
+    }
+    start(w, "ssd:Connections", &[], false);
+    for g in signals {
+        start(
+            w,
+            "ssd:Connection",
+            &[
+                ("startElement", &g.name),
+                ("startConnector", "y"),
+                ("endElement", &g.to.0),
+                ("endConnector", &g.to.1),
+            ],
+            true,
+        );
+    }
+    for l in &system.links {
+        let (a, b) = (
+            &system.members[l.from.member].name,
+            &system.members[l.to.member].name,
+        );
+        start(
+            w,
+            "ssd:Connection",
+            &[
+                ("startElement", a),
+                ("startConnector", &l.from.var.name),
+                ("endElement", b),
+                ("endConnector", &l.to.var.name),
+            ],
+            true,
+        );
+    }
+    end(w, "ssd:Connections");
+}
+
+/// Writes the package: the SSD, the FMUs, HeliSignal.fmu and its copies with tables.
+fn write_package(
+    to: &Path,
+    ssd: &[u8],
+    sources: &BTreeMap<String, PathBuf>,
+    signals: &[SignalComponent],
+    tables: &[TableCopy],
+    signal_fmu: &Path,
+) -> anyhow::Result<()> {
     // Tables of external signals go along, next to the SSD, as the scenario refers to them.
     // Written next to `to` and renamed when complete: a failed export leaves no partial
     // package and keeps an older one.
@@ -446,8 +492,8 @@ pub fn export(
         zip.start_file(name, opts).map_err(anyhow::Error::from)?;
         zip.write_all(bytes).map_err(anyhow::Error::from)
     };
-    put("SystemStructure.ssd", &ssd)?;
-    for (file, path) in &sources {
+    put("SystemStructure.ssd", ssd)?;
+    for (file, path) in sources {
         put(
             &format!("resources/{file}"),
             &std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?,
@@ -461,7 +507,7 @@ pub fn export(
             put(&plain, &bytes)?;
         }
         // A table signal's FMU is a copy with the table: the FMU reads its own resources.
-        for (name, table) in &tables {
+        for (name, table) in tables {
             put(name, &with_table(&bytes, table)?)?;
         }
     }
