@@ -277,14 +277,13 @@ impl Fmu {
 
     /// The FMU that `description` describes, from its archive whose table of contents is
     /// checked (its budget taken): the part that may run on another thread. The description
-    /// is not read again.
+    /// is not parsed again; modelDescription.xml is extracted all the same, next to the
+    /// resources, for an FMU that reads it there.
     pub fn open_checked(
         description: Description,
         checked: archive::Checked,
     ) -> anyhow::Result<Fmu> {
-        let needed = archive::needed_on(PLATFORM);
-        let extracted =
-            checked.extract_matching(|name| name != "modelDescription.xml" && needed(name))?;
+        let extracted = checked.extract_matching(archive::needed_on(PLATFORM))?;
         Fmu::load(description, extracted)
     }
 
