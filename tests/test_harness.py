@@ -138,8 +138,9 @@ def test_joystick_writes_the_labs_record(results):
 
 def test_summary_reports_the_figures(results):
     _, text, _ = results['task9_2_nonlinear']
-    assert 'phi: 0.174533 -> 0.000000: rise' in text and 'settling (2 %)' in text
-    assert 'controller.U_R: peak' in text and 'plant.overcurrent: true for' in text
+    assert 'phi: 0.174533 rad (10.00 deg) -> 0.000000 rad (0.00 deg): rise' in text and 'settling (2 %)' in text
+    assert 'steady-state error' in text and ' rad (' in text and '-0.000 deg' not in text
+    assert 'controller.U_R: peak 146.8151 V, beyond 16 V for' in text and 'plant.overcurrent: true for' in text
 
 
 def test_check_cannot_pass_wrongly_and_refuses_bad_tolerances(results, tmp_path):

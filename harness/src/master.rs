@@ -249,6 +249,12 @@ impl System {
                 .iter()
                 .map(|v| self.described.full_name(v))
                 .collect(),
+            units: self
+                .described
+                .recorded
+                .iter()
+                .map(|v| v.var.unit.clone().unwrap_or_default())
+                .collect(),
             rows: Vec::new(),
             text_columns: self.text_columns.clone(),
             texts: Vec::new(),

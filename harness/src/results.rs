@@ -11,6 +11,8 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
     pub columns: Vec<String>,
+    /// The unit of each column as its FMU declares it ("" for none, or where unknown).
+    pub units: Vec<String>,
     pub rows: Vec<f64>,
     /// The columns that are String variables (their numbers in `rows` are 0), and their values:
     /// per row, one per such column.
@@ -57,6 +59,12 @@ impl Run {
     /// The times of the rows.
     pub fn times(&self) -> Vec<f64> {
         self.rows.chunks(self.width()).map(|r| r[0]).collect()
+    }
+
+    /// The unit of column `name` ("" for none).
+    pub fn unit_of(&self, name: &str) -> &str {
+        let i = self.columns.iter().position(|c| c == name);
+        i.and_then(|i| self.units.get(i)).map_or("", String::as_str)
     }
 
     /// The values of column `name`.

@@ -20,6 +20,8 @@ pub struct AxisFigures {
     pub settling_time: Option<f64>,
     /// target - output at the end.
     pub steady_state_error: f64,
+    /// The output's unit ("" for none).
+    pub unit: String,
 }
 
 /// The figures of one limited signal.
@@ -29,6 +31,8 @@ pub struct LimitFigures {
     pub limit: f64,
     pub peak: f64,
     pub time_beyond: f64,
+    /// The signal's unit ("" for none).
+    pub unit: String,
 }
 
 /// The whole summary.
@@ -123,6 +127,7 @@ pub fn summarize(run: &Run, spec: &SummarySpec) -> anyhow::Result<Summary> {
             overshoot_percent: overshoot,
             settling_time: settling,
             steady_state_error: target - end,
+            unit: run.unit_of(&a.output).to_string(),
         });
     }
     for l in &spec.limit {
@@ -132,6 +137,7 @@ pub fn summarize(run: &Run, spec: &SummarySpec) -> anyhow::Result<Summary> {
             limit: l.limit,
             peak: y.iter().fold(0.0f64, |m, v| m.max(v.abs())),
             time_beyond: time_where(&t, &y, |v| v.abs() > l.limit),
+            unit: run.unit_of(&l.signal).to_string(),
         });
     }
     for f in &spec.flag {
@@ -145,25 +151,56 @@ fn opt(x: Option<f64>, unit: &str) -> String {
     x.map_or("-".into(), |v| format!("{v:.4} {unit}"))
 }
 
+/// `x` with its unit, and in degrees too where the unit is rad (the lab speaks degrees).
+fn with_unit(x: f64, digits: usize, unit: &str) -> String {
+    match unit {
+        "" => format!("{x:.digits$}"),
+        "rad" => format!("{x:.digits$} rad ({} deg)", rounded(x.to_degrees(), 2)),
+        u => format!("{x:.digits$} {u}"),
+    }
+}
+
+/// `x` with `digits` decimals, without the sign of a value that rounds to 0.
+fn rounded(x: f64, digits: usize) -> String {
+    let text = format!("{x:.digits$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
 impl Summary {
-    /// The summary as text.
+    /// The summary as text, with each figure's unit.
     pub fn text(&self) -> String {
         let mut out = String::new();
         for a in &self.axes {
+            let error = match a.unit.as_str() {
+                "" => format!("{:.3e}", a.steady_state_error),
+                "rad" => format!(
+                    "{:.3e} rad ({} deg)",
+                    a.steady_state_error,
+                    rounded(a.steady_state_error.to_degrees(), 3)
+                ),
+                u => format!("{:.3e} {u}", a.steady_state_error),
+            };
             out.push_str(&format!(
-                "{}: {:.6} -> {:.6}: rise {}, overshoot {}, settling (2 %) {}, steady-state error {:.3e}\n",
+                "{}: {} -> {}: rise {}, overshoot {}, settling (2 %) {}, steady-state error {error}\n",
                 a.name,
-                a.initial,
-                a.target,
+                with_unit(a.initial, 6, &a.unit),
+                with_unit(a.target, 6, &a.unit),
                 opt(a.rise_time, "s"),
                 a.overshoot_percent.map_or("-".into(), |v| format!("{v:.2} %")),
                 opt(a.settling_time, "s"),
-                a.steady_state_error
             ));
         }
         for l in &self.limits {
+            let u = if l.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", l.unit)
+            };
             out.push_str(&format!(
-                "{}: peak {:.4}, beyond {} for {:.4} s\n",
+                "{}: peak {:.4}{u}, beyond {}{u} for {:.4} s\n",
                 l.signal, l.peak, l.limit, l.time_beyond
             ));
         }
@@ -171,5 +208,61 @@ impl Summary {
             out.push_str(&format!("{f}: true for {t:.4} s\n"));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod text_tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_says_each_figure_s_unit_and_angles_in_degrees_too() {
+        let s = Summary {
+            axes: vec![AxisFigures {
+                name: "phi".into(),
+                initial: 0.17453292519943295,
+                target: 0.0,
+                rise_time: Some(0.88),
+                overshoot_percent: Some(0.13),
+                settling_time: Some(2.01),
+                steady_state_error: -8.6e-7,
+                unit: "rad".into(),
+            }],
+            limits: vec![LimitFigures {
+                signal: "controller.U_R".into(),
+                limit: 16.0,
+                peak: 146.8151,
+                time_beyond: 0.06,
+                unit: "V".into(),
+            }],
+            flags: vec![("plant.overcurrent".into(), 0.06)],
+        };
+        let text = s.text();
+        assert!(
+            text.starts_with(
+                "phi: 0.174533 rad (10.00 deg) -> 0.000000 rad (0.00 deg): rise 0.8800 s"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("steady-state error -8.600e-7 rad (0.000 deg)"),
+            "{text}"
+        );
+        assert!(
+            text.contains("controller.U_R: peak 146.8151 V, beyond 16 V for 0.0600 s"),
+            "{text}"
+        );
+        let plain = Summary {
+            axes: vec![AxisFigures {
+                unit: String::new(),
+                ..s.axes[0].clone()
+            }],
+            ..Summary::default()
+        };
+        assert!(
+            plain.text().starts_with("phi: 0.174533 -> 0.000000: rise"),
+            "{}",
+            plain.text()
+        );
     }
 }

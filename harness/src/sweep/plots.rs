@@ -45,6 +45,7 @@ pub fn envelope(outcomes: &[Outcome], base: &Scenario) -> crate::results::Run {
     }
     crate::results::Run {
         columns,
+        units: vec![],
         rows,
         text_columns: vec![],
         texts: vec![],
