@@ -261,13 +261,17 @@ impl Fmu {
     /// Opens `path`: extraction, modelDescription.xml (FMI 2.0, CoSimulation), the linux64
     /// binary and its functions.
     pub fn open(path: &Path) -> anyhow::Result<Fmu> {
-        Fmu::open_within(path, &mut archive::Budget::default())
+        Fmu::open_described(Description::read(path)?, &mut archive::Budget::default())
     }
 
-    /// [`Fmu::open`], its extraction counted against `budget` (the run's archives together).
-    pub fn open_within(path: &Path, budget: &mut archive::Budget) -> anyhow::Result<Fmu> {
-        let extracted = archive::extract_matching(path, budget, archive::needed_on(PLATFORM))?;
-        Fmu::load(Fmu::describe_extracted(path, &extracted)?, extracted)
+    /// The FMU that `description` describes, its extraction counted against `budget` (the
+    /// run's archives together).
+    pub fn open_described(
+        description: Description,
+        budget: &mut archive::Budget,
+    ) -> anyhow::Result<Fmu> {
+        let checked = archive::check(&description.path, budget)?;
+        Fmu::open_checked(description, checked)
     }
 
     /// The bytes its extraction wrote.
@@ -285,21 +289,6 @@ impl Fmu {
     ) -> anyhow::Result<Fmu> {
         let extracted = checked.extract_matching(archive::needed_on(PLATFORM))?;
         Fmu::load(description, extracted)
-    }
-
-    /// The description in the extraction of `path`.
-    fn describe_extracted(path: &Path, extracted: &Extracted) -> anyhow::Result<Description> {
-        let xml_path = extracted.path().join("modelDescription.xml");
-        if let Ok(meta) = std::fs::metadata(&xml_path) {
-            if meta.len() > MAX_DESCRIPTION {
-                return Err(anyhow!(
-                    "{}: modelDescription.xml has {} bytes, more than the {MAX_DESCRIPTION} this importer reads",
-                    path.display(),
-                    meta.len()
-                ));
-            }
-        }
-        Description::parse(path, std::fs::read(&xml_path).map_err(|e| e.to_string()))
     }
 
     /// The FMU `description` describes from its extraction: the binary and its functions.

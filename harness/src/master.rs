@@ -90,11 +90,7 @@ impl System {
                 None => {
                     let fmu = match opening[i].take() {
                         Some(first) => first,
-                        None => {
-                            let d = &m.description;
-                            crate::archive::check(&d.path, &mut budget)
-                                .and_then(|c| Fmu::open_checked(d.clone(), c))
-                        }
+                        None => Fmu::open_described(m.description.clone(), &mut budget),
                     }
                     .map_err(|e| anyhow!("[[fmu]] \"{}\": {e}", m.name))?;
                     opened.push((key.clone(), fmu.clone()));
