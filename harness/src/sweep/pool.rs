@@ -144,7 +144,6 @@ impl Job<'_> {
     /// dropped after a run that broke its instances).
     fn run_one(&self, system: &mut Option<System>, i: usize) -> anyhow::Result<Outcome> {
         let (names, values) = (&self.runs.names, self.runs.values[i].clone());
-        let s = scenario_of(self.base, names, &values)?;
         let result = match system {
             Some(sys) => sys.reset().and_then(|()| {
                 sys.described.set_parameters(names, &values)?;
@@ -170,6 +169,7 @@ impl Job<'_> {
         if let (Some(folder), Ok(r)) = (self.runs_folder, &result) {
             crate::results::write_csv(r, &folder.join(format!("run{i}.csv")))?;
         }
-        Ok(outcome(i, values, &s, result))
+        // The figures depend on the summary spec, the base's whatever the run's values.
+        Ok(outcome(i, values, self.base, result))
     }
 }
