@@ -9,50 +9,43 @@
 
 #![allow(clippy::missing_safety_doc)] // the safety contract is the FMI 2.0 standard's
 
+use crate::c_logger::{rust_string, CLogger};
 use crate::calls::{Outcome, Refusal};
 use crate::description::guid;
-use crate::instance::{rust_string, Instance};
-use crate::logging::{CALLS, DISCARD, FATAL};
+use crate::functions::{self, null};
+use crate::instance::Instance;
 use crate::model::Model;
 use crate::snapshot::Snapshot;
-use crate::state::{self, Allowed, State};
+use crate::state::{self, Allowed};
+use crate::status::Status;
 use crate::values::{self, FmiType};
 use fmi_sys::fmi2::*;
-use std::any::Any;
 use std::ffi::c_char;
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::panic::catch_unwind;
 use std::ptr;
 
-const OK: fmi2Status = fmi2Status_fmi2OK;
-const DISCARD_STATUS: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
-const FATAL_STATUS: fmi2Status = fmi2Status_fmi2Fatal;
 
-fn panic_text(p: &(dyn Any + Send)) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
+// The safe core's numbers are the header's.
+const _: () = {
+    assert!(Status::Ok as fmi2Status == fmi2Status_fmi2OK);
+    assert!(Status::Warning as fmi2Status == fmi2Status_fmi2Warning);
+    assert!(Status::Discard as fmi2Status == fmi2Status_fmi2Discard);
+    assert!(Status::Error as fmi2Status == fmi2Status_fmi2Error);
+    assert!(Status::Fatal as fmi2Status == fmi2Status_fmi2Fatal);
+    assert!(Status::Pending as fmi2Status == fmi2Status_fmi2Pending);
+    assert!(values::FMI2_TRUE == fmi2True as fmi2Boolean);
+    assert!(values::FMI2_FALSE == fmi2False as fmi2Boolean);
+    assert!(functions::DO_STEP_STATUS == fmi2StatusKind_fmi2DoStepStatus);
+    assert!(functions::PENDING_STATUS == fmi2StatusKind_fmi2PendingStatus);
+    assert!(functions::LAST_SUCCESSFUL_TIME == fmi2StatusKind_fmi2LastSuccessfulTime);
+    assert!(functions::TERMINATED == fmi2StatusKind_fmi2Terminated);
+};
 
-/// The status of an outcome, with its log line: fmi2Error moves the instance to state Error.
-#[inline]
-fn status<M: Model>(inst: &mut Instance<M>, function: &str, outcome: Outcome) -> fmi2Status {
-    match outcome {
-        Ok(()) => OK,
-        Err(refusal) => refused(inst, function, refusal),
-    }
-}
-
-#[cold]
-fn refused<M: Model>(inst: &mut Instance<M>, function: &str, refusal: Refusal) -> fmi2Status {
-    match refusal {
-        Refusal::Error(why) => inst.error(function, &why),
-        Refusal::Discard(why) => {
-            inst.log(DISCARD, DISCARD_STATUS, &format!("{function}: {why}"));
-            DISCARD_STATUS
-        }
-    }
+/// The header's status of the core's.
+#[inline(always)]
+fn status(status: Status) -> fmi2Status {
+    status as fmi2Status
 }
 
 /// An fmi2Component as an entry point receives it: NULL, or an instance of `M` that
@@ -79,9 +72,8 @@ impl<M: Model> Component<M> {
     }
 }
 
-/// Runs `body` on the instance behind `c` if `function` is allowed in its state, turning a
-/// panic into fmi2Fatal. `body` holds the function's pointer handling; its outcome becomes
-/// the status.
+/// Runs `body` on the instance behind `c` as [`Instance::call`] does; NULL is fmi2Error
+/// (there is no instance, so no logger to say why).
 fn with<M: Model>(
     c: Component<M>,
     function: &str,
@@ -94,55 +86,22 @@ fn with<M: Model>(
 /// [`with`], logging the call with `args()` (only evaluated when logCalls is on).
 #[inline]
 fn with_args<M: Model>(
-    mut c: Component<M>,
+    c: Component<M>,
     function: &str,
     allowed: Allowed,
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
-    let Some(inst) = c.instance() else {
-        return ERROR; // no instance, so no logger to say why
-    };
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        if !allowed.contains(inst.state) {
-            return not_allowed_now(inst, function, allowed);
-        }
-        if inst.sink.is_on(CALLS) {
-            inst.log(CALLS, OK, &format!("{function}({})", args()));
-        }
-        let outcome = body(inst);
-        status(inst, function, outcome)
-    }));
-    result.unwrap_or_else(|p| {
-        inst.state = State::Fatal;
-        inst.log(
-            FATAL,
-            FATAL_STATUS,
-            &format!("{function}: internal error (panic: {})", panic_text(&*p)),
-        );
-        FATAL_STATUS
-    })
+    on(c, |inst| inst.call(function, allowed, args, body))
 }
 
-/// The status of a call that `allowed` does not allow in the instance's state, with its log
-/// line: after a fatal error only fmi2FreeInstance is.
-#[cold]
-fn not_allowed_now<M: Model>(
-    inst: &mut Instance<M>,
-    function: &str,
-    allowed: Allowed,
-) -> fmi2Status {
-    if inst.state == State::Fatal {
-        inst.log(
-            FATAL,
-            FATAL_STATUS,
-            &format!(
-                "{function}: the instance had a fatal error; only fmi2FreeInstance is allowed"
-            ),
-        );
-        return FATAL_STATUS;
+/// The status of `f` on the instance behind `c`; NULL is fmi2Error.
+#[inline(always)]
+fn on<M: Model>(mut c: Component<M>, f: impl FnOnce(&mut Instance<M>) -> Status) -> fmi2Status {
+    match c.instance() {
+        Some(inst) => status(f(inst)),
+        None => ERROR,
     }
-    inst.check_state(function, allowed).err().unwrap_or(ERROR)
 }
 
 /// [`with_args`] for a model-exchange function: a co-simulation instance, or a model without
@@ -163,7 +122,7 @@ fn with_me<M: Model>(
         |inst: &mut Instance<M>| {
             inst.model_exchange(function)?;
             if let Err(s) = inst.check_state(function, allowed) {
-                state_status = Some(s);
+                state_status = Some(status(s));
                 return Ok(());
             }
             body(inst)
@@ -202,11 +161,6 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
-#[cold]
-fn null(argument: &str) -> Refusal {
-    Refusal::Error(format!("{argument} must not be NULL"))
-}
-
 pub fn get_types_platform() -> *const c_char {
     fmi2TypesPlatform.as_ptr() as *const c_char
 }
@@ -236,11 +190,12 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: NULL or a NUL-terminated string, as the standard says.
         let name = unsafe { rust_string(instance_name) }.unwrap_or_default();
         let shown = if name.is_empty() { "(no name)" } else { &name };
-        let mut inst = Instance::<M>::new(shown, f.componentEnvironment, logger, logging_on != 0);
+        let c_logger = CLogger::new(shown, f.componentEnvironment, logger);
+        let mut inst = Instance::<M>::new(shown, Box::new(c_logger), logging_on != 0);
         let refuse = |why: String| {
             inst.log(
                 crate::logging::ERROR,
-                ERROR,
+                Status::Error,
                 &format!("fmi2Instantiate: {why}"),
             );
             ptr::null_mut()
@@ -333,118 +288,76 @@ pub unsafe fn setup_experiment<M: Model>(
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    let args = || {
-        format!(
-            "toleranceDefined = {tolerance_defined}, tolerance = {tolerance}, startTime = {start_time}, \
-             stopTimeDefined = {stop_time_defined}, stopTime = {stop_time}"
+    on(c, |inst| {
+        inst.fmi2_setup_experiment(
+            tolerance_defined != 0,
+            tolerance,
+            start_time,
+            stop_time_defined != 0,
+            stop_time,
         )
-    };
-    with_args::<M>(
-        c,
-        "fmi2SetupExperiment",
-        state::SETUP_EXPERIMENT,
-        args,
-        |inst| {
-            inst.setup_experiment(
-                (tolerance_defined != 0).then_some(tolerance),
-                start_time,
-                (stop_time_defined != 0).then_some(stop_time),
-            )
-        },
-    )
+    })
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(
-        c,
-        "fmi2EnterInitializationMode",
-        state::ENTER_INITIALIZATION_MODE,
-        Instance::enter_initialization_mode,
-    )
+    on(c, Instance::fmi2_enter_initialization_mode)
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(
-        c,
-        "fmi2ExitInitializationMode",
-        state::EXIT_INITIALIZATION_MODE,
-        Instance::exit_initialization_mode,
-    )
+    on(c, Instance::fmi2_exit_initialization_mode)
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2Terminate", state::TERMINATE, Instance::terminate)
+    on(c, Instance::fmi2_terminate)
 }
 
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2Reset", state::RESET, Instance::reset)
+    on(c, Instance::fmi2_reset)
 }
 
 /// fmi2Get{Real, Integer, Boolean, String}.
 #[inline]
 unsafe fn get<M: Model, T: FmiType>(
     c: fmi2Component,
-    function: &'static str,
     vr: *const fmi2ValueReference,
     n: usize,
     out: *mut T::C,
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    let args = || {
-        // SAFETY: vr[] has n elements (the standard's contract); NULL with n > 0 is refused.
-        let vrs = unsafe { slice(vr, n) };
-        format!("vr = {:?}", vrs.unwrap_or(&[]))
-    };
-    with_args::<M>(c, function, state::GET_VALUES, args, |inst| {
-        // SAFETY: vr[] has n elements (the standard's contract).
-        let vrs = unsafe { slice(vr, n) }.ok_or_else(|| null("vr[]"))?;
-        // SAFETY: value[] has n elements that the importer does not use during the call.
-        let values = unsafe { slice_mut(out, n) }.ok_or_else(|| null("value[]"))?;
-        inst.get_values::<T>(vrs, values)
-    })
+    // SAFETY: vr[] has n elements and value[] n elements that the importer does not use
+    // during the call (the standard's contract); NULL with n > 0 is refused.
+    let (vrs, values) = unsafe { (slice(vr, n), slice_mut(out, n)) };
+    on(c, |inst| inst.fmi2_get::<T>(vrs, values))
 }
 
 /// fmi2Set{Real, Integer, Boolean, String}.
 #[inline]
 unsafe fn set<M: Model, T: FmiType>(
     c: fmi2Component,
-    function: &'static str,
     vr: *const fmi2ValueReference,
     n: usize,
     input: *const T::C,
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    let args = || {
-        // SAFETY: vr[] and value[] have n elements each (the standard's contract).
-        let (vrs, values) = unsafe { (slice(vr, n), slice(input, n)) };
-        format!(
-            "vr = {:?}, value = {:?}",
-            vrs.unwrap_or(&[]),
-            values.unwrap_or(&[])
-        )
-    };
-    with_args::<M>(c, function, state::SET_VALUES, args, |inst| {
-        // SAFETY: vr[] has n elements (the standard's contract).
-        let vrs = unsafe { slice(vr, n) }.ok_or_else(|| null("vr[]"))?;
-        // SAFETY: value[] has n elements (the standard's contract).
-        let values = unsafe { slice(input, n) }.ok_or_else(|| null("value[]"))?;
-        inst.set_values::<T>(vrs, values)
-    })
+    // SAFETY: vr[] and value[] have n elements each (the standard's contract); NULL with
+    // n > 0 is refused.
+    let (vrs, values) = unsafe { (slice(vr, n), slice(input, n)) };
+    on(c, |inst| inst.fmi2_set::<T>(vrs, values))
 }
 
 /// The eight value functions, one line each over [`get`] and [`set`].
 macro_rules! value_functions {
-    ($($get:ident, $set:ident, $c_get:literal, $c_set:literal, $t:ty, $c:ty;)*) => {$(
+    ($($get:ident, $set:ident, $t:ty, $c:ty;)*) => {$(
         pub unsafe fn $get<M: Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -452,7 +365,7 @@ macro_rules! value_functions {
             value: *mut $c,
         ) -> fmi2Status {
             // SAFETY: the importer's arguments, as `get` takes them (the standard's contract).
-            unsafe { get::<M, $t>(c, $c_get, vr, n, value) }
+            unsafe { get::<M, $t>(c, vr, n, value) }
         }
 
         pub unsafe fn $set<M: Model>(
@@ -462,16 +375,16 @@ macro_rules! value_functions {
             value: *const $c,
         ) -> fmi2Status {
             // SAFETY: the importer's arguments, as `set` takes them (the standard's contract).
-            unsafe { set::<M, $t>(c, $c_set, vr, n, value) }
+            unsafe { set::<M, $t>(c, vr, n, value) }
         }
     )*};
 }
 
 value_functions! {
-    get_real, set_real, "fmi2GetReal", "fmi2SetReal", values::Real, fmi2Real;
-    get_integer, set_integer, "fmi2GetInteger", "fmi2SetInteger", values::Integer, fmi2Integer;
-    get_boolean, set_boolean, "fmi2GetBoolean", "fmi2SetBoolean", values::Boolean, fmi2Boolean;
-    get_string, set_string, "fmi2GetString", "fmi2SetString", values::FmiString, fmi2String;
+    get_real, set_real, values::Real, fmi2Real;
+    get_integer, set_integer, values::Integer, fmi2Integer;
+    get_boolean, set_boolean, values::Boolean, fmi2Boolean;
+    get_string, set_string, values::FmiString, fmi2String;
 }
 
 /// Stores `snapshot` in `*state` (a new FMU state if `*state` is NULL, else the live state it
@@ -666,13 +579,12 @@ pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     t: fmi2Real,
     h: fmi2Real,
-    _no_set_fmu_state_prior: fmi2Boolean,
+    no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    let args = || format!("currentCommunicationPoint = {t}, communicationStepSize = {h}");
-    with_args::<M>(c, "fmi2DoStep", state::DO_STEP, args, |inst| {
-        inst.do_step(t, h)
+    on(c, |inst| {
+        inst.fmi2_do_step(t, h, no_set_fmu_state_prior != 0)
     })
 }
 
@@ -682,9 +594,10 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, "fmi2CancelStep", state::CANCEL_STEP, |_| Ok(()))
 }
 
-/// A status function: checks the state and the value pointer, then answers `kind` with
-/// `answer`; `None` means the kind is not defined for this function here (fmi2Discard, since
-/// fmi2DoStep never returns fmi2Pending).
+/// A status function, as [`Instance::fmi2_status`] answers it.
+///
+/// # Safety
+/// `c` as Component::new requires; `value` is NULL or points to a value the importer owns.
 unsafe fn status_query<M: Model, T>(
     c: fmi2Component,
     function: &'static str,
@@ -694,20 +607,9 @@ unsafe fn status_query<M: Model, T>(
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, function, state::GET_STATUS, |inst| {
-        if value.is_null() {
-            return Err(null("value"));
-        }
-        let v = answer(inst, kind).ok_or_else(|| {
-            Refusal::Discard(format!(
-                "status kind {kind} is not defined for this function here \
-                 (fmi2DoStep never returns fmi2Pending)"
-            ))
-        })?;
-        // SAFETY: non-null, and the importer's (the standard's contract).
-        unsafe { *value = v };
-        Ok(())
-    })
+    // SAFETY: NULL or the importer's value (the standard's contract).
+    let value = unsafe { value.as_mut() };
+    on(c, |inst| inst.fmi2_status(function, kind, value, answer))
 }
 
 pub unsafe fn get_status<M: Model>(
@@ -724,12 +626,11 @@ pub unsafe fn get_real_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    // SAFETY: the importer's component and value pointer (status_query's contract).
-    unsafe {
-        status_query::<M, _>(c, "fmi2GetRealStatus", kind, value, |inst, k| {
-            (k == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(inst.last_successful_time)
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    // SAFETY: NULL or the importer's value (the standard's contract).
+    let value = unsafe { value.as_mut() };
+    on(c, |inst| inst.fmi2_get_real_status(kind, value))
 }
 
 pub unsafe fn get_integer_status<M: Model>(
@@ -746,14 +647,11 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    // True once the model has asked to end the simulation (StepError::Terminate); after any
-    // other discard the master may retry with a smaller step.
-    // SAFETY: the importer's component and value pointer (status_query's contract).
-    unsafe {
-        status_query::<M, _>(c, "fmi2GetBooleanStatus", kind, value, |inst, k| {
-            (k == fmi2StatusKind_fmi2Terminated).then_some(inst.terminated as fmi2Boolean)
-        })
-    }
+    // SAFETY: the importer's component, as Component::new requires (the standard's contract).
+    let c = unsafe { Component::<M>::new(c) };
+    // SAFETY: NULL or the importer's value (the standard's contract).
+    let value = unsafe { value.as_mut() };
+    on(c, |inst| inst.fmi2_get_boolean_status(kind, value))
 }
 
 pub unsafe fn get_string_status<M: Model>(

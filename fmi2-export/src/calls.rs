@@ -7,8 +7,8 @@ use crate::logging::EVENTS;
 use crate::model::{Access, Causality, Model, StepContext, StepError, Variable};
 use crate::snapshot::Snapshot;
 use crate::state::State;
+use crate::status::Status;
 use crate::values::FmiType;
-use fmi_sys::fmi2::fmi2Status_fmi2OK;
 
 /// Why a call is refused.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,6 +80,7 @@ fn changed_parameters<M: Model>(m: &M) -> String {
 }
 
 /// Which FMU state an importer's pointer names: one of the instance's live states, by index.
+#[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
 pub(crate) type StateIndex = usize;
 
 impl<M: Model> Instance<M> {
@@ -245,7 +246,7 @@ impl<M: Model> Instance<M> {
         let events_on = sink.is_on(EVENTS);
         let mut events = |message: &str| {
             if events_on {
-                sink.log(EVENTS, fmi2Status_fmi2OK, message)
+                sink.log(EVENTS, Status::Ok, message)
             }
         };
         let mut ctx = StepContext {
@@ -313,6 +314,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The live FMU state at `address`, if this instance handed it out and has not freed it.
+    #[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
     pub(crate) fn state_index(&self, address: *const Snapshot<M>) -> Result<StateIndex, Refusal> {
         self.states
             .iter()
@@ -328,6 +330,7 @@ impl<M: Model> Instance<M> {
 
     /// Stores `snapshot` in the live state at `existing`, or in a new one; returns its address.
     /// fmi2GetFMUstate and fmi2DeSerializeFMUstate both end here.
+    #[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
     pub(crate) fn store_state(
         &mut self,
         existing: *const Snapshot<M>,
@@ -345,6 +348,7 @@ impl<M: Model> Instance<M> {
 
     /// Restores live state `i`; refused if it is in a state of the other interface (a
     /// deserialized state of a model-exchange instance in a co-simulation one, or back).
+    #[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
     pub(crate) fn restore_state(&mut self, i: StateIndex) -> Outcome {
         let s = &self.states[i];
         let model_exchange_state = matches!(s.state, State::EventMode | State::ContinuousTimeMode);
@@ -371,6 +375,7 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    #[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
     pub(crate) fn free_state(&mut self, i: StateIndex) {
         self.states.swap_remove(i);
     }

@@ -5,27 +5,21 @@ use crate::logging::{self, CATEGORIES};
 use crate::model::{Bounds, Causality, Model, Variability, Variable};
 use crate::snapshot::Snapshot;
 use crate::state::{Allowed, State};
-use fmi_sys::fmi2::*;
+use crate::status::Status;
 use model_description::VariableType;
-use std::ffi::{c_char, CString};
 
-/// The importer's logger: `(env, instanceName, status, category, format, ...)`.
-pub type Logger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
+/// Where an instance's log lines go: the importer's logger through the C API, or a Rust
+/// importer's own when the model is linked in-process.
+pub trait Logger: Send {
+    /// One message of `instance` with its status and category name.
+    fn log(&self, instance: &str, status: Status, category: &str, message: &str);
+}
 
-/// Where an instance's messages go: the importer's logger, with the categories that are on.
+/// Where an instance's messages go: its logger, with the categories that are on.
 pub struct LogSink {
-    name: CString,
-    env: fmi2ComponentEnvironment,
-    logger: Logger,
+    name: String,
+    logger: Box<dyn Logger>,
     categories_on: [bool; CATEGORIES.len()],
-    category_names: [CString; CATEGORIES.len()],
 }
 
 impl LogSink {
@@ -35,24 +29,10 @@ impl LogSink {
     }
 
     /// Sends `message` to the importer's logger if `category` is on.
-    pub fn log(&self, category: usize, status: fmi2Status, message: &str) {
-        if !self.categories_on[category] {
-            return;
-        }
-        // The message is the format itself, every '%' doubled, with no variadic arguments: a
-        // logger that formats (printf) and one that cannot read varargs (ctypes, JNA,
-        // P/Invoke callbacks) then show the same text.
-        let format = c_string(&message.replace('%', "%%"));
-        // SAFETY: the logger was checked non-null at instantiation; the format has no
-        // directive that reads an argument.
-        unsafe {
-            (self.logger)(
-                self.env,
-                self.name.as_ptr(),
-                status,
-                self.category_names[category].as_ptr(),
-                format.as_ptr(),
-            );
+    pub fn log(&self, category: usize, status: Status, message: &str) {
+        if self.categories_on[category] {
+            self.logger
+                .log(&self.name, status, CATEGORIES[category].name, message);
         }
     }
 }
@@ -75,6 +55,7 @@ pub struct Instance<M: Model> {
     pub(crate) resources: Option<std::path::PathBuf>,
     /// The FMU states this instance handed out and has not freed: an importer's state pointer
     /// is one of these or is refused, without being read.
+    #[cfg_attr(not(feature = "c-api"), allow(dead_code))] // FMU states go by address: C only
     pub(crate) states: Vec<Box<Snapshot<M>>>,
     /// The variable of each value reference with the values it admits, one table per type
     /// (value references are per type): the lookup of every fmi2Get and fmi2Set.
@@ -97,12 +78,7 @@ impl<M> Copy for Slot<M> {}
 
 impl<M: Model> Instance<M> {
     /// A new instance in state Instantiated, with the model's start values.
-    pub fn new(
-        name: &str,
-        env: fmi2ComponentEnvironment,
-        logger: Logger,
-        logging_on: bool,
-    ) -> Self {
+    pub fn new(name: &str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
         let mut by_reference: [Vec<Option<Slot<M>>>; 3] = Default::default();
         for v in M::variables() {
             let t = &mut by_reference[slot(v.kind()).expect("a table type")];
@@ -117,11 +93,9 @@ impl<M: Model> Instance<M> {
         }
         Instance {
             sink: LogSink {
-                name: c_string(name),
-                env,
+                name: name.to_string(),
                 logger,
                 categories_on: CATEGORIES.map(|c| logging_on || c.on_by_default),
-                category_names: CATEGORIES.map(|c| c_string(c.name)),
             },
             state: State::Instantiated,
             time: 0.0,
@@ -146,7 +120,7 @@ impl<M: Model> Instance<M> {
 
     /// The instance name given to fmi2Instantiate.
     pub fn instance_name(&self) -> &str {
-        self.sink.name.to_str().unwrap_or("?")
+        &self.sink.name
     }
 
     /// The current state.
@@ -155,26 +129,26 @@ impl<M: Model> Instance<M> {
     }
 
     /// Sends `message` to the importer's logger if `category` is on.
-    pub fn log(&self, category: usize, status: fmi2Status, message: &str) {
+    pub fn log(&self, category: usize, status: Status, message: &str) {
         self.sink.log(category, status, message)
     }
 
     /// Logs an error of `function`, moves to state Error, and returns fmi2Error.
-    pub fn error(&mut self, function: &str, message: &str) -> fmi2Status {
+    pub fn error(&mut self, function: &str, message: &str) -> Status {
         self.log(
             logging::ERROR,
-            fmi2Status_fmi2Error,
+            Status::Error,
             &format!("{function}: {message}"),
         );
         if self.state != State::Fatal {
             self.state = State::Error;
         }
-        fmi2Status_fmi2Error
+        Status::Error
     }
 
     /// Checks that `function` may be called in the current state.
     #[inline]
-    pub fn check_state(&mut self, function: &str, allowed: Allowed) -> Result<(), fmi2Status> {
+    pub fn check_state(&mut self, function: &str, allowed: Allowed) -> Result<(), Status> {
         if allowed.contains(self.state) {
             Ok(())
         } else {
@@ -183,7 +157,7 @@ impl<M: Model> Instance<M> {
     }
 
     #[cold]
-    fn illegal_call(&mut self, function: &str, allowed: Allowed) -> fmi2Status {
+    fn illegal_call(&mut self, function: &str, allowed: Allowed) -> Status {
         let states: Vec<String> = allowed.states().iter().map(|s| format!("{s:?}")).collect();
         let expected = if states.is_empty() {
             "never, since this FMU does not run steps asynchronously".to_string()
@@ -340,22 +314,4 @@ fn slot(kind: VariableType) -> Option<usize> {
         VariableType::Boolean => Some(2),
         VariableType::String | VariableType::Enumeration => None,
     }
-}
-
-/// A C string of `s`, with any NUL byte (which C cannot carry) shown as U+FFFD.
-pub(crate) fn c_string(s: &str) -> CString {
-    CString::new(s.replace('\0', "\u{fffd}")).expect("NUL bytes were replaced")
-}
-
-/// A Rust string of a C string from the importer; `None` for NULL.
-///
-/// # Safety
-/// `p` is NULL or points to a NUL-terminated string.
-pub(crate) unsafe fn rust_string(p: *const c_char) -> Option<String> {
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-null, so a NUL-terminated string (the caller's contract).
-    let text = unsafe { std::ffi::CStr::from_ptr(p) };
-    Some(text.to_string_lossy().into_owned())
 }

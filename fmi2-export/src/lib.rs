@@ -6,15 +6,25 @@
 //! machine, argument checks, logging through the importer's logger, FMU states and their
 //! serialization.
 //! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model.
+//!
+//! The safe core ([`functions`], [`calls`], [`instance`], ...) knows no C: with the default
+//! feature `c-api` off it builds without the official headers, for a master that links the
+//! model into its own process (and for `wasm32-unknown-unknown`). The C API ([`api`],
+//! `c_logger`) is a thin layer of pointer handling over it.
 
+#[cfg(feature = "c-api")]
 pub mod api;
+#[cfg(feature = "c-api")]
+mod c_logger;
 pub mod calls;
+pub mod functions;
 #[cfg(feature = "testing")]
 pub mod fuzz;
 pub mod instance;
 pub mod resources;
 pub mod snapshot;
 pub mod state;
+pub mod status;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod values;
@@ -25,6 +35,7 @@ pub use fmi_model::model::*;
 pub use fmi_model::{description, docs, field, logging, model, units};
 pub use fmi_model::{guid, model_description};
 
+#[cfg(feature = "c-api")]
 #[doc(hidden)]
 pub use fmi_sys;
 
@@ -34,6 +45,7 @@ pub use fmi_sys;
 /// Use it once per cdylib. Each function is checked at compile time against the pointer type
 /// that bindgen made from the official `fmi2Functions.h` (`fmi2DoStepTYPE`, ...), so the ABI
 /// is the header's, not a guess.
+#[cfg(feature = "c-api")]
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {

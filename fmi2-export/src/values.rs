@@ -2,14 +2,17 @@
 //! variable of each, so that the eight value functions are one generic pair.
 
 use crate::model::{Access, Bounds, Variable};
-use fmi_sys::fmi2::{fmi2Boolean, fmi2False, fmi2String, fmi2True};
 use model_description::VariableType;
+use std::ffi::c_char;
 
 /// One FMI value type: its C type, and how a variable of the table is read and written.
 pub trait FmiType {
     /// The C type of the values (fmi2Real, fmi2Integer, ...).
     type C: Copy + std::fmt::Debug;
     const TYPE: VariableType;
+    /// The names of its get and set functions.
+    const GET: &'static str;
+    const SET: &'static str;
     /// The value of a variable looked up as this type.
     fn get<M>(access: &Access<M>, model: &M) -> Self::C;
     /// Whether `x` may be given to a variable with these bounds.
@@ -20,9 +23,16 @@ pub trait FmiType {
     fn set<M>(access: &Access<M>, model: &mut M, x: Self::C);
 }
 
+/// The header's fmi2Boolean, fmi2True and fmi2False (checked against it in `api`).
+pub type Fmi2Boolean = i32;
+pub const FMI2_TRUE: Fmi2Boolean = 1;
+pub const FMI2_FALSE: Fmi2Boolean = 0;
+/// The header's fmi2String.
+pub type Fmi2String = *const c_char;
+
 /// fmi2True or fmi2False, the only values of an fmi2Boolean.
-fn is_boolean(x: fmi2Boolean) -> bool {
-    x == fmi2True as fmi2Boolean || x == fmi2False as fmi2Boolean
+fn is_boolean(x: Fmi2Boolean) -> bool {
+    x == FMI2_TRUE || x == FMI2_FALSE
 }
 
 pub struct Real;
@@ -54,6 +64,8 @@ fn check_number<M>(v: &Variable<M>, x: f64, shown: impl std::fmt::Display) -> Re
 impl FmiType for Real {
     type C = f64;
     const TYPE: VariableType = VariableType::Real;
+    const GET: &'static str = "fmi2GetReal";
+    const SET: &'static str = "fmi2SetReal";
     #[inline]
     fn get<M>(access: &Access<M>, model: &M) -> f64 {
         match access {
@@ -80,6 +92,8 @@ impl FmiType for Real {
 impl FmiType for Integer {
     type C = i32;
     const TYPE: VariableType = VariableType::Integer;
+    const GET: &'static str = "fmi2GetInteger";
+    const SET: &'static str = "fmi2SetInteger";
     fn get<M>(access: &Access<M>, model: &M) -> i32 {
         match access {
             Access::Integer { get, .. } => get(model),
@@ -100,25 +114,27 @@ impl FmiType for Integer {
 }
 
 impl FmiType for Boolean {
-    type C = fmi2Boolean;
+    type C = Fmi2Boolean;
     const TYPE: VariableType = VariableType::Boolean;
-    fn get<M>(access: &Access<M>, model: &M) -> fmi2Boolean {
+    const GET: &'static str = "fmi2GetBoolean";
+    const SET: &'static str = "fmi2SetBoolean";
+    fn get<M>(access: &Access<M>, model: &M) -> Fmi2Boolean {
         match access {
-            Access::Boolean { get, .. } => get(model) as fmi2Boolean,
+            Access::Boolean { get, .. } => get(model) as Fmi2Boolean,
             _ => unreachable!("looked up as Boolean"),
         }
     }
-    fn admits(_: &Bounds, x: fmi2Boolean) -> bool {
+    fn admits(_: &Bounds, x: Fmi2Boolean) -> bool {
         is_boolean(x)
     }
-    fn check<M>(v: &Variable<M>, x: fmi2Boolean) -> Result<(), String> {
+    fn check<M>(v: &Variable<M>, x: Fmi2Boolean) -> Result<(), String> {
         if is_boolean(x) {
             Ok(())
         } else {
             Err(not_allowed(v, x, "fmi2True (1) and fmi2False (0)"))
         }
     }
-    fn set<M>(access: &Access<M>, model: &mut M, x: fmi2Boolean) {
+    fn set<M>(access: &Access<M>, model: &mut M, x: Fmi2Boolean) {
         if let Access::Boolean { set: Some(set), .. } = access {
             set(model, x != 0)
         }
@@ -127,16 +143,18 @@ impl FmiType for Boolean {
 
 /// No model of this layer has String variables, so every lookup of one fails before these run.
 impl FmiType for FmiString {
-    type C = fmi2String;
+    type C = Fmi2String;
     const TYPE: VariableType = VariableType::String;
-    fn get<M>(_: &Access<M>, _: &M) -> fmi2String {
+    const GET: &'static str = "fmi2GetString";
+    const SET: &'static str = "fmi2SetString";
+    fn get<M>(_: &Access<M>, _: &M) -> Fmi2String {
         std::ptr::null()
     }
-    fn admits(_: &Bounds, _: fmi2String) -> bool {
+    fn admits(_: &Bounds, _: Fmi2String) -> bool {
         true
     }
-    fn check<M>(_: &Variable<M>, _: fmi2String) -> Result<(), String> {
+    fn check<M>(_: &Variable<M>, _: Fmi2String) -> Result<(), String> {
         Ok(())
     }
-    fn set<M>(_: &Access<M>, _: &mut M, _: fmi2String) {}
+    fn set<M>(_: &Access<M>, _: &mut M, _: Fmi2String) {}
 }
