@@ -136,6 +136,12 @@ impl Described {
         named(&self.members)
     }
 
+    /// The variable "instance.variable" of the system (an error naming what is there if
+    /// not).
+    pub fn lookup(&self, full: &str) -> anyhow::Result<VarRef> {
+        plan::lookup(&self.named(), full)
+    }
+
     /// "instance.variable" of `v`.
     pub fn full_name(&self, v: &VarRef) -> String {
         format!("{}.{}", self.members[v.member].name, v.var.name)

@@ -4,10 +4,10 @@ use anyhow::anyhow;
 
 use crate::archive::{self, Extracted};
 use crate::fmu_log;
+use crate::unit::Unit;
 use fmi_sys::fmi2::*;
-use model_description::{ModelDescription, ScalarVariable, VariableType};
+use model_description::{ModelDescription, ScalarVariable};
 use std::ffi::{CStr, CString};
-use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -460,30 +460,7 @@ fn cstr(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).expect("NUL replaced")
 }
 
-/// How an FMI call went wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CallError {
-    /// fmi2Discard: the run ends here, cleanly.
-    Discard(String),
-    /// fmi2Error or fmi2Fatal, with the FMU's last log lines.
-    Failed(String),
-}
-
-impl fmt::Display for CallError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CallError::Discard(m) | CallError::Failed(m) => f.write_str(m),
-        }
-    }
-}
-
-impl std::error::Error for CallError {}
-
-impl From<CallError> for String {
-    fn from(e: CallError) -> String {
-        e.to_string()
-    }
-}
+pub use crate::unit::CallError;
 
 /// One instance of an FMU.
 pub struct Instance {
@@ -498,15 +475,6 @@ pub struct Instance {
 // instance be called from any thread as long as its calls do not overlap; the library it
 // points into is kept loaded by `inner`. A sweep moves each worker's system to its thread.
 unsafe impl Send for Instance {}
-
-const STATUS: [&str; 6] = [
-    "fmi2OK",
-    "fmi2Warning",
-    "fmi2Discard",
-    "fmi2Error",
-    "fmi2Fatal",
-    "fmi2Pending",
-];
 
 impl Instance {
     /// Calls `function` through `f`, marked as the call in progress, and checks its status.
@@ -524,44 +492,39 @@ impl Instance {
 
     #[inline]
     fn check(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
-        if status == fmi2Status_fmi2OK {
-            Ok(())
-        } else {
-            self.not_ok(function, status)
-        }
-    }
-
-    #[cold]
-    fn not_ok(&self, function: &str, status: fmi2Status) -> Result<(), CallError> {
-        let label = STATUS
-            .get(status as usize)
-            .copied()
-            .unwrap_or("an unknown status");
-        match status {
-            s if s == fmi2Status_fmi2OK => Ok(()),
-            s if s == fmi2Status_fmi2Warning => {
-                log::warn!(target: "heli", "{}: {function} returned fmi2Warning", self.name);
-                Ok(())
-            }
-            s if s == fmi2Status_fmi2Discard => Err(CallError::Discard(format!(
-                "{}: {function} returned fmi2Discard{}",
-                self.name,
-                fmu_log::last_lines(&self.name)
-            ))),
-            _ => Err(CallError::Failed(format!(
-                "{}: {function} returned {label}{}",
-                self.name,
-                fmu_log::last_lines(&self.name)
-            ))),
-        }
+        // fmi2Status is a C enum: u32 here, i32 where C enums are signed (Windows).
+        #[allow(clippy::unnecessary_cast)]
+        crate::unit::check_status(&self.name, function, status as u32)
     }
 
     fn b(&self) -> &Fmi2Binding {
         &self.inner.binding
     }
 
-    pub fn setup_experiment(
-        &self,
+    /// Terminates (when it can) and frees the instance.
+    pub fn free(mut self) {
+        self.release();
+    }
+
+    fn release(&mut self) {
+        if !self.freed {
+            in_progress::mark(&self.name, "fmi2FreeInstance");
+            // SAFETY: self.component is a live instance of this library (freed only on drop), and
+            // each pointer is to a live buffer of the length passed.
+            unsafe { self.b().fmi2FreeInstance(self.component) };
+            in_progress::clear();
+            self.freed = true;
+        }
+    }
+}
+
+impl Unit for Instance {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn setup_experiment(
+        &mut self,
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
@@ -583,7 +546,7 @@ impl Instance {
         self.check("fmi2SetupExperiment", s)
     }
 
-    pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
+    fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2EnterInitializationMode", |b| unsafe {
@@ -591,7 +554,7 @@ impl Instance {
         })
     }
 
-    pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
+    fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2ExitInitializationMode", |b| unsafe {
@@ -599,7 +562,7 @@ impl Instance {
         })
     }
 
-    pub fn terminate(&self) -> Result<(), CallError> {
+    fn terminate(&mut self) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2Terminate", |b| unsafe {
@@ -608,7 +571,7 @@ impl Instance {
     }
 
     /// Back to the state after instantiation, with the start values (fmi2Reset).
-    pub fn reset(&self) -> Result<(), CallError> {
+    fn reset(&mut self) -> Result<(), CallError> {
         fmu_log::forget(&self.name);
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
@@ -616,7 +579,7 @@ impl Instance {
     }
 
     #[inline]
-    pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         let f = self.inner.hot.do_step;
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
@@ -626,7 +589,7 @@ impl Instance {
     /// After a discarded step: whether the FMU asks to end the simulation, and where it got
     /// to (fmi2GetBooleanStatus(fmi2Terminated), fmi2GetRealStatus(fmi2LastSuccessfulTime)).
     /// None if it does not say (the functions are optional, and may refuse).
-    pub fn termination(&self) -> Option<f64> {
+    fn termination(&mut self) -> Option<f64> {
         let b = self.b();
         if b.fmi2GetBooleanStatus.is_err() || b.fmi2GetRealStatus.is_err() {
             return None;
@@ -650,7 +613,7 @@ impl Instance {
     }
 
     #[inline]
-    pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+    fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
         let f = self.inner.hot.get_real;
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
@@ -660,7 +623,7 @@ impl Instance {
     }
 
     #[inline]
-    pub fn set_real(&self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
         let f = self.inner.hot.set_real;
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
@@ -669,7 +632,7 @@ impl Instance {
         })
     }
 
-    pub fn get_integer(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+    fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetInteger", |b| unsafe {
@@ -677,7 +640,7 @@ impl Instance {
         })
     }
 
-    pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2SetInteger", |b| unsafe {
@@ -685,7 +648,7 @@ impl Instance {
         })
     }
 
-    pub fn get_boolean(&self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+    fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2GetBoolean", |b| unsafe {
@@ -693,7 +656,7 @@ impl Instance {
         })
     }
 
-    pub fn set_boolean(&self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+    fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2SetBoolean", |b| unsafe {
@@ -702,7 +665,7 @@ impl Instance {
     }
 
     /// Reads a String variable; a NULL from the FMU is an error naming it.
-    pub fn get_string(&self, v: &ScalarVariable) -> Result<String, CallError> {
+    fn get_string(&mut self, v: &ScalarVariable) -> Result<String, CallError> {
         let vr = [v.value_reference];
         let mut p: fmi2String = std::ptr::null();
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
@@ -720,50 +683,8 @@ impl Instance {
         Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 
-    /// Reads one variable of any numeric type as f64 (Booleans as 0 or 1).
-    pub fn get(&self, v: &ScalarVariable) -> Result<f64, CallError> {
-        let vr = [v.value_reference];
-        match v.kind {
-            VariableType::Real => {
-                let mut x = [0.0];
-                self.get_real(&vr, &mut x)?;
-                Ok(x[0])
-            }
-            VariableType::Integer | VariableType::Enumeration => {
-                let mut x = [0];
-                self.get_integer(&vr, &mut x)?;
-                Ok(x[0] as f64)
-            }
-            VariableType::Boolean => {
-                let mut x = [0];
-                self.get_boolean(&vr, &mut x)?;
-                Ok((x[0] != 0) as i32 as f64)
-            }
-            VariableType::String => Err(CallError::Failed(format!(
-                "{}: String variable \"{}\" cannot be read as a number",
-                self.name, v.name
-            ))),
-        }
-    }
-
-    /// Writes one variable of any numeric type from f64.
-    pub fn set(&self, v: &ScalarVariable, x: f64) -> Result<(), CallError> {
-        let vr = [v.value_reference];
-        match v.kind {
-            VariableType::Real => self.set_real(&vr, &[x]),
-            VariableType::Integer | VariableType::Enumeration => {
-                self.set_integer(&vr, &[x.round() as i32])
-            }
-            VariableType::Boolean => self.set_boolean(&vr, &[(x != 0.0) as i32]),
-            VariableType::String => Err(CallError::Failed(format!(
-                "{}: String variable \"{}\" cannot be set from a number",
-                self.name, v.name
-            ))),
-        }
-    }
-
     /// Writes one String variable.
-    pub fn set_string(&self, v: &ScalarVariable, text: &str) -> Result<(), CallError> {
+    fn set_string(&mut self, v: &ScalarVariable, text: &str) -> Result<(), CallError> {
         let vr = [v.value_reference];
         let c = cstr(text);
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
@@ -771,22 +692,6 @@ impl Instance {
         self.call("fmi2SetString", |b| unsafe {
             b.fmi2SetString(self.component, vr.as_ptr(), 1, &c.as_ptr())
         })
-    }
-
-    /// Terminates (when it can) and frees the instance.
-    pub fn free(mut self) {
-        self.release();
-    }
-
-    fn release(&mut self) {
-        if !self.freed {
-            in_progress::mark(&self.name, "fmi2FreeInstance");
-            // SAFETY: self.component is a live instance of this library (freed only on drop), and
-            // each pointer is to a live buffer of the length passed.
-            unsafe { self.b().fmi2FreeInstance(self.component) };
-            in_progress::clear();
-            self.freed = true;
-        }
     }
 }
 

@@ -1,8 +1,10 @@
 //! A co-simulation master for FMI 2.0 co-simulation FMUs (the `heli` command's library). It
 //! knows nothing of the helicopter: any FMU of any tool runs in it.
 //!
-//! - [`archive`]: safe extraction of `.fmu` files; [`fmu`]: loading, instantiation and
-//!   status-checked calls; [`fmu_log`]: where the FMUs' log lines go.
+//! - [`unit`]: what the master calls on a member; [`archive`]: safe extraction of `.fmu`
+//!   files; [`fmu`]: loading, instantiation and status-checked calls of FMUs;
+//!   [`in_process`]: a model linked into the process as a member; [`fmu_log`]: where the
+//!   members' log lines go.
 //! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
 //! - [`plan`]: names resolved, connections validated, the exchange ordered by direct
 //!   feedthrough, from the descriptions alone; [`described`]: a scenario's system from its
@@ -16,6 +18,7 @@ pub mod check;
 pub mod described;
 pub mod fmu;
 pub mod fmu_log;
+pub mod in_process;
 pub mod input;
 pub mod master;
 pub mod names;
@@ -28,3 +31,4 @@ pub mod signal;
 pub mod ssp;
 pub mod summary;
 pub mod sweep;
+pub mod unit;

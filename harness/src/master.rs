@@ -1,5 +1,7 @@
-//! The co-simulation master: loads and instantiates the FMUs of a [`Described`] system, and
-//! runs it.
+//! The co-simulation master: loads and instantiates the FMUs of a [`Described`] system (or
+//! takes its members as [`Unit`]s made otherwise, e.g. models linked in-process), and runs
+//! it, whole ([`System::run`]) or step by step for a caller that sets inputs between steps
+//! (the lab).
 //!
 //! At each communication point t_k the outputs are read in dependency order and passed on at
 //! once, so an output with direct feedthrough (the controller's voltages) is computed from
@@ -8,19 +10,28 @@
 use anyhow::anyhow;
 
 pub use crate::described::Described;
-use crate::fmu::{CallError, Description, Fmu, Instance};
+use crate::fmu::{Description, Fmu};
 use crate::plan::{Op, VarRef, BATCH};
 pub use crate::results::{End, Run};
 use crate::scenario::{Given, Scenario};
+pub use crate::unit::{CallError, Unit};
 use model_description::{ScalarVariable, VariableType};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// An FMU instance of the system.
+/// A member of the system: an FMU instance or another [`Unit`].
 pub struct Member {
     pub name: String,
-    pub fmu: Fmu,
-    pub instance: Instance,
+    pub unit: Box<dyn Unit>,
+    /// The FMU the unit is an instance of, if it was loaded from one.
+    pub fmu: Option<Fmu>,
+}
+
+/// How a step of the system ended the run early.
+pub struct Ended {
+    pub end: End,
+    /// Where the member that ended it got to, after the step's start.
+    pub at: Option<f64>,
 }
 
 /// A system ready to run: a [`Described`] system with its FMUs loaded and instantiated.
@@ -41,8 +52,8 @@ pub struct System {
 impl System {
     /// Resets every instance (fmi2Reset), for another run of the same system.
     pub fn reset(&mut self) -> anyhow::Result<()> {
-        for m in &self.members {
-            m.instance
+        for m in &mut self.members {
+            m.unit
                 .reset()
                 .map_err(|e| anyhow!("{}: fmi2Reset: {e}", m.name))?;
         }
@@ -70,25 +81,58 @@ impl System {
     /// Loads the FMUs of `described` (each distinct file once, together on threads) and
     /// instantiates its members.
     pub fn instantiate(described: Described, logging_on: bool) -> anyhow::Result<System> {
+        System::instantiate_with(described, logging_on, Vec::new())
+    }
+
+    /// [`System::instantiate`], but the members named by the units of `given` (each unit's
+    /// instance name) are those units (models linked in-process): only the others are
+    /// loaded from their FMUs.
+    pub fn instantiate_with(
+        described: Described,
+        logging_on: bool,
+        given: Vec<Box<dyn Unit>>,
+    ) -> anyhow::Result<System> {
+        let mut given: Vec<Option<Box<dyn Unit>>> = given.into_iter().map(Some).collect();
+        if let Some(u) = given
+            .iter()
+            .flatten()
+            .find(|u| !described.members.iter().any(|m| m.name == u.name()))
+        {
+            return Err(anyhow!("the system has no member \"{}\"", u.name()));
+        }
+        let mut units: Vec<Option<Box<dyn Unit>>> = described
+            .members
+            .iter()
+            .map(|m| {
+                given
+                    .iter_mut()
+                    .find(|u| u.as_ref().is_some_and(|u| u.name() == m.name))
+                    .and_then(Option::take)
+            })
+            .collect();
+        let loaded: Vec<usize> = (0..units.len()).filter(|&i| units[i].is_none()).collect();
         let mut budget = crate::archive::Budget::default();
-        let descriptions: Vec<&Description> =
-            described.members.iter().map(|m| &m.description).collect();
+        let descriptions: Vec<&Description> = loaded
+            .iter()
+            .map(|&i| &described.members[i].description)
+            .collect();
         let keys: Vec<PathBuf> = descriptions
             .iter()
             .map(|d| std::fs::canonicalize(&d.path).unwrap_or_else(|_| d.path.clone()))
             .collect();
         let mut opening = open_distinct(&descriptions, &keys, &mut budget);
-        let mut fmus: Vec<Fmu> = Vec::new();
         // Instances of one FMU file share its extraction and its library (one copy of the
         // code for the instruction cache, one extraction on disk), unless the FMU says it can
         // be instantiated only once per process.
         let mut opened: Vec<(PathBuf, Fmu)> = Vec::new();
-        for (i, m) in described.members.iter().enumerate() {
-            let key = &keys[i];
+        let mut fmus: Vec<(usize, Fmu)> = Vec::new();
+        for (j, &i) in loaded.iter().enumerate() {
+            let m = &described.members[i];
+            let key = &keys[j];
             let fmu = match opened.iter().find(|(p, f)| p == key && f.shareable()) {
                 Some((_, f)) => f.clone(),
                 None => {
-                    let fmu = match opening[i].take() {
+                    let fmu = match opening[j].take() {
                         Some(first) => first,
                         None => Fmu::open_described(m.description.clone(), &mut budget),
                     }
@@ -97,19 +141,64 @@ impl System {
                     fmu
                 }
             };
-            fmus.push(fmu);
+            fmus.push((i, fmu));
         }
-        let mut members = Vec::new();
-        for (m, fmu) in described.members.iter().zip(fmus) {
-            let instance = fmu.instantiate(&m.name, logging_on)?;
-            members.push(Member {
+        let mut loaded_fmus: Vec<Option<Fmu>> = vec![None; units.len()];
+        for (i, fmu) in fmus {
+            units[i] = Some(Box::new(
+                fmu.instantiate(&described.members[i].name, logging_on)?,
+            ));
+            loaded_fmus[i] = Some(fmu);
+        }
+        let units = units
+            .into_iter()
+            .map(|u| u.expect("given or loaded"))
+            .collect();
+        let mut system = System::of_units(described, units);
+        for (m, fmu) in system.members.iter_mut().zip(loaded_fmus) {
+            m.fmu = fmu;
+        }
+        Ok(system)
+    }
+
+    /// The system of `described` whose members are `units`, in the scenario's order (each
+    /// instantiated as its member's name, of the model its description describes).
+    pub fn with_units(described: Described, units: Vec<Box<dyn Unit>>) -> anyhow::Result<System> {
+        if units.len() != described.members.len() {
+            return Err(anyhow!(
+                "{} units for the system's {} members",
+                units.len(),
+                described.members.len()
+            ));
+        }
+        if let Some((m, u)) = described
+            .members
+            .iter()
+            .zip(&units)
+            .find(|(m, u)| m.name != u.name())
+        {
+            return Err(anyhow!(
+                "member \"{}\" is given a unit instantiated as \"{}\"",
+                m.name,
+                u.name()
+            ));
+        }
+        Ok(System::of_units(described, units))
+    }
+
+    fn of_units(described: Described, units: Vec<Box<dyn Unit>>) -> System {
+        let members = described
+            .members
+            .iter()
+            .zip(units)
+            .map(|(m, unit)| Member {
                 name: m.name.clone(),
-                fmu,
-                instance,
-            });
-        }
+                unit,
+                fmu: None,
+            })
+            .collect();
         let (slots, recorded) = (described.plan.slots, &described.recorded);
-        Ok(System {
+        System {
             members,
             buffer: vec![0.0; slots],
             texts: vec![String::new(); slots],
@@ -122,7 +211,7 @@ impl System {
                 .collect(),
             scratch: vec![0.0; BATCH],
             described,
-        })
+        }
     }
 
     fn exchange(&mut self, t: f64, s: &Scenario) -> Result<(), CallError> {
@@ -156,7 +245,7 @@ impl System {
                     }
                 )));
             }
-            self.members[to.member].instance.set(&to.var, x)?;
+            self.members[to.member].unit.set(&to.var, x)?;
         }
         if !self.described.plan.iterate {
             return self.pass_on(s);
@@ -189,7 +278,7 @@ impl System {
     fn pass_on(&mut self, s: &Scenario) -> Result<(), CallError> {
         let finite = (!s.allow_non_finite).then_some(&self.described.slot_names[..]);
         run_ops(
-            &self.members,
+            &mut self.members,
             &self.described.plan.ops,
             &mut self.buffer,
             &mut self.texts,
@@ -202,14 +291,7 @@ impl System {
     fn record(&mut self, out: &mut Vec<f64>, texts: &mut Vec<String>) -> Result<(), CallError> {
         let start = out.len();
         out.resize(start + self.described.recorded.len(), 0.0);
-        run_ops(
-            &self.members,
-            &self.described.record_ops,
-            &mut out[start..],
-            &mut self.record_texts,
-            &mut self.scratch,
-            None,
-        )?;
+        self.read_recorded(&mut out[start..])?;
         for &i in &self.text_columns {
             texts.push(std::mem::take(&mut self.record_texts[i]));
         }
@@ -220,24 +302,7 @@ impl System {
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> anyhow::Result<Run> {
         let s = Arc::clone(&self.described.scenario);
         let s = &*s;
-        let stop = Some(s.stop);
-        for (spec, m) in s.fmus.iter().zip(&self.members) {
-            m.instance.setup_experiment(s.tolerance, s.start, stop)?;
-            for (name, value) in &spec.parameters {
-                let v = m.fmu.variable(name).expect("checked when described");
-                let given = value.for_type(v.kind)?;
-                set_given(&m.instance, v, &given).map_err(|e| {
-                    anyhow!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
-                })?;
-            }
-        }
-        for m in &self.members {
-            m.instance.enter_initialization_mode()?;
-        }
-        self.exchange(s.start, s)?;
-        for m in &self.members {
-            m.instance.exit_initialization_mode()?;
-        }
+        self.initialize(Some(s.stop))?;
         let mut run = Run {
             columns: self
                 .described
@@ -261,14 +326,108 @@ impl System {
             Err(why) => End::Failed(why.to_string()),
         };
         if run.end.is_complete() {
-            for m in &self.members {
-                if let Err(e) = m.instance.terminate() {
-                    run.end = End::Failed(e.to_string());
-                    break;
-                }
+            if let Err(e) = self.terminate() {
+                run.end = End::Failed(e.to_string());
             }
         }
         Ok(run)
+    }
+
+    /// Initializes every member at the scenario's start: fmi2SetupExperiment (with `stop`,
+    /// if the run has one), the scenario's parameters, initialization mode around the
+    /// exchange at the start.
+    pub fn initialize(&mut self, stop: Option<f64>) -> anyhow::Result<()> {
+        let s = Arc::clone(&self.described.scenario);
+        let s = &*s;
+        for ((spec, m), d) in s
+            .fmus
+            .iter()
+            .zip(&mut self.members)
+            .zip(&self.described.members)
+        {
+            m.unit.setup_experiment(s.tolerance, s.start, stop)?;
+            for (name, value) in &spec.parameters {
+                let v = d
+                    .description
+                    .variable(name)
+                    .expect("checked when described");
+                let given = value.for_type(v.kind)?;
+                set_given(&mut *m.unit, v, &given).map_err(|e| {
+                    anyhow!("[[fmu]] \"{}\": setting {name} = {value}: {e}", spec.name)
+                })?;
+            }
+        }
+        for m in &mut self.members {
+            m.unit.enter_initialization_mode()?;
+        }
+        self.exchange(s.start, s)?;
+        for m in &mut self.members {
+            m.unit.exit_initialization_mode()?;
+        }
+        Ok(())
+    }
+
+    /// The exchange at communication point `t`: the scenario's inputs set, the connected
+    /// outputs passed on in the plan's order.
+    pub fn exchange_at(&mut self, t: f64) -> anyhow::Result<()> {
+        let s = Arc::clone(&self.described.scenario);
+        self.exchange(t, &s).map_err(|e| anyhow!("at t = {t}: {e}"))
+    }
+
+    /// Steps every member from `t` by `h`; how the run ended if a member ended it (a
+    /// discarded step, or a member that asks to end the simulation).
+    pub fn step(&mut self, t: f64, h: f64) -> anyhow::Result<Option<Ended>> {
+        for m in &mut self.members {
+            match m.unit.do_step(t, h) {
+                Ok(()) => {}
+                Err(CallError::Discard(why)) => {
+                    let Some(at) = m.unit.termination() else {
+                        return Ok(Some(Ended {
+                            end: End::Discarded(format!("the run ended at t = {t}: {why}")),
+                            at: None,
+                        }));
+                    };
+                    let message = format!("{} ended the simulation at t = {at}", m.name);
+                    return Ok(Some(Ended {
+                        end: End::Terminated(message),
+                        at: (at > t).then_some(at),
+                    }));
+                }
+                Err(e) => return Err(anyhow!("at t = {t}: {e}")),
+            }
+        }
+        Ok(None)
+    }
+
+    /// Ends the run: fmi2Terminate on every member.
+    pub fn terminate(&mut self) -> Result<(), CallError> {
+        for m in &mut self.members {
+            m.unit.terminate()?;
+        }
+        Ok(())
+    }
+
+    /// The recorded values now (the system's recorded variables, in order), into `out`.
+    pub fn read_recorded(&mut self, out: &mut [f64]) -> Result<(), CallError> {
+        run_ops(
+            &mut self.members,
+            &self.described.record_ops,
+            out,
+            &mut self.record_texts,
+            &mut self.scratch,
+            None,
+        )
+    }
+
+    /// Variable `v` of the system, as a number.
+    pub fn get(&mut self, v: &VarRef) -> Result<f64, CallError> {
+        self.members[v.member].unit.get(&v.var)
+    }
+
+    /// Sets variable `v` of the system (an input or a tunable parameter between steps: what
+    /// a live source, such as the lab's page, drives).
+    pub fn set(&mut self, v: &VarRef, x: f64) -> Result<(), CallError> {
+        self.members[v.member].unit.set(&v.var, x)
     }
 
     /// The communication points of the run, recorded into `run`; how the run ended, or why it
@@ -299,23 +458,12 @@ impl System {
                 break;
             }
             let h = s.step_size_of(k, n);
-            for i in 0..self.members.len() {
-                let m = &self.members[i];
-                match m.instance.do_step(t, h) {
-                    Ok(()) => {}
-                    Err(CallError::Discard(why)) => {
-                        let Some(at) = m.instance.termination() else {
-                            return Ok(End::Discarded(format!("the run ended at t = {t}: {why}")));
-                        };
-                        let message = format!("{} ended the simulation at t = {at}", m.name);
-                        // Where the FMU ended is the run's last point.
-                        if at > t {
-                            self.record_row(at, s, run)?;
-                        }
-                        return Ok(End::Terminated(message));
-                    }
-                    Err(e) => return Err(anyhow!("at t = {t}: {e}")),
+            if let Some(ended) = self.step(t, h)? {
+                // Where the member ended is the run's last point.
+                if let Some(at) = ended.at {
+                    self.record_row(at, s, run)?;
                 }
+                return Ok(ended.end);
             }
             if k % 256 == 0 {
                 progress(k as f64 / n as f64);
@@ -419,7 +567,7 @@ fn open_distinct(
 /// `finite`, the names of the buffer's slots: a value read that is not finite stops there,
 /// before it is passed on.
 fn run_ops(
-    members: &[Member],
+    members: &mut [Member],
     ops: &[Op],
     buffer: &mut [f64],
     texts: &mut [String],
@@ -429,7 +577,7 @@ fn run_ops(
     for op in ops {
         match op {
             Op::Get(b) => {
-                let instance = &members[b.member].instance;
+                let instance = &mut members[b.member].unit;
                 if let Some(first) = b.run {
                     instance.get_real(&b.vrs, &mut buffer[first..first + b.vrs.len()])?;
                 } else {
@@ -444,7 +592,7 @@ fn run_ops(
                 }
             }
             Op::Set(b) => {
-                let instance = &members[b.member].instance;
+                let instance = &mut members[b.member].unit;
                 if let Some(first) = b.run {
                     instance.set_real(&b.vrs, &buffer[first..first + b.vrs.len()])?;
                 } else {
@@ -456,20 +604,20 @@ fn run_ops(
                 }
             }
             Op::GetOne { source, slot } if source.var.kind == VariableType::String => {
-                texts[*slot] = members[source.member].instance.get_string(&source.var)?;
+                texts[*slot] = members[source.member].unit.get_string(&source.var)?;
             }
             Op::SetOne { target, slot } if target.var.kind == VariableType::String => members
                 [target.member]
-                .instance
+                .unit
                 .set_string(&target.var, &texts[*slot])?,
             Op::GetOne { source, slot } => {
-                buffer[*slot] = members[source.member].instance.get(&source.var)?;
+                buffer[*slot] = members[source.member].unit.get(&source.var)?;
                 if let Some(names) = finite {
                     check_finite(names, buffer, std::slice::from_ref(slot))?;
                 }
             }
             Op::SetOne { target, slot } => members[target.member]
-                .instance
+                .unit
                 .set(&target.var, buffer[*slot])?,
         }
     }
@@ -477,7 +625,7 @@ fn run_ops(
 }
 
 /// Sets one variable to a value checked against its type.
-fn set_given(instance: &Instance, v: &ScalarVariable, value: &Given) -> Result<(), CallError> {
+fn set_given(instance: &mut dyn Unit, v: &ScalarVariable, value: &Given) -> Result<(), CallError> {
     let vr = [v.value_reference];
     match value {
         Given::Real(x) => instance.set_real(&vr, &[*x]),

@@ -216,10 +216,15 @@ impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> anyhow::Result<Scenario> {
         let text = crate::input::read_text(path, crate::input::MAX_TEXT)?;
-        let mut s: Scenario =
-            toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        s.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        s.check().map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scenario::from_toml(&text, dir).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// The scenario of TOML `text`, checked; its paths are relative to `dir`.
+    pub fn from_toml(text: &str, dir: PathBuf) -> anyhow::Result<Scenario> {
+        let mut s: Scenario = toml::from_str(text)?;
+        s.dir = dir;
+        s.check()?;
         Ok(s)
     }
 

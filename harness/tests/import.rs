@@ -1131,7 +1131,11 @@ fn instances_of_one_fmu_file_share_one_library_unless_it_can_be_instantiated_onl
         )
         .unwrap();
         let mut sys = System::build(&s, false).unwrap();
-        assert_eq!(sys.members[0].fmu.same_library(&sys.members[1].fmu), shared);
+        let (a, b) = (&sys.members[0].fmu, &sys.members[1].fmu);
+        assert_eq!(
+            a.as_ref().unwrap().same_library(b.as_ref().unwrap()),
+            shared
+        );
         assert_eq!(sys.run(|_| {}).unwrap().end, End::Complete);
     }
 }

@@ -1,10 +1,18 @@
-//! The lab's simulation, without HTTP: HeliPlant.fmu and HeliController.fmu through the
-//! harness's importer at h = 1 ms, with the lab's signal path and controls (Tasks 10-15).
+//! The lab's simulation, without HTTP: a system of HeliPlant.fmu, HeliController.fmu and the
+//! lab's [`Panel`] (linked in-process), run by the harness's master at h = 1 ms: the same
+//! exchange, initialization and recording as `heli run`. The page's controls are the panel's
+//! inputs, set between steps; what is left here is the lab's pacing and bookkeeping (Tasks
+//! 10-15).
 #![allow(non_snake_case)]
 
+use crate::panel::{self, Panel};
 use anyhow::{anyhow, Context};
-use harness::fmu::{Fmu, Instance};
-use model_description::ScalarVariable;
+use harness::described::Described;
+use harness::fmu::Description;
+use harness::in_process::{self, InProcess};
+use harness::master::System;
+use harness::plan::VarRef;
+use harness::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -208,50 +216,96 @@ pub struct Status {
     pub message: String,
 }
 
-struct Variables {
-    plant: [ScalarVariable; 10],
-    controller: [ScalarVariable; 6],
+/// The lab's system runs at most this long per START (a day); FMI needs no stop time, but a
+/// scenario has one.
+const SESSION: f64 = 86400.0;
+
+/// The recorded variables, one row per step: what the live views, Record and the session
+/// take.
+const RECORDED: [&str; 8] = [
+    "panel.phi_ref",
+    "plant.phi_H",
+    "panel.psi_ref",
+    "plant.phi_V",
+    "panel.U_R",
+    "panel.U_S",
+    "plant.i_R",
+    "plant.i_S",
+];
+
+/// The system's variables the lab sets or reads besides the recorded ones.
+struct Controls {
+    mode: VarRef,
+    joystick: [VarRef; 2],
+    field: [VarRef; 2],
+    tracking: [VarRef; 2],
+    clear_error: VarRef,
+    tripped: [VarRef; 2],
+    /// Each Controller page parameter in the controller (by PARAMETERS' order).
+    parameters: Vec<VarRef>,
+    /// U_FF_phi and U_FF_psi of the panel.
+    panel_uff: [VarRef; 2],
 }
 
-fn variable(fmu: &Fmu, name: &str) -> anyhow::Result<ScalarVariable> {
-    fmu.variable(name)
-        .cloned()
-        .ok_or_else(|| anyhow!("{} has no variable \"{name}\"", fmu.path.display()))
+impl Controls {
+    fn of(d: &Described) -> anyhow::Result<Controls> {
+        let v = |name: &str| d.lookup(name);
+        Ok(Controls {
+            mode: v("panel.mode")?,
+            joystick: [v("panel.joystick_x")?, v("panel.joystick_y")?],
+            field: [v("panel.phi_field")?, v("panel.psi_field")?],
+            tracking: [v("panel.joystick_phi")?, v("panel.joystick_psi")?],
+            clear_error: v("plant.clear_error")?,
+            tripped: [v("plant.tripped_R")?, v("plant.tripped_S")?],
+            parameters: PARAMETERS
+                .iter()
+                .map(|(n, _, _)| v(&format!("controller.{n}")))
+                .collect::<anyhow::Result<_>>()?,
+            panel_uff: [v("panel.U_FF_phi")?, v("panel.U_FF_psi")?],
+        })
+    }
 }
 
-// Indices into Variables.
-const U_R: usize = 0;
-const U_S: usize = 1;
-const PHI_H: usize = 2;
-const PHI_V: usize = 3;
-const Y_H: usize = 4;
-const Y_V: usize = 5;
-const I_R: usize = 6;
-const I_S: usize = 7;
-const TRIPPED_R: usize = 8;
-const CLEAR_ERROR: usize = 9;
-const C_Y_H: usize = 0;
-const C_Y_V: usize = 1;
-const C_PHI_REF: usize = 2;
-const C_PSI_REF: usize = 3;
-const C_U_R: usize = 4;
-const C_U_S: usize = 5;
+/// The lab's system as a scenario: the closed loop through the panel.
+fn scenario(plant: &Path, controller: &Path) -> anyhow::Result<Scenario> {
+    let record: Vec<String> = RECORDED.iter().map(|r| format!("{r:?}")).collect();
+    let text = format!(
+        "stop = {SESSION:?}\nstep = {H:?}\noutput_interval = {SESSION:?}\nrecord = [{record}]\n\n\
+         [[fmu]]\nname = \"plant\"\npath = {plant:?}\nparameters = {{ motor_bridge = true, t_trip = {T_TRIP:?} }}\n\n\
+         [[fmu]]\nname = \"controller\"\npath = {controller:?}\n\n\
+         [[fmu]]\nname = \"panel\"\npath = \"{panel}\"\n\n\
+         [[connection]]\nfrom = \"plant.y_H\"\nto = \"controller.y_H\"\n\n\
+         [[connection]]\nfrom = \"plant.y_V\"\nto = \"controller.y_V\"\n\n\
+         [[connection]]\nfrom = \"panel.phi_ref\"\nto = \"controller.phi_ref\"\n\n\
+         [[connection]]\nfrom = \"panel.psi_ref\"\nto = \"controller.psi_ref\"\n\n\
+         [[connection]]\nfrom = \"controller.U_R\"\nto = \"panel.U_R_controller\"\n\n\
+         [[connection]]\nfrom = \"controller.U_S\"\nto = \"panel.U_S_controller\"\n\n\
+         [[connection]]\nfrom = \"panel.U_R\"\nto = \"plant.U_R\"\n\n\
+         [[connection]]\nfrom = \"panel.U_S\"\nto = \"plant.U_S\"\n",
+        record = record.join(", "),
+        plant = plant.display().to_string(),
+        controller = controller.display().to_string(),
+        panel = <Panel as fmi_model::Model>::INFO.identifier,
+    );
+    Scenario::from_toml(&text, PathBuf::new())
+}
 
-/// The running experiment: both instances at time `t`.
+/// The running experiment: the system at time `t`.
 struct Flight {
-    plant: Instance,
-    controller: Instance,
     t: f64,
     steps: u64,
     clear_steps: u32,
 }
 
-/// The lab: the FMUs, the page's settings, the experiment and what it recorded.
+/// The lab: the system, the page's settings, the experiment and what it recorded.
 pub struct Lab {
-    plant_fmu: Fmu,
-    controller_fmu: Fmu,
-    vars: Variables,
-    tripped_s: ScalarVariable,
+    plant_path: PathBuf,
+    controller_path: PathBuf,
+    system: System,
+    controls: Controls,
+    /// The system ran since it was instantiated or reset.
+    used: bool,
+    row: Vec<f64>,
     flight: Option<Flight>,
     mode: Mode,
     parameters: Vec<(String, f64)>,
@@ -280,39 +334,20 @@ impl Lab {
     /// U FF,Phi, U FF,Psi zero; the compensators' corner frequencies and alphas of the shipped
     /// design; the joystick's reference filter T_ref = 0.3 s).
     pub fn new(plant: &Path, controller: &Path) -> anyhow::Result<Lab> {
-        let plant_fmu = Fmu::open(plant).with_context(|| format!("{}", plant.display()))?;
-        let controller_fmu =
-            Fmu::open(controller).with_context(|| format!("{}", controller.display()))?;
-        let p = |n: &str| variable(&plant_fmu, n);
-        let c = |n: &str| variable(&controller_fmu, n);
-        let vars = Variables {
-            plant: [
-                p("U_R")?,
-                p("U_S")?,
-                p("phi_H")?,
-                p("phi_V")?,
-                p("y_H")?,
-                p("y_V")?,
-                p("i_R")?,
-                p("i_S")?,
-                p("tripped_R")?,
-                p("clear_error")?,
-            ],
-            controller: [
-                c("y_H")?,
-                c("y_V")?,
-                c("phi_ref")?,
-                c("psi_ref")?,
-                c("U_R")?,
-                c("U_S")?,
-            ],
-        };
+        let read = |p: &Path| Description::read(p).with_context(|| format!("{}", p.display()));
+        let descriptions = vec![
+            read(plant)?,
+            read(controller)?,
+            in_process::description::<Panel>()?,
+        ];
+        let controller_md = descriptions[1].md.clone();
+        let described = Described::new(scenario(plant, controller)?, descriptions)?;
+        let controls = Controls::of(&described)?;
         let mut design = Vec::new();
         for (name, _, _) in PARAMETERS {
-            let v = c(name)?;
-            let start = v
-                .start
-                .as_deref()
+            let start = controller_md
+                .variable(name)
+                .and_then(|v| v.start.as_deref())
                 .and_then(|s| s.parse::<f64>().ok())
                 .ok_or_else(|| anyhow!("the controller's {name} has no numeric start value"))?;
             design.push((name.to_string(), start));
@@ -328,11 +363,14 @@ impl Lab {
                 (n.clone(), v)
             })
             .collect();
+        let system = instantiate(described)?;
         Ok(Lab {
-            tripped_s: p("tripped_S")?,
-            plant_fmu,
-            controller_fmu,
-            vars,
+            plant_path: plant.to_path_buf(),
+            controller_path: controller.to_path_buf(),
+            row: vec![0.0; RECORDED.len()],
+            system,
+            controls,
+            used: false,
             flight: None,
             mode: Mode::Idle,
             parameters,
@@ -357,10 +395,7 @@ impl Lab {
 
     /// The FMUs the lab runs (for the replay scenario).
     pub fn fmu_paths(&self) -> (PathBuf, PathBuf) {
-        (
-            self.plant_fmu.path.clone(),
-            self.controller_fmu.path.clone(),
-        )
+        (self.plant_path.clone(), self.controller_path.clone())
     }
 
     /// Applies a command from the page at wall-clock time `wall`; an error changes nothing.
@@ -381,10 +416,7 @@ impl Lab {
             }
             Command::Stop => {
                 self.mode = Mode::Idle;
-                if let Some(f) = self.flight.take() {
-                    f.plant.free();
-                    f.controller.free();
-                }
+                self.flight = None;
                 self.recording = false;
                 self.message = "STOP: idle".into();
             }
@@ -414,120 +446,110 @@ impl Lab {
             }
             Command::SetStartAngle { value } => self.start_angle = value,
         }
+        if self.flight.is_some() {
+            self.drive().map_err(|e| format!("{e:#}"))?;
+        }
+        Ok(())
+    }
+
+    /// The panel's inputs from the page's controls: what the page drives, between steps.
+    fn drive(&mut self) -> anyhow::Result<()> {
+        let c = &self.controls;
+        let mode = match self.mode {
+            Mode::Idle => panel::IDLE,
+            Mode::Automatic => panel::AUTOMATIC,
+            Mode::Manual => panel::MANUAL,
+        };
+        let s = &mut self.system;
+        s.set(&c.mode, mode as f64)?;
+        s.set(&c.joystick[0], self.joystick[0])?;
+        s.set(&c.joystick[1], self.joystick[1])?;
+        for a in 0..2 {
+            s.set(&c.field[a], self.reference[a])?;
+            s.set(&c.tracking[a], self.joystick_tracking[a] as i32 as f64)?;
+        }
         Ok(())
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
-        if let Some(f) = &self.flight {
-            let v = variable(&self.controller_fmu, name).map_err(|e| e.to_string())?;
-            f.controller
-                .set(&v, value)
-                .map_err(|e| format!("{name} = {value} was refused: {e}"))?;
-        }
-        let slot = self
-            .parameters
-            .iter_mut()
-            .find(|(n, _)| n == name)
+        let i = PARAMETERS
+            .iter()
+            .position(|(n, _, _)| *n == name)
             .expect("checked");
-        slot.1 = value;
+        if self.flight.is_some() {
+            let refused = |e| format!("{name} = {value} was refused: {e}");
+            self.system
+                .set(&self.controls.parameters[i], value)
+                .map_err(refused)?;
+            if let Some(a) = ["U_FF_phi", "U_FF_psi"].iter().position(|n| *n == name) {
+                self.system
+                    .set(&self.controls.panel_uff[a], value)
+                    .map_err(refused)?;
+            }
+        }
+        self.parameters[i].1 = value;
         Ok(())
     }
 
-    /// Instantiates and initializes both FMUs: the plant with the lab's motor bridge, from the
-    /// start angle; the controller with the Controller page's parameters.
-    fn take_off(&self) -> anyhow::Result<Flight> {
-        let plant = self.plant_fmu.instantiate("plant", false)?;
-        let controller = self.controller_fmu.instantiate("controller", false)?;
-        for inst in [&plant, &controller] {
-            inst.setup_experiment(None, 0.0, None)?;
+    /// Initializes the system from the start: the plant from the start angle, the controller
+    /// (and the panel's U_FF) with the Controller page's parameters, the panel with the
+    /// page's controls.
+    fn take_off(&mut self) -> anyhow::Result<Flight> {
+        // A member that cannot be reset (after a fatal error) is made anew.
+        if self.used && self.system.reset().is_err() {
+            self.system = instantiate(self.system.described.clone())?;
         }
-        let set = |fmu: &Fmu, inst: &Instance, name: &str, x: f64| -> anyhow::Result<()> {
-            inst.set(&variable(fmu, name)?, x)
-                .map_err(|e| anyhow!("{name} = {x}: {e}"))
-        };
-        set(&self.plant_fmu, &plant, "motor_bridge", 1.0)?;
-        set(&self.plant_fmu, &plant, "t_trip", T_TRIP)?;
-        set(&self.plant_fmu, &plant, "phistart_H", self.start_angle)?;
-        for (name, value) in &self.parameters {
-            set(&self.controller_fmu, &controller, name, *value)?;
+        self.used = true;
+        let mut names = vec!["plant.phistart_H".to_string()];
+        let mut values = vec![self.start_angle];
+        for (n, v) in &self.parameters {
+            names.push(format!("controller.{n}"));
+            values.push(*v);
+            if n.starts_with("U_FF") {
+                names.push(format!("panel.{n}"));
+                values.push(*v);
+            }
         }
-        for inst in [&plant, &controller] {
-            inst.enter_initialization_mode()?;
-            inst.exit_initialization_mode()?;
-        }
+        self.system.described.set_parameters(&names, &values)?;
+        self.drive()?;
+        self.system.initialize(None)?;
         Ok(Flight {
-            plant,
-            controller,
             t: 0.0,
             steps: 0,
             clear_steps: 0,
         })
     }
 
-    /// The references the controller gets now: the fields, or the joystick where its
-    /// Reference Tracking button is on.
-    fn references(&self) -> [f64; 2] {
-        let from_joystick = [self.joystick[1], self.joystick[0]];
-        [0, 1].map(|a| {
-            if self.joystick_tracking[a] {
-                from_joystick[a] * JOYSTICK_RANGE[a]
-            } else {
-                self.reference[a]
-            }
-        })
-    }
-
-    /// One 1 ms step of the lab's signal path.
+    /// One 1 ms step of the system.
     fn step(&mut self) -> anyhow::Result<()> {
-        let refs = self.references();
-        let (mode, joystick, recording) = (self.mode, self.joystick, self.recording);
-        let uff = [self.parameter("U_FF_phi"), self.parameter("U_FF_psi")];
-        let Lab {
-            flight,
-            vars,
-            tripped_s,
-            ..
-        } = self;
-        let f = flight.as_mut().expect("running");
-        let (p, c) = (&vars.plant, &vars.controller);
-        let y_h = f.plant.get(&p[Y_H])?;
-        let y_v = f.plant.get(&p[Y_V])?;
-        f.controller.set(&c[C_Y_H], y_h)?;
-        f.controller.set(&c[C_Y_V], y_v)?;
-        f.controller.set(&c[C_PHI_REF], refs[0])?;
-        f.controller.set(&c[C_PSI_REF], refs[1])?;
-        let (u_r, u_s) = match mode {
-            Mode::Idle => (0.0, 0.0),
-            Mode::Automatic => (f.controller.get(&c[C_U_R])?, f.controller.get(&c[C_U_S])?),
-            Mode::Manual => (
-                uff[0] + MANUAL_VOLTS[0] * joystick[1],
-                uff[1] + MANUAL_VOLTS[1] * joystick[0],
-            ),
-        };
-        f.plant.set(&p[U_R], u_r)?;
-        f.plant.set(&p[U_S], u_s)?;
-        let clear = f.clear_steps == 2;
-        f.plant
-            .set(&p[CLEAR_ERROR], if clear { 1.0 } else { 0.0 })?;
-        f.clear_steps = f.clear_steps.saturating_sub(1);
-        let phi = f.plant.get(&p[PHI_H])?;
-        let psi = f.plant.get(&p[PHI_V])?;
-        if recording {
-            self.record.push([refs[0], phi, refs[1], psi]);
+        let f = self.flight.as_mut().expect("running");
+        let t = f.t;
+        if f.clear_steps > 0 {
+            let clear = (f.clear_steps == 2) as i32 as f64;
+            f.clear_steps -= 1;
+            self.system.set(&self.controls.clear_error, clear)?;
         }
-        self.session.push([f.t, refs[0], refs[1]]);
+        self.system.exchange_at(t)?;
+        self.system.read_recorded(&mut self.row)?;
+        let [phi_desired, phi, psi_desired, psi, U_R, U_S, i_R, i_S] =
+            <[f64; 8]>::try_from(&self.row[..]).expect("the recorded row");
+        if self.recording {
+            self.record.push([phi_desired, phi, psi_desired, psi]);
+        }
+        self.session.push([t, phi_desired, psi_desired]);
         let sample = Sample {
-            t: f.t,
-            phi_desired: refs[0],
+            t,
+            phi_desired,
             phi,
-            psi_desired: refs[1],
+            psi_desired,
             psi,
-            U_R: u_r,
-            U_S: u_s,
-            i_R: f.plant.get(&p[I_R])?,
-            i_S: f.plant.get(&p[I_S])?,
+            U_R,
+            U_S,
+            i_R,
+            i_S,
         };
-        if f.steps % SAMPLE_EVERY == 0 {
+        let f = self.flight.as_mut().expect("running");
+        if f.steps.is_multiple_of(SAMPLE_EVERY) {
             self.samples.push_back((self.next_sample, sample));
             self.next_sample += 1;
             while self.samples.len() as f64 > HISTORY / (H * SAMPLE_EVERY as f64) {
@@ -535,22 +557,23 @@ impl Lab {
             }
         }
         self.now = Some(sample);
-        f.plant.do_step(f.t, H)?;
-        f.controller.do_step(f.t, H)?;
+        if t + H > SESSION {
+            return Err(anyhow!(
+                "the session reached its end, {SESSION} s after START"
+            ));
+        }
+        if let Some(ended) = self.system.step(t, H)? {
+            let why = ended.end.message().unwrap_or("the run ended");
+            return Err(anyhow!("{why}"));
+        }
         f.steps += 1;
         f.t = f.steps as f64 * H;
+        let c = &self.controls;
         self.tripped = [
-            f.plant.get(&p[TRIPPED_R])? != 0.0,
-            f.plant.get(tripped_s)? != 0.0,
+            self.system.get(&c.tripped[0])? != 0.0,
+            self.system.get(&c.tripped[1])? != 0.0,
         ];
         Ok(())
-    }
-
-    fn parameter(&self, name: &str) -> f64 {
-        self.parameters
-            .iter()
-            .find(|(n, _)| n == name)
-            .map_or(0.0, |(_, v)| *v)
     }
 
     /// Advances the experiment to wall-clock time `wall` (seconds, any origin) in 1 ms steps.
@@ -683,4 +706,10 @@ impl Lab {
             params = params.join(", "),
         )
     }
+}
+
+/// The lab's system with the panel linked in-process and the FMUs loaded.
+fn instantiate(described: Described) -> anyhow::Result<System> {
+    let panel: InProcess<Panel> = InProcess::instantiate("panel", false);
+    System::instantiate_with(described, false, vec![Box::new(panel)])
 }
