@@ -14,10 +14,10 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 # The declared minimum supported Rust version builds everything (its own target folder: the
 # two compilers' artifacts do not mix).
 CARGO_TARGET_DIR="$ROOT/target/msrv" cargo "+$MSRV" check --workspace --all-targets --quiet
-# The model crates and the export layer's safe core know no C: they build for WebAssembly
-# (the browser lab runs them there).
+# The model crates, the export layer's safe core and the master without its FMU loader know
+# no C: they build for WebAssembly (the browser lab runs them there).
 cargo check --target wasm32-unknown-unknown -p fmi-model -p heli-plant -p heli-controller -p heli-signal --quiet
-cargo check --target wasm32-unknown-unknown -p fmi2-export --no-default-features --quiet
+cargo check --target wasm32-unknown-unknown -p fmi2-export -p harness --no-default-features --quiet
 cargo test --workspace --release
 # Debug assertions run in the model and export crates.
 cargo test -p fmi-model -p fmi2-export -p heli-plant -p heli-controller -p heli-signal

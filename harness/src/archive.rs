@@ -4,7 +4,7 @@ use anyhow::anyhow;
 
 use std::fs;
 use std::io::{self, Read};
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 /// Limits of what the archives of one run may unpack to.
 #[derive(Debug, Clone, Copy)]
@@ -80,23 +80,7 @@ fn bad(fmu: &Path, why: String) -> anyhow::Error {
     anyhow!("{}: {why}", fmu.display())
 }
 
-/// The path below a folder that `name` (a '/'-separated relative path, as in an archive)
-/// names, if it is a plain relative path: no root, no "..", no backslash.
-pub fn safe_relative(name: &str) -> Option<PathBuf> {
-    if name.contains('\\') || name.starts_with('/') {
-        return None;
-    }
-    let p = Path::new(name);
-    let mut out = PathBuf::new();
-    for c in p.components() {
-        match c {
-            Component::Normal(part) => out.push(part),
-            Component::CurDir => {}
-            _ => return None, // "..", a root or a prefix
-        }
-    }
-    Some(out)
-}
+pub use crate::input::safe_relative;
 
 /// The number of entries the end-of-central-directory record of the archive declares (None if
 /// it cannot be read, or for ZIP64, whose count is elsewhere).

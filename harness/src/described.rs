@@ -5,11 +5,12 @@
 //! loads and instantiates what it describes.
 use anyhow::anyhow;
 
-use crate::fmu::Description;
+use crate::description::Description;
 use crate::plan::{self, Link, Named, Op, Plan, Resolved, VarRef};
 use crate::scenario::Scenario;
 use crate::signal::Source;
 use model_description::{ModelDescription, ScalarVariable};
+#[cfg(feature = "import")]
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -45,6 +46,7 @@ const MAX_RECORDING: u64 = 4 << 30;
 impl Described {
     /// Reads the description of each FMU file of `s` (each distinct file once) and describes
     /// the system.
+    #[cfg(feature = "import")]
     pub fn read(s: &Scenario) -> anyhow::Result<Described> {
         let mut read: Vec<(PathBuf, Description)> = Vec::new();
         let mut descriptions = Vec::new();

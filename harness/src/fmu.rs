@@ -3,6 +3,8 @@
 use anyhow::anyhow;
 
 use crate::archive::{self, Extracted};
+pub use crate::description::Description;
+use crate::description::{model_identifier, shareable};
 use crate::fmu_log;
 use crate::unit::Unit;
 use fmi_sys::fmi2::*;
@@ -108,18 +110,6 @@ pub mod in_progress {
 /// The FMI 2.0 platform whose binaries the harness loads.
 const PLATFORM: &str = "linux64";
 
-/// The largest modelDescription.xml read (tools write a few MB for large models).
-const MAX_DESCRIPTION: u64 = 256 << 20;
-
-/// Whether `s` is a C identifier, as a modelIdentifier must be.
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
 /// The functions of every closed-loop step, taken from the binding once: its wrappers test at
 /// every call whether the library has the function, which the load checked already.
 struct Hot {
@@ -136,110 +126,6 @@ struct Hot {
         *const fmi2Real,
     ) -> fmi2Status,
     do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-}
-
-/// An FMU as its modelDescription.xml describes it, checked (FMI 2.0, CoSimulation, an
-/// unambiguous description): all that a system is planned from, before any library is loaded.
-#[derive(Debug, Clone)]
-pub struct Description {
-    pub path: PathBuf,
-    pub md: ModelDescription,
-}
-
-impl Description {
-    /// Reads and checks the description of the archive `path` (its table of contents checked
-    /// as for extraction), without writing anything or loading its binary.
-    pub fn read(path: &Path) -> anyhow::Result<Description> {
-        let mut checked = archive::check(path, &mut archive::Budget::default())?;
-        let xml = checked.read("modelDescription.xml", MAX_DESCRIPTION)?;
-        Description::parse(
-            path,
-            xml.ok_or_else(|| "the archive has no such entry".to_string()),
-        )
-    }
-
-    /// The description of `path` from the contents of its modelDescription.xml, or why they
-    /// could not be read.
-    fn parse(path: &Path, xml: Result<Vec<u8>, String>) -> anyhow::Result<Description> {
-        // The log is where the warnings below go.
-        fmu_log::install();
-        let xml =
-            xml.map_err(|e| anyhow!("{}: no readable modelDescription.xml: {e}", path.display()))?;
-        let xml = String::from_utf8(xml).map_err(|_| {
-            anyhow!(
-                "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
-                path.display()
-            )
-        })?;
-        let md =
-            model_description::from_xml(&xml).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        let ambiguous = model_description::ambiguities(&md);
-        if !ambiguous.is_empty() {
-            return Err(anyhow!(
-                "{}: modelDescription.xml is ambiguous: {}",
-                path.display(),
-                ambiguous.join("; ")
-            ));
-        }
-        // What breaks the standard without making the FMU ambiguous: other tools load such
-        // FMUs, so the harness warns and goes on.
-        for p in model_description::problems(&md) {
-            log::warn!(target: "heli", "{}: modelDescription.xml: {p}", path.display());
-        }
-        let Some(cs) = &md.co_simulation else {
-            return Err(anyhow!(
-                "{}: \"{}\" is not a co-simulation FMU (its modelDescription.xml has no <CoSimulation> element)",
-                path.display(),
-                md.model_name
-            ));
-        };
-        if cs.needs_execution_tool {
-            log::warn!(
-                target: "heli",
-                "{}: needsExecutionTool is true: the FMU runs inside its tool, which must be installed here",
-                path.display()
-            );
-        }
-        if !is_identifier(&cs.model_identifier) {
-            return Err(anyhow!(
-                "{}: modelIdentifier \"{}\" is not a plain identifier (letters, digits and '_', \
-                 not starting with a digit): FMI 2.0 makes it the name of the binary, which \
-                 must be inside the archive",
-                path.display(),
-                cs.model_identifier
-            ));
-        }
-        Ok(Description {
-            path: path.to_path_buf(),
-            md,
-        })
-    }
-
-    /// The variable called `name`.
-    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.md.variable(name)
-    }
-
-    /// Whether instances of this FMU may share one loaded library (the standard lets an FMU
-    /// say it cannot be instantiated twice in one process; each instance then gets its own
-    /// extraction and library).
-    pub fn shareable(&self) -> bool {
-        shareable(&self.md)
-    }
-}
-
-/// See [`Description::shareable`].
-fn shareable(md: &ModelDescription) -> bool {
-    !md.co_simulation
-        .as_ref()
-        .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
-}
-
-/// The model identifier: the name of the binary (checked in [`Description::parse`]).
-fn model_identifier(md: &ModelDescription) -> &str {
-    md.co_simulation
-        .as_ref()
-        .map_or("", |cs| cs.model_identifier.as_str())
 }
 
 /// A loaded FMU: its files, its description and its library, shared by its instances.

@@ -2,7 +2,7 @@
 //! (`fmi2_export::functions`, the very methods behind its C API, with the same call-sequence
 //! checks, refusals and log lines) driven through [`Unit`], without a library or an archive.
 
-use crate::fmu::Description;
+use crate::description::Description;
 use crate::unit::{check_status, CallError, Unit};
 use fmi2_export::functions::{LAST_SUCCESSFUL_TIME, TERMINATED};
 use fmi2_export::instance::{Instance, Logger};

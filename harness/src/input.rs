@@ -3,7 +3,7 @@
 use anyhow::anyhow;
 
 use std::io::Read;
-use std::path::Path;
+use std::path::{Component, Path, PathBuf};
 
 /// The largest scenario, sweep file or SSD read.
 pub const MAX_TEXT: u64 = 16 << 20;
@@ -44,6 +44,24 @@ pub fn read_text(path: &Path, max: u64) -> anyhow::Result<String> {
         ));
     }
     Ok(text)
+}
+
+/// The path below a folder that `name` (a '/'-separated relative path, as in an archive)
+/// names, if it is a plain relative path: no root, no "..", no backslash.
+pub fn safe_relative(name: &str) -> Option<PathBuf> {
+    if name.contains('\\') || name.starts_with('/') {
+        return None;
+    }
+    let p = Path::new(name);
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::Normal(part) => out.push(part),
+            Component::CurDir => {}
+            _ => return None, // "..", a root or a prefix
+        }
+    }
+    Some(out)
 }
 
 #[cfg(test)]

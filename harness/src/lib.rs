@@ -13,9 +13,12 @@
 //! - [`ssp`]: the system as an SSP 1.0 package, written and read.
 //! - [`sweep`]: many runs of one scenario with varied parameters, on every core.
 
+#[cfg(feature = "import")]
 pub mod archive;
 pub mod check;
 pub mod described;
+pub mod description;
+#[cfg(feature = "import")]
 pub mod fmu;
 pub mod fmu_log;
 pub mod in_process;
@@ -28,7 +31,9 @@ pub mod plot;
 pub mod results;
 pub mod scenario;
 pub mod signal;
+#[cfg(feature = "import")]
 pub mod ssp;
 pub mod summary;
+#[cfg(feature = "import")]
 pub mod sweep;
 pub mod unit;

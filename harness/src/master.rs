@@ -10,12 +10,16 @@
 use anyhow::anyhow;
 
 pub use crate::described::Described;
-use crate::fmu::{Description, Fmu};
+#[cfg(feature = "import")]
+use crate::description::Description;
+#[cfg(feature = "import")]
+use crate::fmu::Fmu;
 use crate::plan::{Op, VarRef, BATCH};
 pub use crate::results::{End, Run};
 use crate::scenario::{Given, Scenario};
 pub use crate::unit::{CallError, Unit};
 use model_description::{ScalarVariable, VariableType};
+#[cfg(feature = "import")]
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -24,6 +28,7 @@ pub struct Member {
     pub name: String,
     pub unit: Box<dyn Unit>,
     /// The FMU the unit is an instance of, if it was loaded from one.
+    #[cfg(feature = "import")]
     pub fmu: Option<Fmu>,
 }
 
@@ -74,12 +79,14 @@ impl System {
 impl System {
     /// Describes the system of `s` from its FMUs' descriptions, then loads and instantiates
     /// it: every name and check of the scenario is settled before any FMU code runs.
+    #[cfg(feature = "import")]
     pub fn build(s: &Scenario, logging_on: bool) -> anyhow::Result<System> {
         System::instantiate(Described::read(s)?, logging_on)
     }
 
     /// Loads the FMUs of `described` (each distinct file once, together on threads) and
     /// instantiates its members.
+    #[cfg(feature = "import")]
     pub fn instantiate(described: Described, logging_on: bool) -> anyhow::Result<System> {
         System::instantiate_with(described, logging_on, Vec::new())
     }
@@ -87,6 +94,7 @@ impl System {
     /// [`System::instantiate`], but the members named by the units of `given` (each unit's
     /// instance name) are those units (models linked in-process): only the others are
     /// loaded from their FMUs.
+    #[cfg(feature = "import")]
     pub fn instantiate_with(
         described: Described,
         logging_on: bool,
@@ -194,6 +202,7 @@ impl System {
             .map(|(m, unit)| Member {
                 name: m.name.clone(),
                 unit,
+                #[cfg(feature = "import")]
                 fmu: None,
             })
             .collect();
@@ -496,6 +505,7 @@ impl System {
 /// Opens each distinct FMU file once, at the index of its first use: the archives are checked
 /// in the scenario's order (each taking its size from `budget`), then extracted and loaded
 /// on a thread each, so that a system of several FMUs starts in about the time of its largest.
+#[cfg(feature = "import")]
 fn open_distinct(
     descriptions: &[&Description],
     keys: &[PathBuf],

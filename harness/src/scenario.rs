@@ -285,7 +285,7 @@ impl Scenario {
         }
         if let Some(lab) = &self.lab_record {
             let text = lab.path.to_string_lossy();
-            if crate::archive::safe_relative(&text).is_none() {
+            if crate::input::safe_relative(&text).is_none() {
                 return Err(anyhow!(
                     "[lab_record] path = \"{text}\" must be a relative path inside the output folder (no root, no \"..\")"
                 ));

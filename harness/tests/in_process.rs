@@ -120,3 +120,28 @@ fn an_in_process_model_refuses_what_its_fmu_refuses_with_the_same_message() {
         "member \"controller\" is given a unit instantiated as \"control\""
     );
 }
+
+#[test]
+fn models_linked_in_process_without_any_fmu_file_reproduce_the_task_9_2_reference() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let text = std::fs::read_to_string(root.join("scenarios/task9_2_nonlinear.toml")).unwrap();
+    let text = text.replace("../dist/", "nowhere/");
+    let s = Scenario::from_toml(&text, root.join("scenarios")).unwrap();
+    let descriptions = vec![
+        in_process::description::<HeliPlant>().unwrap(),
+        in_process::description::<HeliController>().unwrap(),
+    ];
+    let described = Described::new(s, descriptions).unwrap();
+    let run = System::with_units(described, in_process_units())
+        .unwrap()
+        .run(|_| {})
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("task9_2_nonlinear.csv");
+    harness::results::write_csv(&run, &csv).unwrap();
+    assert!(
+        std::fs::read(&csv).unwrap()
+            == std::fs::read(root.join("references/task9_2_nonlinear.csv")).unwrap(),
+        "the CSV differs from references/task9_2_nonlinear.csv"
+    );
+}
