@@ -1,7 +1,7 @@
 //! A co-simulation master for FMI 2.0 co-simulation FMUs (the `heli` command's library). It
 //! knows nothing of the helicopter: any FMU of any tool runs in it.
 //!
-//! - [`unit`]: what the master calls on a member; [`archive`]: safe extraction of `.fmu`
+//! - [`unit`](mod@unit): what the master calls on a member; [`archive`]: safe extraction of `.fmu`
 //!   files; [`fmu`]: loading, instantiation and status-checked calls of FMUs;
 //!   [`in_process`]: a model linked into the process as a member; [`fmu_log`]: where the
 //!   members' log lines go.
