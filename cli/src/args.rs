@@ -46,7 +46,7 @@ pub enum Command {
         json: bool,
         /// Stop the run if it has not ended after this many seconds of wall time (an FMU that
         /// hangs).
-        #[arg(long, value_name = "SECONDS")]
+        #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
         timeout: Option<f64>,
     },
     /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
@@ -89,7 +89,8 @@ pub enum Command {
         /// Where the table and the plots go.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Worker threads (default: one per core).
+        /// Worker processes (default: one per core); a run that crashes or hangs costs only
+        /// its row, and its worker is replaced.
         #[arg(long)]
         workers: Option<usize>,
         /// Also write each run's recording, as OUT/STEM/runINDEX.csv.
@@ -98,6 +99,13 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Stop a run after this many seconds of wall time; its row says "timed out".
+        #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+        timeout: Option<f64>,
+        /// Run on threads of this process instead of supervised worker processes: a crashing
+        /// FMU then ends the whole sweep (for comparisons of speed).
+        #[arg(long)]
+        threads: bool,
     },
     /// The virtual lab (Tasks 10-15): HeliPlant.fmu and HeliController.fmu in real time behind
     /// the lab's GUI, served to a browser on this machine.
@@ -129,4 +137,12 @@ pub enum Command {
         #[arg(long, default_value = "out/design")]
         plots: PathBuf,
     },
+}
+
+/// A time limit: a finite number of seconds > 0.
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("{text} is not a number of seconds > 0")),
+    }
 }

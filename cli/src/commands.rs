@@ -1,6 +1,7 @@
 //! The short commands: `dist`, `design`, `check` and `ssp`.
 
-use anyhow::{anyhow, Result};
+use crate::supervise;
+use anyhow::{anyhow, Context, Result};
 use harness::{check, results, scenario, ssp};
 use std::path::Path;
 
@@ -156,9 +157,20 @@ pub fn sweep(
     workers: Option<usize>,
     runs: bool,
     quiet: bool,
+    timeout: Option<f64>,
+    threads: bool,
 ) -> Result<()> {
     use harness::sweep;
     let file = sweep::SweepFile::load(path)?;
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().trim_end_matches(".sweep").to_string())
+        .unwrap_or_else(|| "sweep".into());
+    let runs_folder = out.join(&stem);
+    let runs_folder = runs.then_some(runs_folder.as_path());
+    if std::env::var_os(supervise::SWEEP_WORKER).is_some() {
+        return sweep_worker(&file, runs_folder);
+    }
     let workers =
         workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let mut sweep = sweep::Sweep::load(&file, workers)?;
@@ -173,19 +185,25 @@ pub fn sweep(
     {
         bar.set_style(style);
     }
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().trim_end_matches(".sweep").to_string())
-        .unwrap_or_else(|| "sweep".into());
-    let runs_folder = out.join(&stem);
-    if runs {
-        std::fs::create_dir_all(&runs_folder)
-            .map_err(|e| anyhow!("cannot create {}: {e}", runs_folder.display()))?;
+    if let Some(folder) = runs_folder {
+        std::fs::create_dir_all(folder)
+            .map_err(|e| anyhow!("cannot create {}: {e}", folder.display()))?;
     }
     let started = std::time::Instant::now();
-    let outcomes = sweep.run(&all, runs.then_some(runs_folder.as_path()), &|done| {
-        bar.set_position(done as u64)
-    })?;
+    let progress = |done: usize| bar.set_position(done as u64);
+    let outcomes = if threads {
+        sweep.run(&all, runs_folder, &progress)?
+    } else {
+        let done = supervised_runs(&sweep.runs, &all, workers, timeout, &progress)?;
+        if done.stopped {
+            bar.finish_and_clear();
+            return Err(stopped_sweep(out, &stem, &sweep, done.outcomes));
+        }
+        done.outcomes
+            .into_iter()
+            .map(|o| o.expect("every run ran"))
+            .collect()
+    };
     let (base, plan) = (&sweep.base, &sweep.runs);
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
@@ -221,12 +239,89 @@ pub fn sweep(
         .iter()
         .filter(|o| o.status == "failed" || o.status == "discarded")
         .count();
+    let lost = outcomes
+        .iter()
+        .filter(|o| o.status == "crashed" || o.status == "timed out")
+        .count();
     println!(
-        "{} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded",
+        "{} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded{}",
         outcomes.len(),
         outcomes.len() as f64 / seconds,
-        100.0 * converged as f64 / outcomes.len().max(1) as f64
+        100.0 * converged as f64 / outcomes.len().max(1) as f64,
+        if lost > 0 { format!(", {lost} crashed or timed out (each cost its worker process)") } else { String::new() }
     );
     println!("wrote {} and {}", table.display(), envelope_svg.display());
     Ok(())
+}
+
+/// The sweep's runs on supervised worker processes: this program again, as a worker.
+fn supervised_runs(
+    runs: &harness::sweep::Runs,
+    which: &[usize],
+    workers: usize,
+    timeout: Option<f64>,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<harness::sweep::supervised::Supervised> {
+    use harness::sweep::supervised::{self, Supervision};
+    supervise::catch_stop_signals();
+    let exe = std::env::current_exe().context("cannot find the heli program to run workers")?;
+    let args: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    let worker = |tmp: &Path| {
+        let mut c = std::process::Command::new(&exe);
+        c.args(&args)
+            .env(supervise::SWEEP_WORKER, "1")
+            .env("TMPDIR", tmp);
+        c
+    };
+    let s = Supervision {
+        worker: &worker,
+        workers,
+        timeout,
+        stop: &|| supervise::stop_signal() != 0,
+    };
+    supervised::run(runs, which, &s, progress)
+}
+
+/// After a stop: the rows done, as `<stem>.partial.csv`, and the error that says so.
+fn stopped_sweep(
+    out: &Path,
+    stem: &str,
+    sweep: &harness::sweep::Sweep,
+    outcomes: Vec<Option<harness::sweep::Outcome>>,
+) -> anyhow::Error {
+    let total = outcomes.len();
+    let done: Vec<_> = outcomes.into_iter().flatten().collect();
+    let partial = out.join(format!("{stem}.partial.csv"));
+    let written = std::fs::create_dir_all(out)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| {
+            results::write_atomically(&partial, |w| {
+                use std::io::Write;
+                w.write_all(harness::sweep::table(&sweep.runs, &done, &sweep.base).as_bytes())
+            })
+        });
+    let signal = supervise::signal_name(supervise::stop_signal());
+    match written {
+        Ok(()) => anyhow!(
+            "stopped by {signal}: {} of {total} runs done, their rows in {} (partial); the \
+             workers' temporary folders are removed",
+            done.len(),
+            partial.display()
+        ),
+        Err(e) => anyhow!(
+            "stopped by {signal}: {} of {total} runs done, but their table could not be written: {e:#}",
+            done.len()
+        ),
+    }
+}
+
+/// A worker of a supervised sweep: runs what the parent sends (see
+/// harness::sweep::supervised), with the crash reports of `heli run`'s child.
+fn sweep_worker(file: &harness::sweep::SweepFile, runs_folder: Option<&Path>) -> Result<()> {
+    supervise::install_crash_reports();
+    supervise::ignore_interrupts();
+    let mut sweep = harness::sweep::Sweep::load(file, 1)?;
+    let input = std::io::stdin().lock();
+    let output = std::io::BufWriter::new(std::io::stdout().lock());
+    harness::sweep::supervised::serve(&mut sweep, runs_folder, input, output)
 }

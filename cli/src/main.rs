@@ -31,7 +31,9 @@ fn main() -> ExitCode {
             workers,
             runs,
             quiet,
-        } => commands::sweep(&sweep, &out, workers, runs, quiet),
+            timeout,
+            threads,
+        } => commands::sweep(&sweep, &out, workers, runs, quiet, timeout, threads),
         Command::Lab {
             port,
             host,

@@ -5,6 +5,7 @@
 //! SIGTERM and SIGHUP stop the child and clean up too.
 
 use anyhow::{anyhow, Context, Result};
+pub use harness::sweep::supervised::signal_name;
 use std::path::Path;
 use std::process::{Child, Command, ExitCode, ExitStatus};
 use std::sync::atomic::{AtomicI32, Ordering};
@@ -12,12 +13,37 @@ use std::time::{Duration, Instant};
 
 /// Set in the child's environment: run in this process, with the crash handlers.
 pub const CHILD: &str = "HELI_SUPERVISED_CHILD";
+/// Set in a sweep worker's environment: serve the parent's runs (harness::sweep::supervised).
+pub const SWEEP_WORKER: &str = "HELI_SWEEP_WORKER";
 
 /// The signal that asked the parent to stop, or 0.
 static STOP: AtomicI32 = AtomicI32::new(0);
 
 extern "C" fn stop_requested(signal: libc::c_int) {
     STOP.store(signal, Ordering::SeqCst);
+}
+
+/// From now on SIGINT, SIGTERM and SIGHUP only ask the process to stop ([`stop_signal`]).
+pub fn catch_stop_signals() {
+    on_signals(
+        &[libc::SIGINT, libc::SIGTERM, libc::SIGHUP],
+        stop_requested,
+        false,
+    );
+}
+
+/// The stop signal that arrived, or 0.
+pub fn stop_signal() -> i32 {
+    STOP.load(Ordering::SeqCst)
+}
+
+/// A sweep worker leaves SIGINT and SIGHUP (a terminal's Ctrl-C reaches every process of its
+/// group) to its parent, which stops it and says what was done.
+pub fn ignore_interrupts() {
+    for s in [libc::SIGINT, libc::SIGHUP] {
+        // SAFETY: setting a signal's disposition to SIG_IGN has no memory effects.
+        unsafe { libc::signal(s, libc::SIG_IGN) };
+    }
 }
 
 /// Installs `handler` for `signals` (SA_RESETHAND when `once`).
@@ -42,11 +68,7 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
         .prefix("heli-run-")
         .tempdir()
         .context("cannot create a temporary folder for the run")?;
-    on_signals(
-        &[libc::SIGINT, libc::SIGTERM, libc::SIGHUP],
-        stop_requested,
-        false,
-    );
+    catch_stop_signals();
     let exe = std::env::current_exe().context("cannot find the heli program to run the child")?;
     let mut child = Command::new(exe)
         .args(std::env::args_os().skip(1))
@@ -201,20 +223,6 @@ fn remove_partial_writes(out: &Path, pid: u32) {
     }
 }
 
-fn signal_name(signal: i32) -> &'static str {
-    match signal {
-        libc::SIGSEGV => "SIGSEGV, a memory fault",
-        libc::SIGBUS => "SIGBUS, a bus error",
-        libc::SIGFPE => "SIGFPE, an arithmetic fault",
-        libc::SIGILL => "SIGILL, an illegal instruction",
-        libc::SIGABRT => "SIGABRT, an abort",
-        libc::SIGKILL => "SIGKILL",
-        libc::SIGINT => "SIGINT",
-        libc::SIGTERM => "SIGTERM",
-        libc::SIGHUP => "SIGHUP",
-        _ => "a signal",
-    }
-}
 
 /// In the child: on a crash, write which call of which FMU was in progress, then die of the
 /// same signal; on SIGTERM (the parent's timeout or stop), say where it was and exit.

@@ -1,48 +1,10 @@
 //! `heli run` as a user runs it: what it writes, under which names, and its exit status.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{files, gain_fmu, heli, stub_fmu};
+use std::path::Path;
 use std::process::Command;
-use std::sync::OnceLock;
-
-/// Gain.fmu (harness/test-fmu), built and packed once.
-fn gain_fmu() -> PathBuf {
-    static FMU: OnceLock<PathBuf> = OnceLock::new();
-    FMU.get_or_init(|| {
-        let gain = heli_dist::FmuCrate {
-            package: "test-fmu-gain",
-            library: "test_fmu_gain",
-            describe_package: "test-fmu-gain",
-            describe: "test-fmu-gain-describe",
-            model_identifier: "Gain",
-        };
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-        let out = root.join("target").join("test-fmus-cli");
-        heli_dist::build_and_pack(root, &[gain], &out, heli_dist::Platforms::Host)
-            .expect("builds Gain.fmu")
-            .remove(0)
-    })
-    .clone()
-}
-
-fn heli(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_heli"))
-        .args(args)
-        .output()
-        .expect("runs heli");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 #[test]
 fn a_run_that_stops_early_is_written_as_partial_and_keeps_the_complete_results() {
@@ -207,54 +169,6 @@ fn every_fmu_that_needs_its_tool_is_named_and_verbose_turns_the_fmus_logging_on(
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("[first] info: fmi2DoStep"), "{err}");
-}
-
-/// Gain.fmu with its binary replaced by a C stub whose fmi2DoStep runs `do_step` (every other
-/// function a master calls succeeds), at `to`.
-fn stub_fmu(dir: &Path, to: &Path, do_step: &str) {
-    use std::io::{Read, Write};
-    let c = dir.join("stub.c");
-    let mut src = String::from(
-        "#include <stddef.h>\n#include <stdint.h>\n\
-         const char* fmi2GetVersion(void) { return \"2.0\"; }\n\
-         void* fmi2Instantiate(void) { return (void*)(intptr_t)1; }\n\
-         void fmi2FreeInstance(void* c) { (void)c; }\n",
-    );
-    let defined = [
-        "fmi2GetVersion",
-        "fmi2Instantiate",
-        "fmi2FreeInstance",
-        "fmi2DoStep",
-    ];
-    for f in harness::fmu::required_functions().filter(|f| !defined.contains(f)) {
-        src += &format!("int {f}(void) {{ return 0; }}\n");
-    }
-    src += &format!("int fmi2DoStep(void) {{ {do_step} return 0; }}\n");
-    std::fs::write(&c, src).unwrap();
-    let so = dir.join("stub.so");
-    let built = Command::new("cc")
-        .args(["-shared", "-fPIC", "-O0", "-o"])
-        .arg(&so)
-        .arg(&c)
-        .status()
-        .unwrap();
-    assert!(built.success());
-    let lib = std::fs::read(&so).unwrap();
-    let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
-    let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
-    for i in 0..src.len() {
-        let mut e = src.by_index(i).unwrap();
-        let name = e.name().to_string();
-        let mut bytes = Vec::new();
-        e.read_to_end(&mut bytes).unwrap();
-        if name == "binaries/linux64/Gain.so" {
-            bytes = lib.clone();
-        }
-        w.start_file(name, zip::write::SimpleFileOptions::default())
-            .unwrap();
-        w.write_all(&bytes).unwrap();
-    }
-    w.finish().unwrap();
 }
 
 /// heli run on a one-FMU scenario of `fmu`, with TMPDIR set to `tmp`; the child process.

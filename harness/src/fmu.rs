@@ -459,6 +459,12 @@ impl Unit for Instance {
     /// Back to the state after instantiation, with the start values (fmi2Reset).
     fn reset(&mut self) -> Result<(), CallError> {
         fmu_log::forget(&self.name);
+        if self.b().fmi2Reset.is_err() {
+            return Err(CallError::Failed(format!(
+                "{}: the FMU's binary has no fmi2Reset",
+                self.name
+            )));
+        }
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
         self.call("fmi2Reset", |b| unsafe { b.fmi2Reset(self.component) })

@@ -4,10 +4,10 @@ use anyhow::anyhow;
 
 use crate::results::Run;
 use crate::scenario::SummarySpec;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The figures of one controlled axis.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct AxisFigures {
     pub name: String,
     pub initial: f64,
@@ -25,7 +25,7 @@ pub struct AxisFigures {
 }
 
 /// The figures of one limited signal.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct LimitFigures {
     pub signal: String,
     pub limit: f64,
@@ -36,29 +36,20 @@ pub struct LimitFigures {
 }
 
 /// The whole summary.
-#[derive(Debug, Clone, Serialize, PartialEq, Default)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
 pub struct Summary {
     pub axes: Vec<AxisFigures>,
     pub limits: Vec<LimitFigures>,
-    /// Each flag and how long it is true \[s\]; in JSON, objects as the axes and limits are.
-    #[serde(serialize_with = "flags_as_objects")]
-    pub flags: Vec<(String, f64)>,
+    /// Each flag and how long it is true.
+    pub flags: Vec<FlagFigures>,
 }
 
-/// The flags as `{"signal": ..., "time_true": ...}`, one shape with the other figures.
-fn flags_as_objects<S: serde::Serializer>(
-    flags: &[(String, f64)],
-    serializer: S,
-) -> Result<S::Ok, S::Error> {
-    #[derive(Serialize)]
-    struct Flag<'a> {
-        signal: &'a str,
-        time_true: f64,
-    }
-    serializer.collect_seq(flags.iter().map(|(signal, t)| Flag {
-        signal,
-        time_true: *t,
-    }))
+/// How long one flag is true.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FlagFigures {
+    pub signal: String,
+    /// \[s\]
+    pub time_true: f64,
 }
 
 fn col(run: &Run, name: &str) -> anyhow::Result<Vec<f64>> {
@@ -142,7 +133,10 @@ pub fn summarize(run: &Run, spec: &SummarySpec) -> anyhow::Result<Summary> {
     }
     for f in &spec.flag {
         let y = col(run, f)?;
-        s.flags.push((f.clone(), time_where(&t, &y, |v| v != 0.0)));
+        s.flags.push(FlagFigures {
+            signal: f.clone(),
+            time_true: time_where(&t, &y, |v| v != 0.0),
+        });
     }
     Ok(s)
 }
@@ -204,8 +198,8 @@ impl Summary {
                 l.signal, l.peak, l.limit, l.time_beyond
             ));
         }
-        for (f, t) in &self.flags {
-            out.push_str(&format!("{f}: true for {t:.4} s\n"));
+        for f in &self.flags {
+            out.push_str(&format!("{}: true for {:.4} s\n", f.signal, f.time_true));
         }
         out
     }
@@ -235,7 +229,10 @@ mod text_tests {
                 time_beyond: 0.06,
                 unit: "V".into(),
             }],
-            flags: vec![("plant.overcurrent".into(), 0.06)],
+            flags: vec![FlagFigures {
+                signal: "plant.overcurrent".into(),
+                time_true: 0.06,
+            }],
         };
         let text = s.text();
         assert!(

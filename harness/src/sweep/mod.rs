@@ -24,7 +24,9 @@ mod outcome;
 mod plots;
 mod pool;
 pub mod runs;
+pub mod supervised;
 mod table;
+mod wire;
 
 pub use file::{Grid, Normal, Range, SweepFile, Vary};
 pub use outcome::Outcome;

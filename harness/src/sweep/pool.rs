@@ -79,6 +79,17 @@ impl Sweep {
         let done = AtomicUsize::new(0);
         let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
         let workers = systems.len().min(which.len().max(1));
+        if workers == 1 {
+            // On this thread: a supervised worker's SIGTERM report then reads the call in
+            // progress where it is made.
+            let mut out = Vec::with_capacity(which.len());
+            for (k, &i) in which.iter().enumerate() {
+                out.push(job.run_one(&mut systems[0], i)?);
+                progress(k + 1);
+            }
+            self.builds += job.builds.into_inner();
+            return Ok(out);
+        }
         std::thread::scope(|scope| -> anyhow::Result<()> {
             let mut handles = Vec::new();
             for system in systems.iter_mut().take(workers) {
@@ -144,11 +155,15 @@ impl Job<'_> {
     /// dropped after a run that broke its instances).
     fn run_one(&self, system: &mut Option<System>, i: usize) -> anyhow::Result<Outcome> {
         let (names, values) = (&self.runs.names, self.runs.values[i].clone());
+        // An instance that cannot be reset (no fmi2Reset, or it refuses) is made anew.
+        if system.as_mut().is_some_and(|sys| sys.reset().is_err()) {
+            *system = None;
+        }
         let result = match system {
-            Some(sys) => sys.reset().and_then(|()| {
-                sys.described.set_parameters(names, &values)?;
-                sys.run(|_| {})
-            }),
+            Some(sys) => sys
+                .described
+                .set_parameters(names, &values)
+                .and_then(|()| sys.run(|_| {})),
             None => {
                 let mut sys = System::build(&self.template, false)
                     .map_err(|e| anyhow!("the sweep's scenario: {e:#}"))?;

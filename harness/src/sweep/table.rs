@@ -110,8 +110,8 @@ pub fn cells(o: &Outcome, base: &Scenario) -> Vec<Cell> {
                 row.push(Cell::Number(Some(l.peak)));
                 row.push(Cell::Number(Some(l.time_beyond)));
             }
-            for (_, t) in &s.flags {
-                row.push(Cell::Number(Some(*t)));
+            for f in &s.flags {
+                row.push(Cell::Number(Some(f.time_true)));
             }
         }
         None => row.extend(std::iter::repeat_n(Cell::Number(None), figures)),

@@ -1,0 +1,413 @@
+//! A sweep's runs in supervised worker processes. Each worker (the caller's program again,
+//! spawned as the caller says) loads the FMUs once and runs the runs it is sent, as a worker
+//! thread would; a worker that crashes, aborts, exits or overruns the per-run timeout costs
+//! its one run, a row that says how and in which FMI call, and is replaced. Every worker has a
+//! private temporary folder (its TMPDIR, where its extractions land), removed when it ends
+//! however it ends. A stop the caller asks for ends the workers and returns the rows done.
+
+use super::outcome::Outcome;
+use super::pool::Sweep;
+use super::runs::Runs;
+use super::wire::{self, Answer};
+use anyhow::{anyhow, Context};
+use std::collections::VecDeque;
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, ChildStdout, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// How the parent runs its workers.
+pub struct Supervision<'a> {
+    /// A worker's command, given the worker's private temporary folder (to be its TMPDIR).
+    pub worker: &'a (dyn Fn(&Path) -> Command + Sync),
+    pub workers: usize,
+    /// The longest one run may take \[s\].
+    pub timeout: Option<f64>,
+    /// Whether the caller asks to stop (checked between runs, and by the watchdog).
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+/// What a supervised sweep gave.
+pub struct Supervised {
+    /// Each run of `which`, in its order; None for those a stop left undone.
+    pub outcomes: Vec<Option<Outcome>>,
+    /// Whether the caller's stop ended it early.
+    pub stopped: bool,
+}
+
+/// The worker's side: reads run indices (one per line) on `input` and answers each with its
+/// outcome on `output`, until the end of `input`. A sweep that cannot run at all (its
+/// scenario does not build) is answered with why, once.
+pub fn serve(
+    sweep: &mut Sweep,
+    runs_folder: Option<&Path>,
+    input: impl BufRead,
+    mut output: impl Write,
+) -> anyhow::Result<()> {
+    for line in input.lines() {
+        let line = line?;
+        let i: usize = line
+            .trim()
+            .parse()
+            .map_err(|_| anyhow!("the sweep worker got \"{line}\", not a run index"))?;
+        match sweep.run(&[i], runs_folder, &|_| {}) {
+            Ok(mut o) => wire::write(&mut output, &o.pop().expect("one run"))?,
+            Err(e) => {
+                wire::write_fatal(&mut output, &format!("{e:#}"))?;
+                return Ok(());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The lines a worker's stderr keeps for a crashed run's message.
+const TAIL: usize = 8;
+/// How long a worker has to end after SIGTERM before SIGKILL.
+const GRACE: Duration = Duration::from_secs(1);
+
+/// What the watchdog knows of a worker: its process and its current run.
+#[derive(Default)]
+struct Watch {
+    /// The worker's pid while it lives (0 once it has been waited for).
+    pid: u32,
+    /// When the current run was sent; None between runs.
+    started: Option<Instant>,
+    /// When the watchdog sent SIGTERM (a timeout or a stop).
+    terminated: Option<Instant>,
+    timed_out: bool,
+}
+
+/// A running worker process.
+struct Worker {
+    child: Child,
+    stdin: ChildStdin,
+    stdout: BufReader<ChildStdout>,
+    tail: Arc<Mutex<VecDeque<String>>>,
+    stderr: Option<JoinHandle<()>>,
+    _folder: tempfile::TempDir,
+}
+
+impl Worker {
+    fn start(s: &Supervision) -> anyhow::Result<Worker> {
+        let folder = tempfile::Builder::new()
+            .prefix("heli-sweep-")
+            .tempdir()
+            .context("cannot create a temporary folder for a sweep worker")?;
+        let mut child = (s.worker)(folder.path())
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .context("cannot start a sweep worker process")?;
+        let (Some(stdin), Some(stdout), Some(stderr)) =
+            (child.stdin.take(), child.stdout.take(), child.stderr.take())
+        else {
+            return Err(anyhow!("a sweep worker without its pipes"));
+        };
+        let tail = Arc::new(Mutex::new(VecDeque::new()));
+        let kept = Arc::clone(&tail);
+        // The worker's messages go on to this process's stderr as they come; the last are
+        // kept for a crash's row.
+        let stderr = std::thread::Builder::new()
+            .name("heli-sweep-stderr".into())
+            .spawn(move || {
+                for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                    eprintln!("{line}");
+                    let mut t = kept.lock().unwrap_or_else(|e| e.into_inner());
+                    if t.len() == TAIL {
+                        t.pop_front();
+                    }
+                    t.push_back(line);
+                }
+            })
+            .ok();
+        Ok(Worker {
+            child,
+            stdin,
+            stdout: BufReader::new(stdout),
+            tail,
+            stderr,
+            _folder: folder,
+        })
+    }
+
+    /// Sends run `i` and reads the answer; None if the worker did not answer (it died).
+    fn ask(&mut self, i: usize) -> Option<Answer> {
+        writeln!(self.stdin, "{i}").ok()?;
+        self.stdin.flush().ok()?;
+        wire::read(&mut self.stdout).ok().flatten()
+    }
+
+    /// Ends the worker (its input closed; SIGKILL if it has not ended a second later) and
+    /// waits for it; its status and its last stderr lines.
+    fn reap(mut self) -> (Option<ExitStatus>, Vec<String>) {
+        drop(self.stdin);
+        let asked = Instant::now();
+        let mut status = None;
+        while status.is_none() && asked.elapsed() < GRACE {
+            match self.child.try_wait() {
+                Ok(Some(s)) => status = Some(s),
+                Ok(None) => std::thread::sleep(Duration::from_millis(2)),
+                Err(_) => break,
+            }
+        }
+        if status.is_none() {
+            let _ = self.child.kill();
+            status = self.child.wait().ok();
+        }
+        if let Some(h) = self.stderr.take() {
+            let _ = h.join();
+        }
+        let tail = self.tail.lock().unwrap_or_else(|e| e.into_inner());
+        (status, tail.iter().cloned().collect())
+    }
+}
+
+/// Runs the runs `which` (indices into `runs.values`) on supervised workers (see the module);
+/// `progress(done)` after each run.
+pub fn run(
+    runs: &Runs,
+    which: &[usize],
+    s: &Supervision,
+    progress: &(dyn Fn(usize) + Sync),
+) -> anyhow::Result<Supervised> {
+    if let Some(i) = which.iter().find(|i| **i >= runs.values.len()) {
+        return Err(anyhow!(
+            "run {i}: the sweep has runs 0 to {}",
+            runs.values.len().saturating_sub(1)
+        ));
+    }
+    let n = s.workers.clamp(1, which.len().max(1));
+    let watches: Vec<Mutex<Watch>> = (0..n).map(|_| Mutex::new(Watch::default())).collect();
+    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
+    let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let (finished, fatal) = (AtomicBool::new(false), Mutex::new(None::<String>));
+    let stopped = AtomicBool::new(false);
+    std::thread::scope(|scope| -> anyhow::Result<()> {
+        let dog = scope.spawn(|| watchdog(&watches, s, &finished, &stopped));
+        let mut handles = Vec::new();
+        for watch in &watches {
+            let (next, done, results, fatal, stopped) = (&next, &done, &results, &fatal, &stopped);
+            handles.push(scope.spawn(move || -> anyhow::Result<()> {
+                let mut worker: Option<Worker> = None;
+                loop {
+                    if (s.stop)() || fatal.lock().is_ok_and(|f| f.is_some()) {
+                        break;
+                    }
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = which.get(k) else { break };
+                    let w = match &mut worker {
+                        Some(w) => w,
+                        None => {
+                            let w = Worker::start(s)?;
+                            *lock(watch) = Watch {
+                                pid: w.child.id(),
+                                ..Watch::default()
+                            };
+                            worker.insert(w)
+                        }
+                    };
+                    lock(watch).started = Some(Instant::now());
+                    let answer = w.ask(i);
+                    let ending = {
+                        let mut watched = lock(watch);
+                        watched.started = None;
+                        watched.terminated.is_some()
+                    };
+                    let outcome = match answer {
+                        Some(Answer::Run(o)) => {
+                            // Answered just as the watchdog ended it: the run counts, the
+                            // worker is made anew.
+                            if ending {
+                                *lock(watch) = Watch::default();
+                                worker.take().expect("asked").reap();
+                            }
+                            o
+                        }
+                        Some(Answer::Fatal(why)) => {
+                            *fatal.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
+                            break;
+                        }
+                        None => {
+                            // The watch forgets the pid before the worker is waited for, so
+                            // the watchdog never signals a pid that is no longer the worker's.
+                            let watched = std::mem::take(&mut *lock(watch));
+                            let (status, tail) = worker.take().expect("asked").reap();
+                            if stopped.load(Ordering::SeqCst) && !watched.timed_out {
+                                break; // stopped: the run is not done
+                            }
+                            lost(i, runs.values[i].clone(), status, &tail, &watched, s)
+                        }
+                    };
+                    lock(results)[k] = Some(outcome);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                }
+                if let Some(w) = worker {
+                    *lock(watch) = Watch::default();
+                    w.reap();
+                }
+                Ok(())
+            }));
+        }
+        let mut first_error = None;
+        for h in handles {
+            let r = h
+                .join()
+                .map_err(|_| anyhow!("a sweep thread panicked"))
+                .and_then(|r| r);
+            if let Err(e) = r {
+                first_error.get_or_insert(e);
+            }
+        }
+        finished.store(true, Ordering::SeqCst);
+        let _ = dog.join();
+        first_error.map_or(Ok(()), Err)
+    })?;
+    if let Some(why) = fatal.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(anyhow!("{why}"));
+    }
+    Ok(Supervised {
+        outcomes: results.into_inner().unwrap_or_else(|e| e.into_inner()),
+        stopped: stopped.into_inner(),
+    })
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The row of run `i`, whose worker ended without answering.
+fn lost(
+    i: usize,
+    values: Vec<f64>,
+    status: Option<ExitStatus>,
+    tail: &[String],
+    watched: &Watch,
+    s: &Supervision,
+) -> Outcome {
+    // The worker's own account of the call it was in (its crash or stop report).
+    let report = tail
+        .iter()
+        .rev()
+        .find(|l| l.starts_with("heli: "))
+        .map(|l| format!(": {}", l.trim_start_matches("heli: ")))
+        .unwrap_or_default();
+    let (status, how) = if watched.timed_out {
+        (
+            "timed out",
+            format!(
+                "the run did not end within --timeout {} s and its worker was stopped",
+                s.timeout.unwrap_or(0.0)
+            ),
+        )
+    } else {
+        ("crashed", format!("its worker process {}", ended(status)))
+    };
+    Outcome {
+        index: i,
+        values,
+        summary: None,
+        status,
+        message: format!("{how}{report}"),
+        converged: false,
+        times: vec![],
+        traces: vec![],
+    }
+}
+
+/// How a worker process ended, in words.
+fn ended(status: Option<ExitStatus>) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(signal) = status.and_then(|s| s.signal()) {
+            return format!("died of signal {signal} ({})", signal_name(signal));
+        }
+    }
+    match status.and_then(|s| s.code()) {
+        Some(code) => {
+            format!("exited with code {code} in the middle of the run (an FMU ended the process)")
+        }
+        None => "ended without an exit status".into(),
+    }
+}
+
+/// A signal's name, with what it means where that helps.
+#[cfg(unix)]
+pub fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGSEGV => "SIGSEGV, a memory fault",
+        libc::SIGBUS => "SIGBUS, a bus error",
+        libc::SIGFPE => "SIGFPE, an arithmetic fault",
+        libc::SIGILL => "SIGILL, an illegal instruction",
+        libc::SIGABRT => "SIGABRT, an abort",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGINT => "SIGINT",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    }
+}
+
+/// Every 20 ms: a run over the timeout, or every run once the caller asks to stop, gets its
+/// worker SIGTERM (it then reports the call it was in and exits), and SIGKILL a second later.
+fn watchdog(
+    watches: &[Mutex<Watch>],
+    s: &Supervision,
+    finished: &AtomicBool,
+    stopped: &AtomicBool,
+) {
+    while !finished.load(Ordering::SeqCst) {
+        let stop = (s.stop)();
+        if stop {
+            stopped.store(true, Ordering::SeqCst);
+        }
+        for watch in watches {
+            let mut w = lock(watch);
+            if w.pid == 0 {
+                continue;
+            }
+            let over = match (w.started, s.timeout) {
+                (Some(t0), Some(limit)) => t0.elapsed().as_secs_f64() > limit,
+                _ => false,
+            };
+            match w.terminated {
+                None if over || stop => {
+                    w.timed_out = over && !stop;
+                    w.terminated = Some(Instant::now());
+                    signal(w.pid, Kill::Term);
+                }
+                Some(at) if at.elapsed() > GRACE => {
+                    signal(w.pid, Kill::Kill);
+                }
+                _ => {}
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+enum Kill {
+    Term,
+    Kill,
+}
+
+/// Sends SIGTERM or SIGKILL to the worker `pid` (which the watch says is alive: its thread
+/// clears the pid before it waits for the worker, so the pid is not another process's).
+fn signal(pid: u32, how: Kill) {
+    #[cfg(unix)]
+    {
+        let sig = match how {
+            Kill::Term => libc::SIGTERM,
+            Kill::Kill => libc::SIGKILL,
+        };
+        // SAFETY: kill with a pid and a signal number has no memory effects.
+        unsafe { libc::kill(pid as libc::pid_t, sig) };
+    }
+    #[cfg(not(unix))]
+    let _ = (pid, how);
+}
