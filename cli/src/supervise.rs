@@ -223,7 +223,6 @@ fn remove_partial_writes(out: &Path, pid: u32) {
     }
 }
 
-
 /// In the child: on a crash, write which call of which FMU was in progress, then die of the
 /// same signal; on SIGTERM (the parent's timeout or stop), say where it was and exit.
 pub fn install_crash_reports() {

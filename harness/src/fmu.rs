@@ -383,6 +383,12 @@ impl Instance {
         crate::unit::check_status(&self.name, function, status as u32)
     }
 
+    /// A function the master needs only for some FMUs (not checked at loading) is missing.
+    #[cold]
+    fn missing(&self, function: &str) -> CallError {
+        CallError::Failed(format!("{}: the FMU's binary has no {function}", self.name))
+    }
+
     fn b(&self) -> &Fmi2Binding {
         &self.inner.binding
     }
@@ -460,10 +466,7 @@ impl Unit for Instance {
     fn reset(&mut self) -> Result<(), CallError> {
         fmu_log::forget(&self.name);
         if self.b().fmi2Reset.is_err() {
-            return Err(CallError::Failed(format!(
-                "{}: the FMU's binary has no fmi2Reset",
-                self.name
-            )));
+            return Err(self.missing("fmi2Reset"));
         }
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
         // each pointer is to a live buffer of the length passed.
@@ -558,6 +561,9 @@ impl Unit for Instance {
 
     /// Reads a String variable; a NULL from the FMU is an error naming it.
     fn get_string(&mut self, v: &ScalarVariable) -> Result<String, CallError> {
+        if self.b().fmi2GetString.is_err() {
+            return Err(self.missing("fmi2GetString"));
+        }
         let vr = [v.value_reference];
         let mut p: fmi2String = std::ptr::null();
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
@@ -577,6 +583,9 @@ impl Unit for Instance {
 
     /// Writes one String variable.
     fn set_string(&mut self, v: &ScalarVariable, text: &str) -> Result<(), CallError> {
+        if self.b().fmi2SetString.is_err() {
+            return Err(self.missing("fmi2SetString"));
+        }
         let vr = [v.value_reference];
         let c = cstr(text);
         // SAFETY: self.component is a live instance of this library (freed only on drop), and
