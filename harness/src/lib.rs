@@ -16,6 +16,8 @@
 #[cfg(feature = "import")]
 pub mod archive;
 pub mod check;
+#[cfg(all(unix, feature = "import"))]
+pub mod crash;
 pub mod described;
 pub mod description;
 #[cfg(feature = "import")]

@@ -26,8 +26,9 @@ pub struct Supervision<'a> {
     pub workers: usize,
     /// The longest one run may take \[s\].
     pub timeout: Option<f64>,
-    /// Whether the caller asks to stop (checked between runs, and by the watchdog).
-    pub stop: &'a (dyn Fn() -> bool + Sync),
+    /// Whether the caller asks to stop: called every 20 ms on the calling thread (where,
+    /// for Python, signals can be checked).
+    pub stop: &'a dyn Fn() -> bool,
 }
 
 /// What a supervised sweep gave.
@@ -92,12 +93,12 @@ struct Worker {
 }
 
 impl Worker {
-    fn start(s: &Supervision) -> anyhow::Result<Worker> {
+    fn start(command: &(dyn Fn(&Path) -> Command + Sync)) -> anyhow::Result<Worker> {
         let folder = tempfile::Builder::new()
             .prefix("heli-sweep-")
             .tempdir()
             .context("cannot create a temporary folder for a sweep worker")?;
-        let mut child = (s.worker)(folder.path())
+        let mut child = command(folder.path())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -185,17 +186,17 @@ pub fn run(
     let watches: Vec<Mutex<Watch>> = (0..n).map(|_| Mutex::new(Watch::default())).collect();
     let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
     let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let (finished, fatal) = (AtomicBool::new(false), Mutex::new(None::<String>));
+    let fatal = Mutex::new(None::<String>);
     let stopped = AtomicBool::new(false);
+    let (command, timeout) = (s.worker, s.timeout);
     std::thread::scope(|scope| -> anyhow::Result<()> {
-        let dog = scope.spawn(|| watchdog(&watches, s, &finished, &stopped));
         let mut handles = Vec::new();
         for watch in &watches {
             let (next, done, results, fatal, stopped) = (&next, &done, &results, &fatal, &stopped);
             handles.push(scope.spawn(move || -> anyhow::Result<()> {
                 let mut worker: Option<Worker> = None;
                 loop {
-                    if (s.stop)() || fatal.lock().is_ok_and(|f| f.is_some()) {
+                    if stopped.load(Ordering::SeqCst) || fatal.lock().is_ok_and(|f| f.is_some()) {
                         break;
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
@@ -203,7 +204,7 @@ pub fn run(
                     let w = match &mut worker {
                         Some(w) => w,
                         None => {
-                            let w = Worker::start(s)?;
+                            let w = Worker::start(command)?;
                             *lock(watch) = Watch {
                                 pid: w.child.id(),
                                 ..Watch::default()
@@ -240,7 +241,7 @@ pub fn run(
                             if stopped.load(Ordering::SeqCst) && !watched.timed_out {
                                 break; // stopped: the run is not done
                             }
-                            lost(i, runs.values[i].clone(), status, &tail, &watched, s)
+                            lost(i, runs.values[i].clone(), status, &tail, &watched, timeout)
                         }
                     };
                     lock(results)[k] = Some(outcome);
@@ -253,6 +254,11 @@ pub fn run(
                 Ok(())
             }));
         }
+        // The watchdog is this thread, until every worker thread is done.
+        while !handles.iter().all(|h| h.is_finished()) {
+            watch_once(&watches, timeout, s.stop, &stopped);
+            std::thread::sleep(Duration::from_millis(20));
+        }
         let mut first_error = None;
         for h in handles {
             let r = h
@@ -263,8 +269,6 @@ pub fn run(
                 first_error.get_or_insert(e);
             }
         }
-        finished.store(true, Ordering::SeqCst);
-        let _ = dog.join();
         first_error.map_or(Ok(()), Err)
     })?;
     if let Some(why) = fatal.into_inner().unwrap_or_else(|e| e.into_inner()) {
@@ -287,7 +291,7 @@ fn lost(
     status: Option<ExitStatus>,
     tail: &[String],
     watched: &Watch,
-    s: &Supervision,
+    timeout: Option<f64>,
 ) -> Outcome {
     // The worker's own account of the call it was in (its crash or stop report).
     let report = tail
@@ -301,7 +305,7 @@ fn lost(
             "timed out",
             format!(
                 "the run did not end within --timeout {} s and its worker was stopped",
-                s.timeout.unwrap_or(0.0)
+                timeout.unwrap_or(0.0)
             ),
         )
     } else {
@@ -353,41 +357,37 @@ pub fn signal_name(signal: i32) -> &'static str {
     }
 }
 
-/// Every 20 ms: a run over the timeout, or every run once the caller asks to stop, gets its
-/// worker SIGTERM (it then reports the call it was in and exits), and SIGKILL a second later.
-fn watchdog(
+/// One look of the watchdog: a run over the timeout, or every run once the caller asks to
+/// stop, gets its worker SIGTERM (it then reports the call it was in and exits), and SIGKILL
+/// a second later.
+fn watch_once(
     watches: &[Mutex<Watch>],
-    s: &Supervision,
-    finished: &AtomicBool,
+    timeout: Option<f64>,
+    stop: &dyn Fn() -> bool,
     stopped: &AtomicBool,
 ) {
-    while !finished.load(Ordering::SeqCst) {
-        let stop = (s.stop)();
-        if stop {
-            stopped.store(true, Ordering::SeqCst);
+    let stop = stopped.load(Ordering::SeqCst) || stop();
+    if stop {
+        stopped.store(true, Ordering::SeqCst);
+    }
+    for watch in watches {
+        let mut w = lock(watch);
+        if w.pid == 0 {
+            continue;
         }
-        for watch in watches {
-            let mut w = lock(watch);
-            if w.pid == 0 {
-                continue;
+        let over = match (w.started, timeout) {
+            (Some(t0), Some(limit)) => t0.elapsed().as_secs_f64() > limit,
+            _ => false,
+        };
+        match w.terminated {
+            None if over || stop => {
+                w.timed_out = over && !stop;
+                w.terminated = Some(Instant::now());
+                signal(w.pid, Kill::Term);
             }
-            let over = match (w.started, s.timeout) {
-                (Some(t0), Some(limit)) => t0.elapsed().as_secs_f64() > limit,
-                _ => false,
-            };
-            match w.terminated {
-                None if over || stop => {
-                    w.timed_out = over && !stop;
-                    w.terminated = Some(Instant::now());
-                    signal(w.pid, Kill::Term);
-                }
-                Some(at) if at.elapsed() > GRACE => {
-                    signal(w.pid, Kill::Kill);
-                }
-                _ => {}
-            }
+            Some(at) if at.elapsed() > GRACE => signal(w.pid, Kill::Kill),
+            _ => {}
         }
-        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
