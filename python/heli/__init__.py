@@ -78,11 +78,16 @@ def run(scenario: str | os.PathLike, parameters: dict | None = None) -> Result:
 
 
 class Sweep:
-    """A sweep file ready to run; its FMUs are loaded once and their instances reset between
-    runs, from one call of `run` to the next."""
+    """A sweep file ready to run on `workers` (default: every core) supervised worker
+    processes: each loads the FMUs once and resets their instances between runs, from one call
+    of `rows` to the next; a run whose FMU crashes, aborts, exits or overruns `timeout` seconds
+    is a row (status "crashed" or "timed out", with how and in which FMI call) and its worker
+    is replaced. Ctrl-C stops the workers and raises KeyboardInterrupt. `supervised=False`
+    runs on threads of this process instead (a crashing FMU then takes the interpreter down)."""
 
-    def __init__(self, path: str | os.PathLike, workers: int | None = None):
-        self._native = _native.Sweep(os.fspath(path), workers)
+    def __init__(self, path: str | os.PathLike, workers: int | None = None,
+                 supervised: bool = True, timeout: float | None = None):
+        self._native = _native.Sweep(os.fspath(path), workers, supervised, timeout)
 
     @property
     def runs(self) -> int:
@@ -105,7 +110,7 @@ class Sweep:
 
     @property
     def builds(self) -> int:
-        """How many systems (FMU loads) this sweep has made so far."""
+        """How many times this sweep has loaded its FMUs so far (worker processes started)."""
         return self._native.builds
 
     def rows(self, which=None) -> tuple[str, pd.DataFrame]:
@@ -138,7 +143,8 @@ def _frame(names: list[str], columns: list[list]) -> pd.DataFrame:
     return pd.DataFrame(data, columns=names)
 
 
-def sweep(path: str | os.PathLike, workers: int | None = None) -> pd.DataFrame:
-    """Runs every run of a sweep file on `workers` threads (default: every core) and returns
-    its table as a DataFrame with the columns of `heli sweep`'s CSV."""
-    return Sweep(path, workers).frame()
+def sweep(path: str | os.PathLike, workers: int | None = None, timeout: float | None = None) -> pd.DataFrame:
+    """Runs every run of a sweep file on `workers` supervised worker processes (default: every
+    core; see `Sweep`) and returns its table as a DataFrame with the columns of `heli sweep`'s
+    CSV."""
+    return Sweep(path, workers, timeout=timeout).frame()

@@ -120,7 +120,8 @@ fn run<'py>(
     ))
 }
 
-/// A sweep file ready to run, its systems kept from one call of `run` to the next.
+/// A sweep file ready to run: on supervised worker processes (each its FMUs loaded once,
+/// kept from one call of `run` to the next), or on threads of this process.
 #[pyclass(module = "heli._native")]
 struct Sweep {
     inner: Mutex<sweep::Sweep>,
@@ -128,22 +129,77 @@ struct Sweep {
     header: String,
     runs: usize,
     names: Vec<String>,
+    /// The worker processes' command (this interpreter, this extension, the sweep file) and
+    /// their pool, kept from one call to the next; None for threads.
+    supervised: Option<(Vec<std::ffi::OsString>, Mutex<sweep::supervised::Pool>)>,
+    timeout: Option<f64>,
+}
+
+/// A worker process: this extension, loaded without the package (no numpy, no pandas), serving
+/// the sweep file argv[2] (see harness::sweep::supervised).
+const WORKER: &str = "import importlib.util as u, sys\n\
+    s = u.spec_from_file_location('heli._native', sys.argv[1])\n\
+    m = u.module_from_spec(s)\n\
+    s.loader.exec_module(m)\n\
+    m._sweep_worker(sys.argv[2])\n";
+
+/// Serves the runs of the sweep file `path` to a parent on stdin and stdout, as a worker of a
+/// supervised sweep: with the crash reports, leaving Ctrl-C to the parent.
+#[pyfunction]
+fn _sweep_worker(py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    py.detach(|| -> anyhow::Result<()> {
+        harness::crash::install_crash_reports();
+        harness::crash::ignore_interrupts();
+        let mut sweep = sweep::Sweep::load(&sweep::SweepFile::load(&path)?, 1)?;
+        let input = std::io::stdin().lock();
+        let output = std::io::BufWriter::new(std::io::stdout().lock());
+        sweep::supervised::serve(&mut sweep, None, input, output)
+    })
+    .map_err(error)
 }
 
 #[pymethods]
 impl Sweep {
     #[new]
-    #[pyo3(signature = (path, workers=None))]
-    fn new(py: Python<'_>, path: PathBuf, workers: Option<usize>) -> PyResult<Sweep> {
+    #[pyo3(signature = (path, workers=None, supervised=true, timeout=None))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        workers: Option<usize>,
+        supervised: bool,
+        timeout: Option<f64>,
+    ) -> PyResult<Sweep> {
         let workers =
             workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        if let Some(t) = timeout.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(HeliError::new_err(format!(
+                "timeout = {t}: it must be a number of seconds > 0"
+            )));
+        }
+        let path = std::path::absolute(&path).unwrap_or(path);
         let inner = py
             .detach(|| {
                 let file = sweep::SweepFile::load(&path)?;
-                sweep::Sweep::load(&file, workers)
+                sweep::Sweep::load(&file, if supervised { 1 } else { workers })
             })
             .map_err(error)?;
+        let supervised = if supervised {
+            let python: PathBuf = py.import("sys")?.getattr("executable")?.extract()?;
+            let module: PathBuf = py.import("heli._native")?.getattr("__file__")?.extract()?;
+            let argv = vec![
+                python.into_os_string(),
+                "-c".into(),
+                WORKER.into(),
+                module.into_os_string(),
+                path.into_os_string(),
+            ];
+            Some((argv, Mutex::new(sweep::supervised::Pool::new(workers))))
+        } else {
+            None
+        };
         Ok(Sweep {
+            supervised,
+            timeout,
             columns: sweep::columns(&inner.runs, &inner.base),
             header: sweep::header(&inner.runs, &inner.base),
             runs: inner.runs.values.len(),
@@ -176,14 +232,19 @@ impl Sweep {
         self.header.clone()
     }
 
-    /// How many systems this sweep has built (one per worker that ran, unless a run broke its
-    /// instances).
+    /// How many times this sweep has loaded its FMUs: worker processes started (one per
+    /// worker that ran, and one more after each crash or timeout), or, on threads, systems
+    /// built (one per worker that ran, unless a run broke its instances).
     #[getter]
     fn builds(&self) -> usize {
-        self.inner
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .builds()
+        match &self.supervised {
+            Some((_, pool)) => pool.lock().unwrap_or_else(|e| e.into_inner()).started(),
+            None => self
+                .inner
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .builds(),
+        }
     }
 
     /// Runs the runs `which` (indices of the sweep's runs). Returns their table rows as `heli sweep`
@@ -193,10 +254,40 @@ impl Sweep {
         py: Python<'py>,
         which: Vec<usize>,
     ) -> PyResult<(String, Vec<Bound<'py, PyList>>)> {
+        // A signal (Ctrl-C) that arrives while the workers run stops them; it is raised here.
+        let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
         let (rows, cells) = py
             .detach(|| -> anyhow::Result<_> {
                 let mut inner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-                let outcomes = inner.run(&which, None, &|_| {})?;
+                let outcomes = match &self.supervised {
+                    None => inner.run(&which, None, &|_| {})?,
+                    Some((argv, pool)) => {
+                        let stop = || match Python::attach(|py| py.check_signals()) {
+                            Ok(()) => false,
+                            Err(e) => {
+                                *interrupted.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                                true
+                            }
+                        };
+                        let command = |tmp: &std::path::Path| {
+                            let mut c = std::process::Command::new(&argv[0]);
+                            c.args(&argv[1..]).env("TMPDIR", tmp);
+                            c
+                        };
+                        let s = sweep::supervised::Supervision {
+                            worker: &command,
+                            workers: 0, // the pool's
+                            timeout: self.timeout,
+                            stop: &stop,
+                        };
+                        let mut pool = pool.lock().unwrap_or_else(|e| e.into_inner());
+                        let done = pool.run(&inner.runs, &which, &s, &|_| {})?;
+                        if done.stopped {
+                            return Err(anyhow::anyhow!("interrupted"));
+                        }
+                        done.outcomes.into_iter().flatten().collect()
+                    }
+                };
                 let rows = sweep::rows(&outcomes, &inner.base);
                 let cells: Vec<Vec<Cell>> = outcomes
                     .iter()
@@ -204,7 +295,10 @@ impl Sweep {
                     .collect();
                 Ok((rows, cells))
             })
-            .map_err(error)?;
+            .map_err(|e| {
+                let signal = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take();
+                signal.unwrap_or_else(|| error(e))
+            })?;
         let mut columns = Vec::with_capacity(self.columns.len());
         for c in 0..self.columns.len() {
             let list = PyList::empty(py);
@@ -228,5 +322,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("HeliError", m.py().get_type::<HeliError>())?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_class::<Sweep>()?;
+    m.add_function(wrap_pyfunction!(_sweep_worker, m)?)?;
     Ok(())
 }

@@ -168,9 +168,65 @@ impl Worker {
     }
 }
 
-/// Runs the runs `which` (indices into `runs.values`) on supervised workers (see the module);
-/// `progress(done)` after each run.
+/// Runs the runs `which` (indices into `runs.values`) on `s.workers` supervised workers (see
+/// the module), started for this call and ended after it; `progress(done)` after each run.
 pub fn run(
+    runs: &Runs,
+    which: &[usize],
+    s: &Supervision,
+    progress: &(dyn Fn(usize) + Sync),
+) -> anyhow::Result<Supervised> {
+    Pool::new(s.workers).run(runs, which, s, progress)
+}
+
+/// Supervised workers kept from one [`Pool::run`] to the next (each with its FMUs loaded);
+/// they end when the pool is dropped.
+pub struct Pool {
+    slots: Vec<Option<Worker>>,
+    started: usize,
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        for w in self.slots.iter_mut().filter_map(Option::take) {
+            w.reap();
+        }
+    }
+}
+
+impl Pool {
+    /// A pool of `workers` worker processes (started when first needed).
+    pub fn new(workers: usize) -> Pool {
+        Pool {
+            slots: (0..workers.max(1)).map(|_| None).collect(),
+            started: 0,
+        }
+    }
+
+    /// How many worker processes the pool has started (each loads the FMUs once; a crash or
+    /// a timeout costs one more).
+    pub fn started(&self) -> usize {
+        self.started
+    }
+
+    /// Runs the runs `which` on the pool's workers (its own count; `s.workers` is not read).
+    pub fn run(
+        &mut self,
+        runs: &Runs,
+        which: &[usize],
+        s: &Supervision,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> anyhow::Result<Supervised> {
+        let started = AtomicUsize::new(0);
+        let result = run_on(&mut self.slots, &started, runs, which, s, progress);
+        self.started += started.into_inner();
+        result
+    }
+}
+
+fn run_on(
+    slots: &mut [Option<Worker>],
+    started: &AtomicUsize,
     runs: &Runs,
     which: &[usize],
     s: &Supervision,
@@ -182,8 +238,16 @@ pub fn run(
             runs.values.len().saturating_sub(1)
         ));
     }
-    let n = s.workers.clamp(1, which.len().max(1));
-    let watches: Vec<Mutex<Watch>> = (0..n).map(|_| Mutex::new(Watch::default())).collect();
+    let n = slots.len().clamp(1, which.len().max(1));
+    let watches: Vec<Mutex<Watch>> = slots[..n]
+        .iter()
+        .map(|w| {
+            Mutex::new(Watch {
+                pid: w.as_ref().map_or(0, |w| w.child.id()),
+                ..Watch::default()
+            })
+        })
+        .collect();
     let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
     let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let fatal = Mutex::new(None::<String>);
@@ -191,20 +255,20 @@ pub fn run(
     let (command, timeout) = (s.worker, s.timeout);
     std::thread::scope(|scope| -> anyhow::Result<()> {
         let mut handles = Vec::new();
-        for watch in &watches {
+        for (watch, worker) in watches.iter().zip(slots.iter_mut()) {
             let (next, done, results, fatal, stopped) = (&next, &done, &results, &fatal, &stopped);
             handles.push(scope.spawn(move || -> anyhow::Result<()> {
-                let mut worker: Option<Worker> = None;
                 loop {
                     if stopped.load(Ordering::SeqCst) || fatal.lock().is_ok_and(|f| f.is_some()) {
                         break;
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = which.get(k) else { break };
-                    let w = match &mut worker {
+                    let w = match worker {
                         Some(w) => w,
                         None => {
                             let w = Worker::start(command)?;
+                            started.fetch_add(1, Ordering::Relaxed);
                             *lock(watch) = Watch {
                                 pid: w.child.id(),
                                 ..Watch::default()
@@ -247,7 +311,9 @@ pub fn run(
                     lock(results)[k] = Some(outcome);
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                 }
-                if let Some(w) = worker {
+                // A stop or a fatal answer ends the worker; otherwise it waits for the next call.
+                let ended = stopped.load(Ordering::SeqCst) || lock(fatal).is_some();
+                if let Some(w) = worker.take_if(|_| ended) {
                     *lock(watch) = Watch::default();
                     w.reap();
                 }
