@@ -132,3 +132,60 @@ def test_ctrl_c_stops_a_python_sweep_at_once_with_keyboard_interrupt(misbehaving
     assert r.returncode == 0, r.stdout + r.stderr
     seconds = float(r.stdout.split()[-1])
     assert 1.0 <= seconds < 3.0, r.stdout
+
+
+def test_heli_run_of_a_crashing_fmu_raises_heli_error_naming_the_call_and_the_interpreter_goes_on(misbehaving):
+    scenario = misbehaving / 's.toml'
+    for k, says in [(3.0, 'died of signal 11 (SIGSEGV, a memory fault): memory fault (SIGSEGV) during fmi2DoStep of FMU instance "c"'),
+                    (4.0, 'died of signal 6 (SIGABRT, an abort): abort (SIGABRT) during fmi2DoStep'),
+                    (5.0, 'exited with code 7')]:
+        with pytest.raises(heli.HeliError) as e:
+            heli.run(scenario, {'c.K_phi': k})
+        assert says in str(e.value), str(e.value)
+    with pytest.raises(heli.HeliError, match='did not end within timeout = 0.5 s and was stopped: stopped during fmi2DoStep'):
+        heli.run(scenario, {'c.K_phi': 6.0}, timeout=0.5)
+    assert heli.run(scenario, {'c.K_phi': 1.0}).end == 'complete'
+
+
+def test_ctrl_c_stops_heli_run_at_once(misbehaving):
+    script = textwrap.dedent(f'''
+        import os, signal, sys, threading, time
+        import heli
+        threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.monotonic()
+        try:
+            heli.run({str(misbehaving / 's.toml')!r}, {{'c.K_phi': 6.0}})   # hangs
+        except KeyboardInterrupt:
+            print("interrupted after", time.monotonic() - t0)
+            sys.exit(0)
+        sys.exit(1)
+    ''')
+    r = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert 1.0 <= float(r.stdout.split()[-1]) < 3.0, r.stdout
+
+
+def test_heli_run_peaks_within_twice_the_recording_it_returns(tmp_path, plant_fmu, controller_fmu):
+    # Task 9.2 over 600 s recorded at every step: 600,001 rows of 10 numbers, 48 MB.
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    text = (root / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
+    text = text.replace('stop = 10.0', 'stop = 600.0').replace('output_interval = 1e-2', 'output_interval = 1e-3')
+    text = text.replace('../dist/', str(root / 'dist') + '/')
+    (tmp_path / 'long.toml').write_text(text)
+    script = textwrap.dedent(f'''
+        import resource, heli
+        heli.run({str(root / 'scenarios' / 'task9_2_nonlinear.toml')!r}).frame()   # imports, warm
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        r = heli.run({str(tmp_path / 'long.toml')!r})
+        after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        size = 8 * (len(r.columns) + 1) * len(r.time)
+        print(size, (after - before) * 1024)
+    ''')
+    r = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    size, grown = map(int, r.stdout.split())
+    assert size > 40e6, size
+    # The recording held (once) and what it took to get it, at the most once more (and the
+    # allocator's pages).
+    assert size <= grown <= 2.1 * size, (grown / size, r.stdout)

@@ -5,9 +5,9 @@
 //! SIGTERM and SIGHUP stop the child and clean up too.
 
 use anyhow::{anyhow, Context, Result};
+pub use harness::child::signal_name;
 use harness::crash::on_signals;
 pub use harness::crash::{ignore_interrupts, install_crash_reports};
-pub use harness::sweep::supervised::signal_name;
 use std::path::Path;
 use std::process::{Child, Command, ExitCode, ExitStatus};
 use std::sync::atomic::{AtomicI32, Ordering};

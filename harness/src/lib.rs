@@ -16,6 +16,8 @@
 #[cfg(feature = "import")]
 pub mod archive;
 pub mod check;
+#[cfg(feature = "import")]
+pub mod child;
 #[cfg(all(unix, feature = "import"))]
 pub mod crash;
 pub mod described;
@@ -25,6 +27,8 @@ pub mod fmu;
 pub mod fmu_log;
 pub mod in_process;
 pub mod input;
+#[cfg(feature = "import")]
+pub mod isolated;
 pub mod master;
 pub mod names;
 pub mod number;

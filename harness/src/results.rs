@@ -3,12 +3,13 @@
 use anyhow::anyhow;
 
 use crate::scenario::LabRecord;
+use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
 
 /// The recorded result of a run: `rows` holds, per recorded point, the time and then one value
 /// per column.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Run {
     pub columns: Vec<String>,
     /// The unit of each column as its FMU declares it ("" for none, or where unknown).
@@ -22,7 +23,7 @@ pub struct Run {
 }
 
 /// How a run ended.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum End {
     /// At the stop time.
     Complete,

@@ -54,11 +54,16 @@ class Result:
         return f"<heli.Result {self.end}: {len(self.time)} rows, {span}, {len(self.columns)} columns ({shown}){summary}>"
 
 
-def run(scenario: str | os.PathLike, parameters: dict | None = None) -> Result:
+def run(scenario: str | os.PathLike, parameters: dict | None = None, supervised: bool = True,
+        timeout: float | None = None) -> Result:
     """Runs a scenario file with `parameters` ({"instance.parameter": value}) replacing or
-    adding to its own. A run that an FMU discards or that fails raises HeliError; the rows up
-    to there are its `partial` attribute."""
-    columns, data, texts, end, message, summary = _native.run(os.fspath(scenario), parameters)
+    adding to its own, in a supervised child process: an FMU that crashes raises HeliError
+    naming the FMI call, and the interpreter goes on; Ctrl-C stops the run at once; a run over
+    `timeout` seconds is stopped with HeliError. `supervised=False` runs in this process. A run
+    that an FMU discards or that fails raises HeliError; the rows up to there are its
+    `partial` attribute."""
+    columns, data, texts, end, message, summary = _native.run(
+        os.fspath(scenario), parameters, supervised, timeout)
     rows = np.frombuffer(data, dtype=np.float64).reshape(-1, len(columns) + 1)
     values = {c: rows[:, j + 1].copy() for j, c in enumerate(columns)}
     values.update({c: np.array(t, dtype=object) for c, t in texts.items()})

@@ -4,6 +4,8 @@
 //! GIL.
 
 #![forbid(unsafe_code)]
+use harness::child::{self, Process};
+use harness::isolated;
 use harness::master::{End, System};
 use harness::scenario::{Scenario, Value};
 use harness::sweep::{self, Cell};
@@ -67,16 +69,21 @@ fn end_name(end: &End) -> &'static str {
     }
 }
 
-/// Runs the scenario file `scenario` with `parameters`. Returns the recorded columns' names,
-/// the rows as native-endian f64 (time first), the String columns' values, how the run ended,
-/// the end's message and the summary as JSON (`heli run --json`'s), or None without one.
+/// Runs the scenario file `scenario` with `parameters`, in a supervised child process (this
+/// interpreter with the extension alone) unless `supervised` is false. Returns the recorded
+/// columns' names, the rows as native-endian f64 (time first), the String columns' values, how
+/// the run ended, the end's message and the summary as JSON (`heli run --json`'s), or None
+/// without one. A child that crashes is a HeliError naming the call; a signal (Ctrl-C) stops
+/// it within 20 ms and is raised.
 #[pyfunction]
-#[pyo3(signature = (scenario, parameters=None))]
+#[pyo3(signature = (scenario, parameters=None, supervised=true, timeout=None))]
 #[allow(clippy::type_complexity)]
 fn run<'py>(
     py: Python<'py>,
     scenario: PathBuf,
     parameters: Option<&Bound<'py, PyDict>>,
+    supervised: bool,
+    timeout: Option<f64>,
 ) -> PyResult<(
     Vec<String>,
     Bound<'py, PyBytes>,
@@ -85,9 +92,19 @@ fn run<'py>(
     String,
     Option<String>,
 )> {
+    if let Some(t) = timeout.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(HeliError::new_err(format!(
+            "timeout = {t}: it must be a number of seconds > 0"
+        )));
+    }
     let s = with_parameters(Scenario::load(&scenario).map_err(error)?, parameters)?;
-    let (run, summary) = py
-        .detach(|| -> anyhow::Result<_> {
+    let (run, summary) = if supervised {
+        let scenario = std::path::absolute(&scenario).unwrap_or(scenario);
+        let request =
+            isolated::Request::new(scenario, given(parameters)?, harness::fmu_log::verbose());
+        run_in_child(py, request, timeout)?
+    } else {
+        py.detach(|| -> anyhow::Result<_> {
             let mut system = System::build(&s, harness::fmu_log::verbose())?;
             let run = system.run(|_| {})?;
             let summary = harness::summary::summarize(&run, &s.summary)
@@ -96,8 +113,17 @@ fn run<'py>(
                 .transpose()?;
             Ok((run, summary))
         })
-        .map_err(error)?;
-    let bytes: Vec<u8> = run.rows.iter().flat_map(|x| x.to_ne_bytes()).collect();
+        .map_err(error)?
+    };
+    let mut run = run;
+    // The rows straight into the bytes object, then freed: twice the recording at the most.
+    let bytes = PyBytes::new_with(py, run.rows.len() * 8, |buf| {
+        for (chunk, x) in buf.chunks_exact_mut(8).zip(&run.rows) {
+            chunk.copy_from_slice(&x.to_ne_bytes());
+        }
+        Ok(())
+    })?;
+    run.rows = Vec::new();
     let texts = PyDict::new(py);
     let per_row = run.text_columns.len();
     for (j, &c) in run.text_columns.iter().enumerate() {
@@ -112,12 +138,102 @@ fn run<'py>(
     }
     Ok((
         run.columns.clone(),
-        PyBytes::new(py, &bytes),
+        bytes,
         texts,
         end_name(&run.end),
         run.end.message().unwrap_or_default().to_string(),
         summary,
     ))
+}
+
+/// The parameters as the scenario file would type them, checked as `with_parameters` does.
+fn given(parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Value)>> {
+    let mut out = Vec::new();
+    for (k, v) in parameters.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k.extract()?;
+        out.push((name.clone(), value(&name, &v)?));
+    }
+    Ok(out)
+}
+
+/// The child of a supervised run: this extension alone, answering one request on stdin.
+const RUN_CHILD: &str = "import importlib.util as u, sys\n\
+    s = u.spec_from_file_location('heli._native', sys.argv[1])\n\
+    m = u.module_from_spec(s)\n\
+    s.loader.exec_module(m)\n\
+    m._run_child()\n";
+
+/// Serves one run to the parent on stdin and stdout, with the crash reports.
+#[pyfunction]
+fn _run_child(py: Python<'_>) -> PyResult<()> {
+    py.detach(|| -> anyhow::Result<()> {
+        harness::crash::install_crash_reports();
+        harness::crash::ignore_interrupts();
+        let input = std::io::stdin().lock();
+        let output = std::io::BufWriter::new(std::io::stdout().lock());
+        isolated::serve(input, output)
+    })
+    .map_err(error)
+}
+
+/// Runs `request` in a child process; its answer, or the child's death or the signal that
+/// stopped it as the error.
+fn run_in_child(
+    py: Python<'_>,
+    request: isolated::Request,
+    timeout: Option<f64>,
+) -> PyResult<(harness::master::Run, Option<String>)> {
+    let python: PathBuf = py.import("sys")?.getattr("executable")?.extract()?;
+    let module: PathBuf = py.import("heli._native")?.getattr("__file__")?.extract()?;
+    let command = |tmp: &std::path::Path| {
+        let mut c = std::process::Command::new(&python);
+        c.args(["-c", RUN_CHILD]).arg(&module).env("TMPDIR", tmp);
+        c
+    };
+    let mut child = Process::start(&command).map_err(error)?;
+    child::send(&mut child.stdin, &request).map_err(error)?;
+    let mut stdout = child
+        .take_stdout()
+        .ok_or_else(|| HeliError::new_err("the run's process has no output"))?;
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child::receive::<isolated::Answer>(&mut stdout));
+    });
+    let rx = Mutex::new(rx);
+    let started = std::time::Instant::now();
+    loop {
+        let got = py.detach(|| {
+            rx.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .recv_timeout(std::time::Duration::from_millis(20))
+        });
+        if let Ok(answer) = got {
+            let (status, tail) = child.reap();
+            return match answer {
+                Ok(Some(Ok(done))) => Ok(done),
+                Ok(Some(Err(why))) => Err(HeliError::new_err(why)),
+                _ => Err(HeliError::new_err(format!(
+                    "the run's process {}{}; the interpreter goes on",
+                    child::ended(status),
+                    child::report(&tail)
+                ))),
+            };
+        }
+        let late = timeout.filter(|t| started.elapsed().as_secs_f64() > *t);
+        if let Err(signal) = py.check_signals() {
+            let _ = child.child.kill();
+            child.reap();
+            return Err(signal);
+        }
+        if let Some(t) = late {
+            child.terminate();
+            let (_, tail) = child.reap();
+            return Err(HeliError::new_err(format!(
+                "the run did not end within timeout = {t} s and was stopped{}",
+                child::report(&tail)
+            )));
+        }
+    }
 }
 
 /// A sweep file ready to run: on supervised worker processes (each its FMUs loaded once,
@@ -323,5 +439,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_class::<Sweep>()?;
     m.add_function(wrap_pyfunction!(_sweep_worker, m)?)?;
+    m.add_function(wrap_pyfunction!(_run_child, m)?)?;
     Ok(())
 }

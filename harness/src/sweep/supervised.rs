@@ -9,14 +9,13 @@ use super::outcome::Outcome;
 use super::pool::Sweep;
 use super::runs::Runs;
 use super::wire::{self, Answer};
-use anyhow::{anyhow, Context};
-use std::collections::VecDeque;
-use std::io::{BufRead, BufReader, Write};
+use crate::child::{Process, GRACE};
+use anyhow::anyhow;
+use std::io::{BufRead, Write};
 use std::path::Path;
-use std::process::{Child, ChildStdin, ChildStdout, Command, ExitStatus, Stdio};
+use std::process::{Command, ExitStatus};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// How the parent runs its workers.
@@ -65,11 +64,6 @@ pub fn serve(
     Ok(())
 }
 
-/// The lines a worker's stderr keeps for a crashed run's message.
-const TAIL: usize = 8;
-/// How long a worker has to end after SIGTERM before SIGKILL.
-const GRACE: Duration = Duration::from_secs(1);
-
 /// What the watchdog knows of a worker: its process and its current run.
 #[derive(Default)]
 struct Watch {
@@ -82,90 +76,11 @@ struct Watch {
     timed_out: bool,
 }
 
-/// A running worker process.
-struct Worker {
-    child: Child,
-    stdin: ChildStdin,
-    stdout: BufReader<ChildStdout>,
-    tail: Arc<Mutex<VecDeque<String>>>,
-    stderr: Option<JoinHandle<()>>,
-    _folder: tempfile::TempDir,
-}
-
-impl Worker {
-    fn start(command: &(dyn Fn(&Path) -> Command + Sync)) -> anyhow::Result<Worker> {
-        let folder = tempfile::Builder::new()
-            .prefix("heli-sweep-")
-            .tempdir()
-            .context("cannot create a temporary folder for a sweep worker")?;
-        let mut child = command(folder.path())
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .context("cannot start a sweep worker process")?;
-        let (Some(stdin), Some(stdout), Some(stderr)) =
-            (child.stdin.take(), child.stdout.take(), child.stderr.take())
-        else {
-            return Err(anyhow!("a sweep worker without its pipes"));
-        };
-        let tail = Arc::new(Mutex::new(VecDeque::new()));
-        let kept = Arc::clone(&tail);
-        // The worker's messages go on to this process's stderr as they come; the last are
-        // kept for a crash's row.
-        let stderr = std::thread::Builder::new()
-            .name("heli-sweep-stderr".into())
-            .spawn(move || {
-                for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                    eprintln!("{line}");
-                    let mut t = kept.lock().unwrap_or_else(|e| e.into_inner());
-                    if t.len() == TAIL {
-                        t.pop_front();
-                    }
-                    t.push_back(line);
-                }
-            })
-            .ok();
-        Ok(Worker {
-            child,
-            stdin,
-            stdout: BufReader::new(stdout),
-            tail,
-            stderr,
-            _folder: folder,
-        })
-    }
-
-    /// Sends run `i` and reads the answer; None if the worker did not answer (it died).
-    fn ask(&mut self, i: usize) -> Option<Answer> {
-        writeln!(self.stdin, "{i}").ok()?;
-        self.stdin.flush().ok()?;
-        wire::read(&mut self.stdout).ok().flatten()
-    }
-
-    /// Ends the worker (its input closed; SIGKILL if it has not ended a second later) and
-    /// waits for it; its status and its last stderr lines.
-    fn reap(mut self) -> (Option<ExitStatus>, Vec<String>) {
-        drop(self.stdin);
-        let asked = Instant::now();
-        let mut status = None;
-        while status.is_none() && asked.elapsed() < GRACE {
-            match self.child.try_wait() {
-                Ok(Some(s)) => status = Some(s),
-                Ok(None) => std::thread::sleep(Duration::from_millis(2)),
-                Err(_) => break,
-            }
-        }
-        if status.is_none() {
-            let _ = self.child.kill();
-            status = self.child.wait().ok();
-        }
-        if let Some(h) = self.stderr.take() {
-            let _ = h.join();
-        }
-        let tail = self.tail.lock().unwrap_or_else(|e| e.into_inner());
-        (status, tail.iter().cloned().collect())
-    }
+/// Sends run `i` to worker `w` and reads the answer; None if it did not answer (it died).
+fn ask(w: &mut Process, i: usize) -> Option<Answer> {
+    writeln!(w.stdin, "{i}").ok()?;
+    w.stdin.flush().ok()?;
+    wire::read(w.stdout.as_mut()?).ok().flatten()
 }
 
 /// Runs the runs `which` (indices into `runs.values`) on `s.workers` supervised workers (see
@@ -182,7 +97,7 @@ pub fn run(
 /// Supervised workers kept from one [`Pool::run`] to the next (each with its FMUs loaded);
 /// they end when the pool is dropped.
 pub struct Pool {
-    slots: Vec<Option<Worker>>,
+    slots: Vec<Option<Process>>,
     started: usize,
 }
 
@@ -225,7 +140,7 @@ impl Pool {
 }
 
 fn run_on(
-    slots: &mut [Option<Worker>],
+    slots: &mut [Option<Process>],
     started: &AtomicUsize,
     runs: &Runs,
     which: &[usize],
@@ -267,7 +182,7 @@ fn run_on(
                     let w = match worker {
                         Some(w) => w,
                         None => {
-                            let w = Worker::start(command)?;
+                            let w = Process::start(command)?;
                             started.fetch_add(1, Ordering::Relaxed);
                             *lock(watch) = Watch {
                                 pid: w.child.id(),
@@ -277,7 +192,7 @@ fn run_on(
                         }
                     };
                     lock(watch).started = Some(Instant::now());
-                    let answer = w.ask(i);
+                    let answer = ask(w, i);
                     let ending = {
                         let mut watched = lock(watch);
                         watched.started = None;
@@ -360,12 +275,7 @@ fn lost(
     timeout: Option<f64>,
 ) -> Outcome {
     // The worker's own account of the call it was in (its crash or stop report).
-    let report = tail
-        .iter()
-        .rev()
-        .find(|l| l.starts_with("heli: "))
-        .map(|l| format!(": {}", l.trim_start_matches("heli: ")))
-        .unwrap_or_default();
+    let report = crate::child::report(tail);
     let (status, how) = if watched.timed_out {
         (
             "timed out",
@@ -375,7 +285,10 @@ fn lost(
             ),
         )
     } else {
-        ("crashed", format!("its worker process {}", ended(status)))
+        (
+            "crashed",
+            format!("its worker process {}", crate::child::ended(status)),
+        )
     };
     Outcome {
         index: i,
@@ -386,40 +299,6 @@ fn lost(
         converged: false,
         times: vec![],
         traces: vec![],
-    }
-}
-
-/// How a worker process ended, in words.
-fn ended(status: Option<ExitStatus>) -> String {
-    #[cfg(unix)]
-    {
-        use std::os::unix::process::ExitStatusExt;
-        if let Some(signal) = status.and_then(|s| s.signal()) {
-            return format!("died of signal {signal} ({})", signal_name(signal));
-        }
-    }
-    match status.and_then(|s| s.code()) {
-        Some(code) => {
-            format!("exited with code {code} in the middle of the run (an FMU ended the process)")
-        }
-        None => "ended without an exit status".into(),
-    }
-}
-
-/// A signal's name, with what it means where that helps.
-#[cfg(unix)]
-pub fn signal_name(signal: i32) -> &'static str {
-    match signal {
-        libc::SIGSEGV => "SIGSEGV, a memory fault",
-        libc::SIGBUS => "SIGBUS, a bus error",
-        libc::SIGFPE => "SIGFPE, an arithmetic fault",
-        libc::SIGILL => "SIGILL, an illegal instruction",
-        libc::SIGABRT => "SIGABRT, an abort",
-        libc::SIGKILL => "SIGKILL",
-        libc::SIGINT => "SIGINT",
-        libc::SIGTERM => "SIGTERM",
-        libc::SIGHUP => "SIGHUP",
-        _ => "a signal",
     }
 }
 

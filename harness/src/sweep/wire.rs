@@ -1,8 +1,9 @@
-//! A run's outcome as a sweep's worker process sends it to the parent: one frame per run, its
-//! length (u32, little-endian) then the outcome in postcard (floats as their 8 bytes: exact,
-//! NaN included), so the parent's table is the one the worker computed.
+//! A run's outcome as a sweep's worker process sends it to the parent: one frame per run
+//! ([`crate::child::send`]: floats exact, NaN included), so the parent's table is the one the
+//! worker computed.
 
 use super::outcome::Outcome;
+use crate::child::{receive, send};
 use crate::summary::Summary;
 use anyhow::anyhow;
 use serde::{Deserialize, Serialize};
@@ -58,41 +59,19 @@ pub fn write(out: &mut impl Write, o: &Outcome) -> anyhow::Result<()> {
         times: o.times.clone(),
         traces: o.traces.clone(),
     });
-    let bytes = postcard::to_stdvec(&wire).map_err(|e| anyhow!("encoding run {}: {e}", o.index))?;
-    send(out, &bytes)
+    send(out, &wire)
 }
 
 /// Writes the frame that ends the sweep with `why`.
 pub fn write_fatal(out: &mut impl Write, why: &str) -> anyhow::Result<()> {
-    let bytes = postcard::to_stdvec(&Frame::Fatal(why.to_string()))
-        .map_err(|e| anyhow!("encoding an error: {e}"))?;
-    send(out, &bytes)
-}
-
-fn send(out: &mut impl Write, bytes: &[u8]) -> anyhow::Result<()> {
-    let len = u32::try_from(bytes.len()).map_err(|_| anyhow!("a frame too large to send"))?;
-    out.write_all(&len.to_le_bytes())?;
-    out.write_all(bytes)?;
-    out.flush()?;
-    Ok(())
+    send(out, &Frame::Fatal(why.to_string()))
 }
 
 /// Reads one frame; None at the end of the stream before a frame starts.
 pub fn read(input: &mut impl Read) -> anyhow::Result<Option<Answer>> {
-    let mut len = [0u8; 4];
-    match input.read_exact(&mut len) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(None),
-        Err(e) => return Err(e.into()),
-    }
-    let len = u32::from_le_bytes(len);
-    let mut bytes = Vec::new();
-    input.take(len as u64).read_to_end(&mut bytes)?;
-    if bytes.len() != len as usize {
-        return Err(anyhow!("a frame cut after {} of {len} bytes", bytes.len()));
-    }
-    let frame: Frame =
-        postcard::from_bytes(&bytes).map_err(|e| anyhow!("a frame that does not decode: {e}"))?;
+    let Some(frame) = receive::<Frame>(input)? else {
+        return Ok(None);
+    };
     let w = match frame {
         Frame::Run(w) => w,
         Frame::Fatal(why) => return Ok(Some(Answer::Fatal(why))),
