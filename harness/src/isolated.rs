@@ -74,16 +74,21 @@ pub type Answer = Result<(Run, Option<String>), String>;
 pub fn serve(mut input: impl Read, mut output: impl Write) -> anyhow::Result<()> {
     let request: Request = receive(&mut input)?.ok_or_else(|| anyhow!("no request"))?;
     crate::fmu_log::set_verbose(request.verbose);
-    let answer: Answer = (|| -> anyhow::Result<_> {
-        let s = request.scenario()?;
-        let mut system = System::build(&s, request.verbose)?;
-        let run = system.run(|_| {})?;
-        let summary = crate::summary::summarize(&run, &s.summary)
-            .ok()
-            .map(|sum| serde_json::to_string(&sum))
-            .transpose()?;
-        Ok((run, summary))
-    })()
-    .map_err(|e| format!("{e:#}"));
+    let answer: Answer = request
+        .scenario()
+        .and_then(|s| run_scenario(&s, request.verbose))
+        .map_err(|e| format!("{e:#}"));
     send(&mut output, &answer)
+}
+
+/// Runs `s` in this process: the run and its summary as JSON (`heli run --json`'s), or None if
+/// the scenario summarizes nothing it can.
+pub fn run_scenario(s: &Scenario, verbose: bool) -> anyhow::Result<(Run, Option<String>)> {
+    let mut system = System::build(s, verbose)?;
+    let run = system.run(|_| {})?;
+    let summary = crate::summary::summarize(&run, &s.summary)
+        .ok()
+        .map(|sum| serde_json::to_string(&sum))
+        .transpose()?;
+    Ok((run, summary))
 }

@@ -6,7 +6,7 @@
 #![forbid(unsafe_code)]
 use harness::child::{self, Process};
 use harness::isolated;
-use harness::master::{End, System};
+use harness::master::End;
 use harness::scenario::{Scenario, Value};
 use harness::sweep::{self, Cell};
 use pyo3::create_exception;
@@ -104,16 +104,8 @@ fn run<'py>(
             isolated::Request::new(scenario, given(parameters)?, harness::fmu_log::verbose());
         run_in_child(py, request, timeout)?
     } else {
-        py.detach(|| -> anyhow::Result<_> {
-            let mut system = System::build(&s, harness::fmu_log::verbose())?;
-            let run = system.run(|_| {})?;
-            let summary = harness::summary::summarize(&run, &s.summary)
-                .ok()
-                .map(|sum| serde_json::to_string(&sum))
-                .transpose()?;
-            Ok((run, summary))
-        })
-        .map_err(error)?
+        py.detach(|| isolated::run_scenario(&s, harness::fmu_log::verbose()))
+            .map_err(error)?
     };
     let mut run = run;
     // The rows straight into the bytes object, then freed: twice the recording at the most.
