@@ -114,7 +114,7 @@ impl Process {
 }
 
 /// The child's own account of the call it was in (its crash or stop report, see
-/// [`crate::crash`]), from its last stderr lines: ": <report>", or "" if it gave none.
+/// [`crate::crash`]), from its last stderr lines: "`: REPORT`", or "" if it gave none.
 pub fn report(tail: &[String]) -> String {
     tail.iter()
         .rev()
