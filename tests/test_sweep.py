@@ -5,6 +5,7 @@ import csv
 import json
 import re
 import subprocess
+import sys
 
 from conftest import HELI, ROOT
 
@@ -52,3 +53,21 @@ def test_the_task7_robustness_sweep_runs_and_most_of_its_runs_settle(tmp_path, p
     assert len(rows) == 1000
     settled = sum(row['converged'] == 'true' for row in rows)
     assert settled >= 950, settled  # 990 of 1000 on the development machine
+
+
+def test_a_supervised_sweep_s_memory_does_not_grow_with_its_runs(tmp_path, plant_fmu, controller_fmu):
+    """The rows go to the table and the envelope is folded in as the runs end: ten times the
+    runs take no more memory in any process (on threads, every run's traces stay: 26 kB each)."""
+    sweep = (ROOT / 'scenarios' / 'sweeps' / 'task7_robustness.toml').read_text()
+    sweep = sweep.replace('scenario = "../task9_2_nonlinear.toml"', f'scenario = "{BASE}"')
+    largest = {}
+    for samples in (200, 2000):
+        path = tmp_path / f's{samples}.toml'
+        path.write_text(sweep.replace('samples = 1000', f'samples = {samples}'))
+        script = ('import resource, subprocess, sys\n'
+                  'subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n'
+                  'print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n')
+        r = subprocess.run([sys.executable, '-c', script, str(HELI), 'sweep', '--quiet', '--workers', '2',
+                            '--out', str(tmp_path), str(path)], capture_output=True, text=True, check=True)
+        largest[samples] = int(r.stdout) * 1024
+    assert largest[2000] - largest[200] < 8e6, largest

@@ -190,64 +190,66 @@ pub fn sweep(
             .map_err(|e| anyhow!("cannot create {}: {e}", folder.display()))?;
     }
     let started = std::time::Instant::now();
-    let progress = |done: usize| bar.set_position(done as u64);
-    let outcomes = if threads {
-        sweep.run(&all, runs_folder, &progress)?
+    let table = out.join(format!("{stem}.csv"));
+    let collector = sweep::Collector::new(&table, &sweep.runs, &sweep.base)?;
+    let collector = if threads {
+        let outcomes = sweep.run(&all, runs_folder, &|done| bar.set_position(done as u64))?;
+        let mut collector = collector;
+        for (k, o) in outcomes.into_iter().enumerate() {
+            collector.add(k, o)?;
+        }
+        collector
     } else {
-        let done = supervised_runs(&sweep.runs, &all, workers, timeout, &progress)?;
+        let collector = std::sync::Mutex::new(collector);
+        let failure = std::sync::Mutex::new(None::<anyhow::Error>);
+        let take = |k: usize, o: sweep::Outcome| {
+            let mut c = collector.lock().unwrap_or_else(|e| e.into_inner());
+            if let Err(e) = c.add(k, o) {
+                failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
+            }
+            bar.inc(1);
+        };
+        let done = supervised_runs(&sweep.runs, &all, workers, timeout, &take)?;
+        let collector = collector.into_inner().unwrap_or_else(|e| e.into_inner());
+        if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            return Err(e);
+        }
         if done.stopped {
             bar.finish_and_clear();
-            return Err(stopped_sweep(out, &stem, &sweep, done.outcomes));
+            return Err(stopped_sweep(out, &stem, all.len(), collector));
         }
-        done.outcomes
-            .into_iter()
-            .map(|o| o.expect("every run ran"))
-            .collect()
+        collector
     };
-    let (base, plan) = (&sweep.base, &sweep.runs);
+    let base = &sweep.base;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
-    let table = out.join(format!("{stem}.csv"));
-    results::write_atomically(&table, |w| {
-        use std::io::Write;
-        w.write_all(sweep::table(plan, &outcomes, base).as_bytes())
-    })?;
-    let envelope = sweep::envelope(&outcomes, base);
+    let runs_done = collector.written;
+    let envelope = collector.envelope.run();
     let units = vec!["rad".to_string(); envelope.columns.len()];
     let envelope_svg = out.join(format!("{stem}.envelope.svg"));
     harness::plot::write_svg(
         &envelope,
         &units,
-        &format!("{stem}: the angles' envelope over {} runs", outcomes.len()),
+        &format!("{stem}: the angles' envelope over {runs_done} runs"),
         &envelope_svg,
     )?;
-    for (a, axis) in base.summary.axis.iter().enumerate() {
-        let settling: Vec<f64> = outcomes
-            .iter()
-            .filter_map(|o| o.summary.as_ref()?.axes.get(a)?.settling_time)
-            .collect();
+    for (axis, settling) in base.summary.axis.iter().zip(&collector.settling) {
         sweep::write_histogram(
-            &settling,
+            settling,
             &format!("settling time of {} (2 %) [s]", axis.name),
             &format!("{stem}: settling time of {}", axis.name),
             &out.join(format!("{stem}.{}.settling.svg", axis.name)),
         )?;
     }
-    let converged = outcomes.iter().filter(|o| o.converged).count();
-    let failed = outcomes
-        .iter()
-        .filter(|o| o.status == "failed" || o.status == "discarded")
-        .count();
-    let lost = outcomes
-        .iter()
-        .filter(|o| o.status == "crashed" || o.status == "timed out")
-        .count();
+    let (converged, failed, lost) = (collector.converged, collector.failed, collector.lost);
+    collector.finish()?;
     println!(
-        "{} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded{}",
-        outcomes.len(),
-        outcomes.len() as f64 / seconds,
-        100.0 * converged as f64 / outcomes.len().max(1) as f64,
+        "{runs_done} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded{}",
+        runs_done as f64 / seconds,
+        100.0 * converged as f64 / runs_done.max(1) as f64,
         if lost > 0 { format!(", {lost} crashed or timed out (each cost its worker process)") } else { String::new() }
     );
     println!("wrote {} and {}", table.display(), envelope_svg.display());
@@ -260,7 +262,7 @@ fn supervised_runs(
     which: &[usize],
     workers: usize,
     timeout: Option<f64>,
-    progress: &(dyn Fn(usize) + Sync),
+    on_outcome: &(dyn Fn(usize, harness::sweep::Outcome) + Sync),
 ) -> Result<harness::sweep::supervised::Supervised> {
     use harness::sweep::supervised::{self, Supervision};
     supervise::catch_stop_signals();
@@ -279,39 +281,25 @@ fn supervised_runs(
         timeout,
         stop: &|| supervise::stop_signal() != 0,
     };
-    supervised::run(runs, which, &s, progress)
+    supervised::run(runs, which, &s, on_outcome)
 }
 
 /// After a stop: the rows done, as `<stem>.partial.csv`, and the error that says so.
 fn stopped_sweep(
     out: &Path,
     stem: &str,
-    sweep: &harness::sweep::Sweep,
-    outcomes: Vec<Option<harness::sweep::Outcome>>,
+    total: usize,
+    collector: harness::sweep::Collector,
 ) -> anyhow::Error {
-    let total = outcomes.len();
-    let done: Vec<_> = outcomes.into_iter().flatten().collect();
     let partial = out.join(format!("{stem}.partial.csv"));
-    let written = std::fs::create_dir_all(out)
-        .map_err(anyhow::Error::from)
-        .and_then(|()| {
-            results::write_atomically(&partial, |w| {
-                use std::io::Write;
-                w.write_all(harness::sweep::table(&sweep.runs, &done, &sweep.base).as_bytes())
-            })
-        });
     let signal = supervise::signal_name(supervise::stop_signal());
-    match written {
-        Ok(()) => anyhow!(
-            "stopped by {signal}: {} of {total} runs done, their rows in {} (partial); the \
+    match collector.finish_partial(&partial) {
+        Ok(done) => anyhow!(
+            "stopped by {signal}: {done} of {total} runs done, their rows in {} (partial); the \
              workers' temporary folders are removed",
-            done.len(),
             partial.display()
         ),
-        Err(e) => anyhow!(
-            "stopped by {signal}: {} of {total} runs done, but their table could not be written: {e:#}",
-            done.len()
-        ),
+        Err(e) => anyhow!("stopped by {signal}, but the rows done could not be written: {e:#}"),
     }
 }
 

@@ -389,11 +389,18 @@ impl Sweep {
                             stop: &stop,
                         };
                         let mut pool = pool.lock().unwrap_or_else(|e| e.into_inner());
-                        let done = pool.run(&inner.runs, &which, &s, &|_| {})?;
+                        // The rows only: the traces are for an envelope this table has not.
+                        let outcomes = Mutex::new(vec![None; which.len()]);
+                        let take = |k: usize, mut o: sweep::Outcome| {
+                            (o.times, o.traces) = (Vec::new(), Vec::new());
+                            outcomes.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(o);
+                        };
+                        let done = pool.run(&inner.runs, &which, &s, &take)?;
                         if done.stopped {
                             return Err(anyhow::anyhow!("interrupted"));
                         }
-                        done.outcomes.into_iter().flatten().collect()
+                        let outcomes = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
+                        outcomes.into_iter().flatten().collect()
                     }
                 };
                 let rows = sweep::rows(&outcomes, &inner.base);

@@ -18,6 +18,7 @@
 //! Lists and grids make a Cartesian product; each of its points runs `samples` times; a sweep
 //! has at most [`runs::MAX_RUNS`] (10^6) runs.
 
+mod collect;
 mod draw;
 mod file;
 mod outcome;
@@ -28,9 +29,10 @@ pub mod supervised;
 mod table;
 mod wire;
 
+pub use collect::Collector;
 pub use file::{Grid, Normal, Range, SweepFile, Vary};
 pub use outcome::Outcome;
-pub use plots::{envelope, write_histogram};
+pub use plots::{envelope, write_histogram, Envelope};
 pub use pool::{run_all, Sweep};
 pub use runs::{runs_for, runs_of, scenario_of, Runs};
 pub use table::{cells, columns, header, one_line, rows, table, Cell};

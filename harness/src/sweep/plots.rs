@@ -10,46 +10,76 @@ use std::path::Path;
 /// The envelope of the summary axes' outputs over all runs: per recorded time of the longest
 /// run, the smallest and the largest value, as a run with columns `<output> min` and `max`.
 pub fn envelope(outcomes: &[Outcome], base: &Scenario) -> crate::results::Run {
-    let times = outcomes
-        .iter()
-        .map(|o| &o.times)
-        .max_by_key(|t| t.len())
-        .cloned()
-        .unwrap_or_default();
-    let mut columns = Vec::new();
-    for a in &base.summary.axis {
-        columns.push(format!("{} min", a.output));
-        columns.push(format!("{} max", a.output));
-    }
-    let width = 1 + columns.len();
-    let mut rows = vec![f64::NAN; times.len() * width];
-    for (k, t) in times.iter().enumerate() {
-        rows[k * width] = *t;
-    }
+    let mut e = Envelope::new(base);
     for o in outcomes {
+        e.add(o);
+    }
+    e.run()
+}
+
+/// [`envelope`] folded run by run (in the runs' order), so that no run's traces need be kept.
+pub struct Envelope {
+    columns: Vec<String>,
+    /// The times of the longest run so far (of the last, among runs as long).
+    times: Vec<f64>,
+    /// Per time, the smallest and the largest value of each axis (NaN before any).
+    bounds: Vec<f64>,
+}
+
+impl Envelope {
+    pub fn new(base: &Scenario) -> Envelope {
+        let mut columns = Vec::new();
+        for a in &base.summary.axis {
+            columns.push(format!("{} min", a.output));
+            columns.push(format!("{} max", a.output));
+        }
+        Envelope {
+            columns,
+            times: Vec::new(),
+            bounds: Vec::new(),
+        }
+    }
+
+    /// Folds in the next run's traces.
+    pub fn add(&mut self, o: &Outcome) {
+        let width = self.columns.len();
+        if o.times.len() >= self.times.len() {
+            self.times.clone_from(&o.times);
+            self.bounds.resize(self.times.len() * width, f64::NAN);
+        }
         for (a, trace) in o.traces.iter().enumerate() {
             for (k, y) in trace.iter().enumerate().filter(|(_, y)| y.is_finite()) {
-                let (lo, hi) = (k * width + 1 + 2 * a, k * width + 2 + 2 * a);
-                rows[lo] = if rows[lo].is_nan() {
+                let (lo, hi) = (k * width + 2 * a, k * width + 1 + 2 * a);
+                self.bounds[lo] = if self.bounds[lo].is_nan() {
                     *y
                 } else {
-                    rows[lo].min(*y)
+                    self.bounds[lo].min(*y)
                 };
-                rows[hi] = if rows[hi].is_nan() {
+                self.bounds[hi] = if self.bounds[hi].is_nan() {
                     *y
                 } else {
-                    rows[hi].max(*y)
+                    self.bounds[hi].max(*y)
                 };
             }
         }
     }
-    crate::results::Run {
-        columns,
-        units: vec![],
-        rows,
-        text_columns: vec![],
-        texts: vec![],
-        end: End::Complete,
+
+    /// The envelope as a run (see [`envelope`]).
+    pub fn run(&self) -> crate::results::Run {
+        let width = self.columns.len();
+        let mut rows = Vec::with_capacity(self.times.len() * (width + 1));
+        for (k, t) in self.times.iter().enumerate() {
+            rows.push(*t);
+            rows.extend_from_slice(&self.bounds[k * width..(k + 1) * width]);
+        }
+        crate::results::Run {
+            columns: self.columns.clone(),
+            units: vec![],
+            rows,
+            text_columns: vec![],
+            texts: vec![],
+            end: End::Complete,
+        }
     }
 }
 

@@ -30,10 +30,10 @@ pub struct Supervision<'a> {
     pub stop: &'a dyn Fn() -> bool,
 }
 
-/// What a supervised sweep gave.
+/// How a supervised sweep went.
 pub struct Supervised {
-    /// Each run of `which`, in its order; None for those a stop left undone.
-    pub outcomes: Vec<Option<Outcome>>,
+    /// How many runs were done (given to `on_outcome`).
+    pub done: usize,
     /// Whether the caller's stop ended it early.
     pub stopped: bool,
 }
@@ -84,14 +84,15 @@ fn ask(w: &mut Process, i: usize) -> Option<Answer> {
 }
 
 /// Runs the runs `which` (indices into `runs.values`) on `s.workers` supervised workers (see
-/// the module), started for this call and ended after it; `progress(done)` after each run.
+/// the module), started for this call and ended after it; `on_outcome(k, outcome)` takes the
+/// outcome of `which[k]` as it comes (in the order the runs end), on the workers' threads.
 pub fn run(
     runs: &Runs,
     which: &[usize],
     s: &Supervision,
-    progress: &(dyn Fn(usize) + Sync),
+    on_outcome: &(dyn Fn(usize, Outcome) + Sync),
 ) -> anyhow::Result<Supervised> {
-    Pool::new(s.workers).run(runs, which, s, progress)
+    Pool::new(s.workers).run(runs, which, s, on_outcome)
 }
 
 /// Supervised workers kept from one [`Pool::run`] to the next (each with its FMUs loaded);
@@ -130,10 +131,10 @@ impl Pool {
         runs: &Runs,
         which: &[usize],
         s: &Supervision,
-        progress: &(dyn Fn(usize) + Sync),
+        on_outcome: &(dyn Fn(usize, Outcome) + Sync),
     ) -> anyhow::Result<Supervised> {
         let started = AtomicUsize::new(0);
-        let result = run_on(&mut self.slots, &started, runs, which, s, progress);
+        let result = run_on(&mut self.slots, &started, runs, which, s, on_outcome);
         self.started += started.into_inner();
         result
     }
@@ -145,7 +146,7 @@ fn run_on(
     runs: &Runs,
     which: &[usize],
     s: &Supervision,
-    progress: &(dyn Fn(usize) + Sync),
+    on_outcome: &(dyn Fn(usize, Outcome) + Sync),
 ) -> anyhow::Result<Supervised> {
     if let Some(i) = which.iter().find(|i| **i >= runs.values.len()) {
         return Err(anyhow!(
@@ -163,7 +164,6 @@ fn run_on(
             })
         })
         .collect();
-    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; which.len()]);
     let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let fatal = Mutex::new(None::<String>);
     let stopped = AtomicBool::new(false);
@@ -171,7 +171,7 @@ fn run_on(
     std::thread::scope(|scope| -> anyhow::Result<()> {
         let mut handles = Vec::new();
         for (watch, worker) in watches.iter().zip(slots.iter_mut()) {
-            let (next, done, results, fatal, stopped) = (&next, &done, &results, &fatal, &stopped);
+            let (next, done, fatal, stopped) = (&next, &done, &fatal, &stopped);
             handles.push(scope.spawn(move || -> anyhow::Result<()> {
                 loop {
                     if stopped.load(Ordering::SeqCst) || fatal.lock().is_ok_and(|f| f.is_some()) {
@@ -223,8 +223,8 @@ fn run_on(
                             lost(i, runs.values[i].clone(), status, &tail, &watched, timeout)
                         }
                     };
-                    lock(results)[k] = Some(outcome);
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                    on_outcome(k, outcome);
+                    done.fetch_add(1, Ordering::Relaxed);
                 }
                 // A stop or a fatal answer ends the worker; otherwise it waits for the next call.
                 let ended = stopped.load(Ordering::SeqCst) || lock(fatal).is_some();
@@ -256,7 +256,7 @@ fn run_on(
         return Err(anyhow!("{why}"));
     }
     Ok(Supervised {
-        outcomes: results.into_inner().unwrap_or_else(|e| e.into_inner()),
+        done: done.into_inner(),
         stopped: stopped.into_inner(),
     })
 }
