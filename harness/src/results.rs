@@ -75,13 +75,9 @@ impl Run {
     }
 }
 
-/// Writes `path` whole or not at all: `write` fills a temporary file in the same folder, which
-/// replaces `path` only when it is complete. An error (a full disk, a failed plot) leaves an
-/// older `path` as it was and no temporary file behind.
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
+/// A new temporary file in the folder of `path` (made if need be), to replace `path` when
+/// complete (`persist`); removed if dropped before.
+pub fn temporary_beside(path: &Path) -> anyhow::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -93,9 +89,18 @@ pub fn write_atomically(
     temp.prefix(&prefix).suffix(".part");
     #[cfg(unix)]
     temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
-    let mut file = temp
-        .tempfile_in(dir)
-        .map_err(|e| anyhow!("cannot write in {}: {e}", dir.display()))?;
+    temp.tempfile_in(dir)
+        .map_err(|e| anyhow!("cannot write in {}: {e}", dir.display()))
+}
+
+/// Writes `path` whole or not at all: `write` fills a temporary file in the same folder, which
+/// replaces `path` only when it is complete. An error (a full disk, a failed plot) leaves an
+/// older `path` as it was and no temporary file behind.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let mut file = temporary_beside(path)?;
     let err = |e: std::io::Error| anyhow!("cannot write {}: {e}", path.display());
     {
         let mut w = std::io::BufWriter::new(file.as_file_mut());

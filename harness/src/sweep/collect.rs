@@ -37,21 +37,7 @@ pub struct Collector {
 impl Collector {
     /// A collector writing the table of `runs` to `table` (when [`Collector::finish`]ed).
     pub fn new(table: &Path, runs: &Runs, base: &Scenario) -> anyhow::Result<Collector> {
-        let dir = match table.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
-        let mut temp = tempfile::Builder::new();
-        // As results::write_atomically names its files, for the same clean-up.
-        let prefix = format!(".heli-{}-", std::process::id());
-        temp.prefix(&prefix).suffix(".part");
-        #[cfg(unix)]
-        temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-        let file = temp
-            .tempfile_in(dir)
-            .map_err(|e| anyhow!("cannot write in {}: {e}", dir.display()))?;
+        let file = crate::results::temporary_beside(table)?;
         let mut c = Collector {
             base: base.clone(),
             table: table.to_path_buf(),
