@@ -173,19 +173,25 @@ def test_heli_run_peaks_within_twice_the_recording_it_returns(tmp_path, plant_fm
     text = text.replace('stop = 10.0', 'stop = 600.0').replace('output_interval = 1e-2', 'output_interval = 1e-3')
     text = text.replace('../dist/', str(root / 'dist') + '/')
     (tmp_path / 'long.toml').write_text(text)
-    script = textwrap.dedent(f'''
-        import resource, heli
-        heli.run({str(root / 'scenarios' / 'task9_2_nonlinear.toml')!r}).frame()   # imports, warm
-        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        r = heli.run({str(tmp_path / 'long.toml')!r})
-        after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        size = 8 * (len(r.columns) + 1) * len(r.time)
-        print(size, (after - before) * 1024)
+    # Two fresh interpreters, the same but for the long run: the second's peak over the first's.
+    script = textwrap.dedent('''
+        import resource, sys, heli
+        heli.run(sys.argv[1]).frame()   # everything imported, one run
+        size = 0
+        if len(sys.argv) > 2:
+            r = heli.run(sys.argv[2])
+            size = 8 * (len(r.columns) + 1) * len(r.time)
+        print(size, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
     ''')
-    r = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    size, grown = map(int, r.stdout.split())
+    small = str(root / 'scenarios' / 'task9_2_nonlinear.toml')
+    peaks = []
+    for extra in ([], [str(tmp_path / 'long.toml')]):
+        r = subprocess.run([sys.executable, '-c', script, small, *extra], capture_output=True, text=True,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr
+        peaks.append(tuple(map(int, r.stdout.split())))
+    size, grown = peaks[1][0], peaks[1][1] - peaks[0][1]
     assert size > 40e6, size
     # The recording held (once) and what it took to get it, at the most once more (and the
     # allocator's pages).
-    assert size <= grown <= 2.1 * size, (grown / size, r.stdout)
+    assert size <= grown <= 2.1 * size, (grown / size, peaks)

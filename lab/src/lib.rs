@@ -8,5 +8,6 @@
 #![forbid(unsafe_code)]
 
 pub mod panel;
+mod rows;
 pub mod server;
 pub mod sim;

@@ -67,7 +67,14 @@ struct Published {
     copied: Option<u64>,
 }
 
-type Reply = mpsc::Sender<Result<String, String>>;
+type Reply = mpsc::Sender<Result<Answer, String>>;
+
+/// What the simulation thread answers: a command's JSON, or a download, which a recording
+/// sends from its file on disk.
+enum Answer {
+    Text(String),
+    File(std::fs::File),
+}
 
 /// Who may use the server: requests for this server's own names only (a page served under
 /// another name, as DNS rebinding makes one, is refused), commands only from its own page
@@ -249,12 +256,14 @@ fn simulate(
             let answer = match job {
                 Job::Quit => {
                     drop(lab);
-                    let _ = reply.send(Ok(String::new()));
+                    let _ = reply.send(Ok(Answer::Text(String::new())));
                     return;
                 }
                 Job::Command(c) => {
                     let start = c == Command::Start && !lab.running();
-                    let r = lab.apply(c, wall).map(|()| "{\"ok\":true}".to_string());
+                    let r = lab
+                        .apply(c, wall)
+                        .map(|()| Answer::Text("{\"ok\":true}".to_string()));
                     if start && r.is_ok() {
                         let mut p = published.lock().unwrap_or_else(|e| e.into_inner());
                         p.samples.clear();
@@ -262,11 +271,22 @@ fn simulate(
                     }
                     r
                 }
-                Job::Download(what) => Ok(match what {
-                    "record" => lab.record_csv(),
-                    "session.csv" => lab.session_csv(),
-                    _ => lab.session_scenario(),
-                }),
+                Job::Download(what) => {
+                    let (file, empty) = match what {
+                        "record" => (
+                            lab.record_file(),
+                            "PHI_desired,PHI_actual,PSI_desired,PSI_actual\n",
+                        ),
+                        "session.csv" => (lab.session_file(), "time,phi_ref,psi_ref\n"),
+                        _ => (Ok(None), ""),
+                    };
+                    match (what, file) {
+                        ("session.toml", _) => Ok(Answer::Text(lab.session_scenario())),
+                        (_, Ok(Some(f))) => Ok(Answer::File(f)),
+                        (_, Ok(None)) => Ok(Answer::Text(empty.to_string())),
+                        (_, Err(e)) => Err(e),
+                    }
+                }
             };
             let _ = reply.send(answer);
         }
@@ -317,7 +337,7 @@ fn handle(
     if let Some((status, why)) = guard.refuse(&request, command) {
         return respond(request, status, "application/json", error_json(&why));
     }
-    let ask = |job: Job| -> Result<String, String> {
+    let ask = |job: Job| -> Result<Answer, String> {
         let (reply, answer) = mpsc::channel();
         jobs.send((job, reply))
             .map_err(|_| "the simulation has stopped".to_string())?;
@@ -367,7 +387,13 @@ fn handle(
             };
             // The simulation thread checks the command (Lab::apply) and answers why not.
             match parsed.and_then(|c| ask(Job::Command(c))) {
-                Ok(ok) => respond(request, 200, "application/json", ok),
+                Ok(Answer::Text(ok)) => respond(request, 200, "application/json", ok),
+                Ok(Answer::File(_)) => respond(
+                    request,
+                    500,
+                    "application/json",
+                    error_json("the simulation answered the command with a file"),
+                ),
                 Err(e) => respond(request, 400, "application/json", error_json(&e)),
             }
         }
@@ -378,15 +404,30 @@ fn handle(
     }
 }
 
-fn download(request: tiny_http::Request, name: &str, content_type: &str, body: String) {
+fn download(request: tiny_http::Request, name: &str, content_type: &str, body: Answer) {
     let disposition = format!("attachment; filename=\"{name}\"");
-    let response = tiny_http::Response::from_string(body)
-        .with_header(tiny_http::Header::from_bytes("Content-Type", content_type).expect("ASCII"))
-        .with_header(
-            tiny_http::Header::from_bytes("Content-Disposition", disposition.as_bytes())
-                .expect("ASCII"),
-        );
-    let _ = request.respond(response);
+    let headers = [
+        tiny_http::Header::from_bytes("Content-Type", content_type).expect("ASCII"),
+        tiny_http::Header::from_bytes("Content-Disposition", disposition.as_bytes())
+            .expect("ASCII"),
+    ];
+    let _ = match body {
+        Answer::Text(text) => {
+            let mut r = tiny_http::Response::from_string(text);
+            for h in headers {
+                r.add_header(h);
+            }
+            request.respond(r)
+        }
+        // Streamed from the file, with its length: a long session never sits in memory.
+        Answer::File(file) => {
+            let mut r = tiny_http::Response::from_file(file);
+            for h in headers {
+                r.add_header(h);
+            }
+            request.respond(r)
+        }
+    };
 }
 
 /// Server-sent events: every 50 ms the status and the samples the tab has not seen; the first

@@ -6,6 +6,7 @@
 #![allow(non_snake_case)]
 
 use crate::panel::{self, Panel};
+use crate::rows::Rows;
 use anyhow::{anyhow, Context};
 use harness::described::Described;
 use harness::fmu::Description;
@@ -315,9 +316,11 @@ pub struct Lab {
     joystick: [f64; 2],
     start_angle: f64,
     recording: bool,
-    record: Vec<[f64; 4]>,
-    /// The session's references at each step (t, phi_ref, psi_ref), for the replay scenario.
-    session: Vec<[f64; 3]>,
+    /// Record's rows (heli_record.csv), on disk.
+    record: Rows,
+    /// The session's references at each step (t, phi_ref, psi_ref), for the replay scenario,
+    /// on disk.
+    session: Rows,
     samples: VecDeque<(u64, Sample)>,
     next_sample: u64,
     now: Option<Sample>,
@@ -380,8 +383,8 @@ impl Lab {
             joystick: [0.0; 2],
             start_angle: 0.0,
             recording: false,
-            record: Vec::new(),
-            session: Vec::new(),
+            record: Rows::new("PHI_desired,PHI_actual,PSI_desired,PSI_actual\n"),
+            session: Rows::new("time,phi_ref,psi_ref\n"),
             samples: VecDeque::new(),
             next_sample: 0,
             now: None,
@@ -534,9 +537,9 @@ impl Lab {
         let [phi_desired, phi, psi_desired, psi, U_R, U_S, i_R, i_S] =
             <[f64; 8]>::try_from(&self.row[..]).expect("the recorded row");
         if self.recording {
-            self.record.push([phi_desired, phi, psi_desired, psi]);
+            self.record.push(&[phi_desired, phi, psi_desired, psi]);
         }
-        self.session.push([t, phi_desired, psi_desired]);
+        self.session.push(&[t, phi_desired, psi_desired]);
         let sample = Sample {
             t,
             phi_desired,
@@ -655,22 +658,24 @@ impl Lab {
     /// heli_record.csv of the last recording, in the lab's format (Heli_data_log.m, and the
     /// `[lab_record]` of scenarios): PHI_desired, PHI_actual, PSI_desired, PSI_actual per
     /// 1 ms sample.
-    pub fn record_csv(&self) -> String {
-        let mut out = String::from("PHI_desired,PHI_actual,PSI_desired,PSI_actual\n");
-        for [a, b, c, d] in &self.record {
-            out.push_str(&format!("{a:?},{b:?},{c:?},{d:?}\n"));
-        }
-        out
+    pub fn record_csv(&mut self) -> Result<String, String> {
+        self.record.text()
+    }
+
+    /// [`Lab::record_csv`] as a file to send (None: no recording yet, the header alone).
+    pub fn record_file(&mut self) -> Result<Option<std::fs::File>, String> {
+        self.record.file()
     }
 
     /// The session's references (time, phi_ref, psi_ref per 1 ms step since START), a table
     /// for the replay scenario.
-    pub fn session_csv(&self) -> String {
-        let mut out = String::from("time,phi_ref,psi_ref\n");
-        for [t, a, b] in &self.session {
-            out.push_str(&format!("{t:?},{a:?},{b:?}\n"));
-        }
-        out
+    pub fn session_csv(&mut self) -> Result<String, String> {
+        self.session.text()
+    }
+
+    /// [`Lab::session_csv`] as a file to send (None: no session yet, the header alone).
+    pub fn session_file(&mut self) -> Result<Option<std::fs::File>, String> {
+        self.session.file()
     }
 
     /// A scenario that replays the session with `heli run`: the automatic closed loop with
@@ -678,7 +683,7 @@ impl Lab {
     /// (session.csv next to it).
     pub fn session_scenario(&self) -> String {
         let (plant, controller) = self.fmu_paths();
-        let stop = self.session.last().map_or(H, |r| r[0].max(H));
+        let stop = self.session.last_first().map_or(H, |t| t.max(H));
         let params: Vec<String> = self
             .parameters
             .iter()

@@ -187,12 +187,12 @@ fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
     lab.advance_to(0.25, 10.0).unwrap();
     ok(&mut lab, Command::Record { on: false });
     lab.advance_to(0.5, 10.0).unwrap();
-    let csv = lab.record_csv();
+    let csv = lab.record_csv().unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], "PHI_desired,PHI_actual,PSI_desired,PSI_actual");
     assert_eq!(lines.len() - 1, 250, "250 ms at 1 ms");
     assert!(lines[1].starts_with("0.0,") && lines[1].split(',').nth(2) == Some("0.1"));
-    let session = lab.session_csv();
+    let session = lab.session_csv().unwrap();
     assert_eq!(session.lines().count() - 1, 500);
     let scenario = lab.session_scenario();
     assert!(scenario.contains("path = \"session.csv\", column = \"psi_ref\""));
@@ -255,4 +255,30 @@ fn bad_input_is_refused_and_changes_nothing() {
         assert!(e.contains(why), "{c:?}: {e}");
     }
     assert_eq!(lab.status(), before);
+}
+
+/// This process's resident memory \[bytes\] (Linux).
+fn resident() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
+    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4096
+}
+
+#[test]
+fn ten_minutes_of_flight_with_record_on_cost_disk_not_memory() {
+    let mut lab = lab();
+    ok(&mut lab, Command::Start);
+    ok(&mut lab, Command::Record { on: true });
+    lab.advance_to(1.0, 10.0).unwrap();
+    let before = resident();
+    // 600 s at 1 ms: 600,000 rows of the session and of Record (33 MB in memory as they were).
+    for k in 1..=60 {
+        lab.advance_to(1.0 + 10.0 * k as f64, 20.0).unwrap();
+    }
+    let grown = resident().saturating_sub(before);
+    assert_eq!(lab.status().recorded_rows, 601_000);
+    // Other tests run beside this one in the process: a margin well below the 33 MB.
+    assert!(grown < 12_000_000, "{grown} bytes more");
+    let csv = lab.record_csv().unwrap();
+    assert_eq!(csv.lines().count(), 601_001);
 }
