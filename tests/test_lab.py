@@ -188,14 +188,15 @@ def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page
                 return r.status, json.loads(r.read())
         except urllib.error.HTTPError as e:
             return e.code, json.loads(e.read())
-    for body, why in [(b'{"action": "set_parameter", "name": "K_phi"', 'not a command'),
-                      (b'\xff\xfe', 'not a command'),
-                      (b'{"action": "fly"}', 'unknown variant'),
-                      (b'{"action": "set_parameter", "name": "K_phi", "value": "abc"}', 'not a command'),
-                      (b'x' * 20000, 'longer than'),
-                      (b'{"action": "joystick", "x": 5, "y": 0}', 'outside [-1, 1]')]:
+    for body, expected, why in [(b'{"action": "set_parameter", "name": "K_phi"', 400, 'not a command'),
+                                (b'\xff\xfe', 400, 'not a command'),
+                                (b'{"action": "fly"}', 400, 'unknown variant'),
+                                (b'{"action": "set_parameter", "name": "K_phi", "value": "abc"}', 400,
+                                 'not a command'),
+                                (b'x' * 20000, 413, 'at most 16384 are taken'),
+                                (b'{"action": "joystick", "x": 5, "y": 0}', 400, 'outside [-1, 1]')]:
         code, answer = post(body)
-        assert code == 400 and why in answer['error'], (body[:40], code, answer)
+        assert code == expected and why in answer['error'], (body[:40], code, answer)
     with pytest.raises(urllib.error.HTTPError) as e:
         urllib.request.urlopen(lab + 'nothing/here', timeout=5)
     assert e.value.code == 404
@@ -284,3 +285,57 @@ def test_ctrl_c_ends_the_lab_and_leaves_no_extraction_folder(plant_fmu, controll
     server.send_signal(signal.SIGINT)
     assert server.wait(timeout=20) == 0, server.stderr.read()
     assert list(tmp_path.iterdir()) == []
+
+
+def _raw(url, data, timeout=10):
+    """Sends raw bytes to the lab and returns its whole answer."""
+    import socket
+    import urllib.parse
+    u = urllib.parse.urlparse(url)
+    with socket.create_connection((u.hostname, u.port), timeout=timeout) as s:
+        s.sendall(data)
+        chunks = []
+        while True:
+            try:
+                chunk = s.recv(65536)
+            except (ConnectionResetError, socket.timeout):
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    return b''.join(chunks).decode(errors='replace')
+
+
+def test_the_lab_refuses_a_huge_body_and_a_huge_header_and_goes_on(lab):
+    host = lab.split('//')[1].rstrip('/')
+    answer = _raw(lab, f'GET / HTTP/1.1\r\nHost: {host}\r\nContent-Length: 999999999999\r\n\r\n'.encode())
+    assert answer.startswith('HTTP/1.1 413'), answer[:200]
+    answer = _raw(lab, f'GET / HTTP/1.1\r\nHost: {host}\r\nX-Long: {"a" * 100_000}\r\n\r\n'.encode())
+    assert answer.startswith('HTTP/1.1 431'), answer[:200]
+    answer = _raw(lab, f'GET / HTTP/1.1\r\nHost: {host}\r\n\r\n'.encode())
+    assert answer.startswith('HTTP/1.1 200') and 'heli-secret' in answer
+
+
+def test_the_lab_survives_running_out_of_file_descriptors(plant_fmu, controller_fmu):
+    import socket
+    import urllib.parse
+    server = subprocess.Popen(['prlimit', '--nofile=48:48', str(HELI), 'lab', '--port', '0',
+                               '--dist', str(ROOT / 'dist')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = re.search(r'http://127\.0\.0\.1:\d+/', server.stdout.readline()).group(0)
+        u = urllib.parse.urlparse(url)
+        # More idle connections than the process has descriptors: its accepts fail for a while.
+        idle = [socket.create_connection((u.hostname, u.port), timeout=5) for _ in range(100)]
+        time.sleep(1.0)
+        assert server.poll() is None, server.stderr.read()
+        for s in idle:
+            s.close()
+        time.sleep(1.0)
+        host = f'{u.hostname}:{u.port}'
+        answer = _raw(url, f'GET / HTTP/1.1\r\nHost: {host}\r\n\r\n'.encode())
+        assert answer.startswith('HTTP/1.1 200'), answer[:300]
+        assert server.poll() is None
+    finally:
+        server.terminate()
+        server.wait(timeout=10)

@@ -175,13 +175,15 @@ def test_heli_run_peaks_within_twice_the_recording_it_returns(tmp_path, plant_fm
     (tmp_path / 'long.toml').write_text(text)
     # Two fresh interpreters, the same but for the long run: the second's peak over the first's.
     script = textwrap.dedent('''
-        import resource, sys, heli
+        import sys, heli
         heli.run(sys.argv[1]).frame()   # everything imported, one run
         size = 0
         if len(sys.argv) > 2:
             r = heli.run(sys.argv[2])
             size = 8 * (len(r.columns) + 1) * len(r.time)
-        print(size, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
+        # The peak of this process since it started (ru_maxrss would carry its parent's over exec).
+        peak = next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM:'))
+        print(size, peak * 1024)
     ''')
     small = str(root / 'scenarios' / 'task9_2_nonlinear.toml')
     peaks = []

@@ -5,7 +5,7 @@ import csv
 import json
 import re
 import subprocess
-import sys
+
 
 from conftest import HELI, ROOT
 
@@ -57,17 +57,30 @@ def test_the_task7_robustness_sweep_runs_and_most_of_its_runs_settle(tmp_path, p
 
 def test_a_supervised_sweep_s_memory_does_not_grow_with_its_runs(tmp_path, plant_fmu, controller_fmu):
     """The rows go to the table and the envelope is folded in as the runs end: ten times the
-    runs take no more memory in any process (on threads, every run's traces stay: 26 kB each)."""
+    runs take no more memory in the sweep's process (on threads, every run's traces stay: 26 kB
+    each)."""
     sweep = (ROOT / 'scenarios' / 'sweeps' / 'task7_robustness.toml').read_text()
     sweep = sweep.replace('scenario = "../task9_2_nonlinear.toml"', f'scenario = "{BASE}"')
     largest = {}
     for samples in (200, 2000):
         path = tmp_path / f's{samples}.toml'
         path.write_text(sweep.replace('samples = 1000', f'samples = {samples}'))
-        script = ('import resource, subprocess, sys\n'
-                  'subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n'
-                  'print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n')
-        r = subprocess.run([sys.executable, '-c', script, str(HELI), 'sweep', '--quiet', '--workers', '2',
-                            '--out', str(tmp_path), str(path)], capture_output=True, text=True, check=True)
-        largest[samples] = int(r.stdout) * 1024
+        sweep_run = subprocess.Popen([str(HELI), 'sweep', '--quiet', '--workers', '2', '--out', str(tmp_path),
+                                      str(path)], stdout=subprocess.DEVNULL)
+        largest[samples] = _peak_until_exit(sweep_run)
     assert largest[2000] - largest[200] < 8e6, largest
+
+
+def _peak_until_exit(process):
+    """The peak resident memory (VmHWM) of `process`, read until it exits [bytes]."""
+    import time
+    peak = 0
+    while process.poll() is None:
+        try:
+            with open(f'/proc/{process.pid}/status') as f:
+                peak = max(peak, next(int(l.split()[1]) for l in f if l.startswith('VmHWM:')) * 1024)
+        except (FileNotFoundError, StopIteration, ProcessLookupError):
+            pass
+        time.sleep(0.005)
+    assert process.returncode == 0
+    return peak

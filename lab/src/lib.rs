@@ -7,6 +7,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod http;
 pub mod panel;
 mod rows;
 pub mod server;

@@ -1,10 +1,12 @@
 //! `heli lab`'s web server: the page (embedded), server-sent events with the live state, the
-//! commands, and the downloads. One thread owns the simulation (FMU instances belong to one
-//! thread); requests reach it through a queue, and each browser tab has a thread of its own.
+//! commands, and the downloads, over [`crate::http`] (bounded requests, connections and
+//! waits). One thread owns the simulation (FMU instances belong to one thread); requests
+//! reach it through a queue, and each connection has a thread of its own.
+use crate::http::{self, Request};
 use crate::sim::{Command, Lab, Sample, Status};
 use anyhow::anyhow;
 use std::collections::VecDeque;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -33,7 +35,7 @@ enum Job {
 /// Stops a running [`serve`] from another thread (a signal handler's thread, a test).
 #[derive(Clone)]
 pub struct Stopper {
-    server: Arc<tiny_http::Server>,
+    server: http::Stop,
     jobs: mpsc::Sender<(Job, Reply)>,
     guard: Guard,
 }
@@ -50,7 +52,7 @@ impl Stopper {
         if self.jobs.send((Job::Quit, reply)).is_ok() {
             let _ = done.recv_timeout(Duration::from_secs(10));
         }
-        self.server.unblock();
+        self.server.stop();
     }
 }
 
@@ -112,19 +114,9 @@ impl Guard {
     }
 
     /// Why `request` may not be served, with its status, if it may not.
-    fn refuse(&self, request: &tiny_http::Request, command: bool) -> Option<(u16, String)> {
-        let header = |name: &'static str| {
-            request
-                .headers()
-                .iter()
-                .find(|h| h.field.equiv(name))
-                .map(|h| h.value.as_str().to_string())
-        };
-        let query_secret = request
-            .url()
-            .split_once('?')
-            .and_then(|(_, q)| q.split('&').find_map(|kv| kv.strip_prefix("secret=")))
-            .map(str::to_string);
+    fn refuse(&self, request: &Request, command: bool) -> Option<(u16, String)> {
+        let header = |name: &'static str| request.header(name).map(str::to_string);
+        let query_secret = request.query("secret").map(str::to_string);
         let secret_ok = |s: Option<String>| s.as_deref() == Some(self.secret.as_str());
         let host = header("Host").unwrap_or_default();
         if !self.exposed && !self.hosts.iter().any(|h| h.eq_ignore_ascii_case(&host)) {
@@ -167,8 +159,6 @@ impl Guard {
 const PAGE: &str = include_str!("../page/index.html");
 const SCRIPT: &str = include_str!("../page/app.js");
 const STYLE: &str = include_str!("../page/style.css");
-/// The largest command body read.
-const MAX_BODY: usize = 16 * 1024;
 
 /// Serves the lab until [`Stopper::stop`]; `ready` gets the URL once the server listens, and
 /// the stopper.
@@ -186,15 +176,9 @@ pub fn serve(options: Options, ready: impl FnOnce(&str, Stopper)) -> anyhow::Res
         ));
     }
     let address = format!("{}:{}", options.host, options.port);
-    let server = Arc::new(
-        tiny_http::Server::http(&address)
-            .map_err(|e| anyhow!("cannot listen on {address}: {e}"))?,
-    );
-    let port = match server.server_addr() {
-        tiny_http::ListenAddr::IP(a) => a.port(),
-        #[allow(unreachable_patterns)]
-        _ => options.port,
-    };
+    let server = http::Server::bind(&address, http::Limits::default())
+        .map_err(|e| anyhow!("cannot listen on {address}: {e}"))?;
+    let port = server.port();
     let guard = Guard::new(port, options.expose)?;
     let url = if options.expose {
         format!("http://{}:{port}/?secret={}", options.host, guard.secret())
@@ -218,17 +202,12 @@ pub fn serve(options: Options, ready: impl FnOnce(&str, Stopper)) -> anyhow::Res
     ready(
         &url,
         Stopper {
-            server: server.clone(),
+            server: server.stopper(),
             jobs: jobs.clone(),
             guard: guard.clone(),
         },
     );
-    for request in server.incoming_requests() {
-        let jobs = jobs.clone();
-        let published = published.clone();
-        let guard = guard.clone();
-        std::thread::spawn(move || handle(request, jobs, published, &guard));
-    }
+    server.serve(move |request| handle(request, jobs.clone(), published.clone(), &guard));
     Ok(())
 }
 
@@ -313,12 +292,8 @@ fn simulate(
     }
 }
 
-fn respond(request: tiny_http::Request, status: u16, content_type: &str, body: String) {
-    let header = tiny_http::Header::from_bytes("Content-Type", content_type).expect("ASCII");
-    let response = tiny_http::Response::from_string(body)
-        .with_status_code(status)
-        .with_header(header);
-    let _ = request.respond(response);
+fn respond(request: Request, status: u16, content_type: &str, body: String) {
+    request.respond(status, &[("Content-Type", content_type)], body.as_bytes());
 }
 
 fn error_json(message: &str) -> String {
@@ -326,14 +301,14 @@ fn error_json(message: &str) -> String {
 }
 
 fn handle(
-    mut request: tiny_http::Request,
+    request: Request,
     jobs: mpsc::Sender<(Job, Reply)>,
     p: Arc<Mutex<Published>>,
     guard: &Guard,
 ) {
-    let method = request.method().clone();
-    let url = request.url().split('?').next().unwrap_or("").to_string();
-    let command = method == tiny_http::Method::Post;
+    let method = request.method.clone();
+    let url = request.path().to_string();
+    let command = method == "POST";
     if let Some((status, why)) = guard.refuse(&request, command) {
         return respond(request, status, "application/json", error_json(&why));
     }
@@ -345,46 +320,34 @@ fn handle(
             .recv_timeout(Duration::from_secs(10))
             .map_err(|_| "the simulation did not answer".to_string())?
     };
-    use tiny_http::Method::{Get, Post};
-    match (method, url.as_str()) {
-        (Get, "/") => {
+    match (method.as_str(), url.as_str()) {
+        ("GET", "/") => {
             let page = PAGE.replace("{{secret}}", guard.secret());
             respond(request, 200, "text/html; charset=utf-8", page)
         }
-        (Get, "/app.js") => respond(
+        ("GET", "/app.js") => respond(
             request,
             200,
             "text/javascript; charset=utf-8",
             SCRIPT.into(),
         ),
-        (Get, "/style.css") => respond(request, 200, "text/css; charset=utf-8", STYLE.into()),
-        (Get, "/events") => stream(request, p),
-        (Get, "/heli_record.csv") => match ask(Job::Download("record")) {
+        ("GET", "/style.css") => respond(request, 200, "text/css; charset=utf-8", STYLE.into()),
+        ("GET", "/events") => stream(request, p),
+        ("GET", "/heli_record.csv") => match ask(Job::Download("record")) {
             Ok(csv) => download(request, "heli_record.csv", "text/csv", csv),
             Err(e) => respond(request, 503, "application/json", error_json(&e)),
         },
-        (Get, "/session.csv") => match ask(Job::Download("session.csv")) {
+        ("GET", "/session.csv") => match ask(Job::Download("session.csv")) {
             Ok(csv) => download(request, "session.csv", "text/csv", csv),
             Err(e) => respond(request, 503, "application/json", error_json(&e)),
         },
-        (Get, "/session.toml") => match ask(Job::Download("session.toml")) {
+        ("GET", "/session.toml") => match ask(Job::Download("session.toml")) {
             Ok(toml) => download(request, "session.toml", "application/toml", toml),
             Err(e) => respond(request, 503, "application/json", error_json(&e)),
         },
-        (Post, "/command") => {
-            let mut body = Vec::new();
-            let read = request
-                .as_reader()
-                .take(MAX_BODY as u64 + 1)
-                .read_to_end(&mut body);
-            let parsed = match read {
-                Err(e) => Err(format!("cannot read the request: {e}")),
-                Ok(_) if body.len() > MAX_BODY => {
-                    Err(format!("the command is longer than {MAX_BODY} bytes"))
-                }
-                Ok(_) => serde_json::from_slice::<Command>(&body)
-                    .map_err(|e| format!("not a command: {e}")),
-            };
+        ("POST", "/command") => {
+            let parsed = serde_json::from_slice::<Command>(&request.body)
+                .map_err(|e| format!("not a command: {e}"));
             // The simulation thread checks the command (Lab::apply) and answers why not.
             match parsed.and_then(|c| ask(Job::Command(c))) {
                 Ok(Answer::Text(ok)) => respond(request, 200, "application/json", ok),
@@ -404,44 +367,29 @@ fn handle(
     }
 }
 
-fn download(request: tiny_http::Request, name: &str, content_type: &str, body: Answer) {
+fn download(request: Request, name: &str, content_type: &str, body: Answer) {
     let disposition = format!("attachment; filename=\"{name}\"");
     let headers = [
-        tiny_http::Header::from_bytes("Content-Type", content_type).expect("ASCII"),
-        tiny_http::Header::from_bytes("Content-Disposition", disposition.as_bytes())
-            .expect("ASCII"),
+        ("Content-Type", content_type),
+        ("Content-Disposition", disposition.as_str()),
     ];
-    let _ = match body {
-        Answer::Text(text) => {
-            let mut r = tiny_http::Response::from_string(text);
-            for h in headers {
-                r.add_header(h);
-            }
-            request.respond(r)
-        }
-        // Streamed from the file, with its length: a long session never sits in memory.
-        Answer::File(file) => {
-            let mut r = tiny_http::Response::from_file(file);
-            for h in headers {
-                r.add_header(h);
-            }
-            request.respond(r)
-        }
-    };
+    match body {
+        Answer::Text(text) => request.respond(200, &headers, text.as_bytes()),
+        // Streamed from the file: a long session never sits in memory.
+        Answer::File(file) => request.respond_file(&headers, file),
+    }
 }
 
 /// Server-sent events: every 50 ms the status and the samples the tab has not seen; the first
 /// event has the whole history. Ends when the tab goes away.
-fn stream(request: tiny_http::Request, p: Arc<Mutex<Published>>) {
-    let mut w = request.into_writer();
-    let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-cache\r\n\
-                Connection: keep-alive\r\n\r\n";
-    if w.write_all(head.as_bytes())
-        .and_then(|()| w.flush())
-        .is_err()
-    {
+fn stream(request: Request, p: Arc<Mutex<Published>>) {
+    let head = [
+        ("Content-Type", "text/event-stream"),
+        ("Cache-Control", "no-cache"),
+    ];
+    let Some(mut w) = request.into_stream(&head) else {
         return;
-    }
+    };
     let (mut seen, mut epoch): (Option<u64>, u64) = (None, u64::MAX);
     loop {
         let event = {
