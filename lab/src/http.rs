@@ -243,7 +243,7 @@ fn find_end(buf: &[u8]) -> Option<usize> {
     buf.windows(4).position(|w| w == b"\r\n\r\n").map(|i| i + 4)
 }
 
-/// Ends [`serve`]: its next accept returns and the loop ends.
+/// Ends [`Server::serve`]: its next accept returns and the loop ends.
 #[derive(Clone)]
 pub struct Stop {
     flag: Arc<AtomicBool>,
