@@ -22,5 +22,8 @@ cargo test --workspace --release
 # Debug assertions run in the model and export crates.
 cargo test -p fmi-model -p fmi2-export -p heli-plant -p heli-controller -p heli-signal
 cargo run --release -q -p heli -- dist
+# heli for Windows, which tests/test_windows.py runs under Wine.
+cargo clippy --release -q --target x86_64-pc-windows-gnu -p heli -- -D warnings
+cargo zigbuild --release -q --target x86_64-pc-windows-gnu -p heli
 ensure_python_package
 "$PYTHON" -m pytest tests -q

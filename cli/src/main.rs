@@ -14,6 +14,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     harness::fmu_log::set_verbose(cli.verbose);
+    #[cfg(unix)]
     if !matches!(cli.command, Command::Lab { .. }) {
         // Output into a closed pipe (`heli run --json | head`) ends the process quietly, as
         // other command-line tools do, instead of a panic in println!. The lab keeps Rust's

@@ -25,13 +25,16 @@ extern "C" fn stop_requested(signal: libc::c_int) {
     STOP.store(signal, Ordering::SeqCst);
 }
 
-/// From now on SIGINT, SIGTERM and SIGHUP only ask the process to stop ([`stop_signal`]).
+/// The signals that ask heli to stop.
+#[cfg(unix)]
+const STOPS: [libc::c_int; 3] = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
+#[cfg(windows)]
+const STOPS: [libc::c_int; 2] = [libc::SIGINT, libc::SIGTERM];
+
+/// From now on SIGINT, SIGTERM and SIGHUP (Ctrl-C on Windows) only ask the process to stop
+/// ([`stop_signal`]).
 pub fn catch_stop_signals() {
-    on_signals(
-        &[libc::SIGINT, libc::SIGTERM, libc::SIGHUP],
-        stop_requested,
-        false,
-    );
+    on_signals(&STOPS, stop_requested, false);
 }
 
 /// The stop signal that arrived, or 0.
@@ -48,10 +51,14 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
         .context("cannot create a temporary folder for the run")?;
     catch_stop_signals();
     let exe = std::env::current_exe().context("cannot find the heli program to run the child")?;
-    let mut child = Command::new(exe)
+    let mut command = Command::new(exe);
+    command
         .args(std::env::args_os().skip(1))
         .env(CHILD, "1")
-        .env("TMPDIR", folder.path())
+        .env("TMPDIR", folder.path());
+    #[cfg(windows)]
+    command.env("TMP", folder.path()).env("TEMP", folder.path());
+    let mut child = command
         .spawn()
         .context("cannot start the child process of the run")?;
     let started = Instant::now();
@@ -62,8 +69,16 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
     remove_partial_writes(out, child.id());
     drop(folder);
     match outcome? {
+        // A Windows exception ends a process with its code.
+        Ended::Exited(status) if cfg!(windows) && status.code().is_some_and(|c| c < 0) => {
+            Err(anyhow!(
+                "the run {}; an FMU crashed; the temporary folders of the run are removed",
+                harness::child::ended(Some(status))
+            ))
+        }
         Ended::Exited(status) => Ok(ExitCode::from(status.code().unwrap_or(1) as u8)),
         // The reader of the output went away (`heli run --json | head`): no crash.
+        #[cfg(unix)]
         Ended::Signaled(libc::SIGPIPE) => Ok(ExitCode::from(141)),
         Ended::Signaled(signal) => Err(anyhow!(
             "the run died of signal {signal} ({}); an FMU crashed (its call is named above); \
@@ -71,8 +86,13 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
             signal_name(signal)
         )),
         Ended::TimedOut(limit) => Err(anyhow!(
-            "the run did not end within --timeout {limit} s and was stopped (the call it was in is \
-             named above); the temporary folders of the run are removed"
+            "the run did not end within --timeout {limit} s and was stopped{}; the temporary \
+             folders of the run are removed",
+            if cfg!(unix) {
+                " (the call it was in is named above)"
+            } else {
+                ""
+            }
         )),
         Ended::Stopped(signal) => Err(anyhow!(
             "stopped by {} before the run ended; the temporary folders of the run are removed",
@@ -83,6 +103,7 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
 
 enum Ended {
     Exited(ExitStatus),
+    #[cfg_attr(windows, allow(dead_code))]
     Signaled(i32),
     TimedOut(f64),
     Stopped(i32),
@@ -96,7 +117,6 @@ fn wait(
     timeout: Option<f64>,
     ended: Option<ChildEnd>,
 ) -> Result<Ended> {
-    use std::os::unix::process::ExitStatusExt;
     // Without a pidfd, short naps first: a short run's end is noticed within a tenth of its
     // time, a long run costs the parent 500 wake-ups a second.
     let mut nap = Duration::from_micros(50);
@@ -106,7 +126,7 @@ fn wait(
             .try_wait()
             .context("cannot wait for the run's child")?
         {
-            return Ok(match status.signal() {
+            return Ok(match signal_of(status) {
                 // A terminal's Ctrl-C reaches the child too.
                 Some(_) if stop != 0 => Ended::Stopped(stop),
                 Some(s) => Ended::Signaled(s),
@@ -133,6 +153,18 @@ fn wait(
     }
 }
 
+/// The signal that ended a process, if one did.
+#[cfg(unix)]
+fn signal_of(status: ExitStatus) -> Option<i32> {
+    use std::os::unix::process::ExitStatusExt;
+    status.signal()
+}
+
+#[cfg(windows)]
+fn signal_of(_: ExitStatus) -> Option<i32> {
+    None
+}
+
 /// The longest the parent sleeps at a time while a pidfd tells it of the child's end: the
 /// stop signals wake it too, except one that arrives just before it sleeps.
 const WAKE: Duration = Duration::from_millis(50);
@@ -140,8 +172,25 @@ const WAKE: Duration = Duration::from_millis(50);
 /// A file descriptor that becomes readable when the child ends (Linux's pidfd), so that the
 /// parent sleeps until then instead of napping and noticing up to a nap late. None where the
 /// kernel has none (before Linux 5.3, other systems, a sandbox that refuses the call).
+#[cfg(unix)]
 struct ChildEnd(std::os::fd::OwnedFd);
 
+/// Windows: no such descriptor; the parent naps.
+#[cfg(windows)]
+struct ChildEnd;
+
+#[cfg(windows)]
+impl ChildEnd {
+    fn of(_: &Child) -> Option<ChildEnd> {
+        None
+    }
+
+    fn wait(&self, limit: Duration) {
+        std::thread::sleep(limit);
+    }
+}
+
+#[cfg(unix)]
 impl ChildEnd {
     #[cfg(target_os = "linux")]
     fn of(child: &Child) -> Option<ChildEnd> {
@@ -172,7 +221,15 @@ impl ChildEnd {
     }
 }
 
+/// Windows: the child is ended at once (it cannot say where it was).
+#[cfg(windows)]
+fn end(child: &mut Child) {
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
 /// SIGTERM (the child then names the call it was in), then SIGKILL after a second.
+#[cfg(unix)]
 fn end(child: &mut Child) {
     // SAFETY: kill with a child's pid and a signal number has no memory effects.
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
@@ -201,8 +258,27 @@ fn remove_partial_writes(out: &Path, pid: u32) {
     }
 }
 
+/// Windows: the stop signals are caught, and [`wait_for`] naps until one came.
+#[cfg(windows)]
+pub struct StopSignals;
+
+#[cfg(windows)]
+pub fn block_stop_signals() -> StopSignals {
+    catch_stop_signals();
+    StopSignals
+}
+
+/// Windows: waits until a stop signal came.
+#[cfg(windows)]
+pub fn wait_for(_: &StopSignals) {
+    while stop_signal() == 0 {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// The stop signals (SIGINT, SIGTERM, SIGHUP), blocked in this thread and every thread it
 /// starts afterwards, so that [`wait_for`] receives them in one thread.
+#[cfg(unix)]
 pub fn block_stop_signals() -> libc::sigset_t {
     // SAFETY: sigset_t is plain data, initialized by sigemptyset before use; pthread_sigmask
     // changes only this thread's mask.
@@ -218,13 +294,14 @@ pub fn block_stop_signals() -> libc::sigset_t {
 }
 
 /// Waits until one of `signals` (blocked by [`block_stop_signals`]) arrives.
+#[cfg(unix)]
 pub fn wait_for(signals: &libc::sigset_t) {
     let mut signal = 0;
     // SAFETY: the set was initialized by block_stop_signals; sigwait writes the signal number.
     unsafe { libc::sigwait(signals, &mut signal) };
 }
 
-#[cfg(test)]
+#[cfg(all(test, unix))]
 mod tests {
     use super::*;
 

@@ -36,7 +36,11 @@ impl Process {
             .prefix("heli-child-")
             .tempdir()
             .context("cannot create a temporary folder for a child process")?;
-        let mut child = command(folder.path())
+        let mut command = command(folder.path());
+        // Windows finds its temporary folder by TMP and TEMP.
+        #[cfg(windows)]
+        command.env("TMP", folder.path()).env("TEMP", folder.path());
+        let mut child = command
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -79,8 +83,11 @@ impl Process {
         self.stdout.take()
     }
 
-    /// Asks the child to end with SIGTERM (it then reports the call it was in and exits).
-    pub fn terminate(&self) {
+    /// Asks the child to end with SIGTERM (it then reports the call it was in and exits);
+    /// on Windows it is ended at once.
+    pub fn terminate(&mut self) {
+        #[cfg(not(unix))]
+        let _ = self.child.kill();
         #[cfg(unix)]
         // SAFETY: kill with the pid of a child not yet waited for, and a signal number.
         unsafe {
@@ -133,10 +140,38 @@ pub fn ended(status: Option<ExitStatus>) -> String {
         }
     }
     match status.and_then(|s| s.code()) {
-        Some(code) => {
-            format!("exited with code {code} in the middle of the run (an FMU ended the process)")
-        }
+        Some(code) => match windows_exception(code) {
+            Some(what) => format!("died of {what} (exception 0x{:08X})", code as u32),
+            None => format!(
+                "exited with code {code} in the middle of the run (an FMU ended the process)"
+            ),
+        },
         None => "ended without an exit status".into(),
+    }
+}
+
+/// What a Windows process's exit code says of the exception that ended it, if it is one.
+fn windows_exception(code: i32) -> Option<&'static str> {
+    if !cfg!(windows) {
+        return None;
+    }
+    Some(match code as u32 {
+        0xC000_0005 => "an access violation",
+        0xC000_00FD => "a stack overflow",
+        0xC000_001D => "an illegal instruction",
+        0xC000_0094 => "an integer division by zero",
+        0xC000_0409 => "a stack buffer overrun (abort)",
+        _ => return None,
+    })
+}
+
+/// A signal's name, with what it means where that helps.
+#[cfg(windows)]
+pub fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGINT => "Ctrl-C",
+        libc::SIGTERM => "SIGTERM",
+        _ => "a signal",
     }
 }
 

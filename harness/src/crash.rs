@@ -2,9 +2,11 @@
 //! (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT) it writes which call of which FMU was in
 //! progress, then dies of the same signal; on SIGTERM (its parent's timeout or stop) it says
 //! where it was and exits. The handlers use fixed buffers and write(2) only, as a signal
-//! handler must; the parent reads the line from the child's stderr.
+//! handler must; the parent reads the line from the child's stderr. On Windows the C
+//! runtime's `signal` delivers the same (an access violation is its SIGSEGV).
 
 /// Installs `handler` for `signals` (SA_RESETHAND when `once`).
+#[cfg(unix)]
 pub fn on_signals(signals: &[libc::c_int], handler: extern "C" fn(libc::c_int), once: bool) {
     for &s in signals {
         // SAFETY: a zeroed sigaction with a handler and an empty mask is a valid argument; the
@@ -19,29 +21,48 @@ pub fn on_signals(signals: &[libc::c_int], handler: extern "C" fn(libc::c_int), 
     }
 }
 
+/// Installs `handler` for `signals` through the C runtime (which resets a handler to the
+/// default before it calls it, as SA_RESETHAND does; `once` re-installs nothing either way).
+#[cfg(windows)]
+pub fn on_signals(signals: &[libc::c_int], handler: extern "C" fn(libc::c_int), once: bool) {
+    let _ = once;
+    for &s in signals {
+        // SAFETY: signal with a handler that does only what a CRT signal handler may.
+        unsafe { libc::signal(s, handler as libc::sighandler_t) };
+    }
+}
+
+/// Signals a terminal sends every process of its group, which a sweep worker leaves to its
+/// parent.
+#[cfg(unix)]
+const INTERRUPTS: [libc::c_int; 2] = [libc::SIGINT, libc::SIGHUP];
+#[cfg(windows)]
+const INTERRUPTS: [libc::c_int; 1] = [libc::SIGINT];
+
 /// A sweep worker leaves SIGINT and SIGHUP (a terminal's Ctrl-C reaches every process of its
 /// group) to its parent, which stops it and says what was done.
 pub fn ignore_interrupts() {
-    for s in [libc::SIGINT, libc::SIGHUP] {
+    for s in INTERRUPTS {
         // SAFETY: setting a signal's disposition to SIG_IGN has no memory effects.
         unsafe { libc::signal(s, libc::SIG_IGN) };
     }
 }
 
+#[cfg(unix)]
+const CRASHES: [libc::c_int; 5] = [
+    libc::SIGSEGV,
+    libc::SIGBUS,
+    libc::SIGFPE,
+    libc::SIGILL,
+    libc::SIGABRT,
+];
+#[cfg(windows)]
+const CRASHES: [libc::c_int; 4] = [libc::SIGSEGV, libc::SIGFPE, libc::SIGILL, libc::SIGABRT];
+
 /// In the child: on a crash, write which call of which FMU was in progress, then die of the
 /// same signal; on SIGTERM (the parent's timeout or stop), say where it was and exit.
 pub fn install_crash_reports() {
-    on_signals(
-        &[
-            libc::SIGSEGV,
-            libc::SIGBUS,
-            libc::SIGFPE,
-            libc::SIGILL,
-            libc::SIGABRT,
-        ],
-        crashed,
-        true,
-    );
+    on_signals(&CRASHES, crashed, true);
     on_signals(&[libc::SIGTERM], stopped, true);
 }
 
@@ -75,7 +96,7 @@ impl SignalLine {
         }
         self.push(b"\n");
         // SAFETY: write(2) is async-signal-safe; the buffer is valid for `len` bytes.
-        unsafe { libc::write(2, self.bytes.as_ptr().cast(), self.len) };
+        unsafe { libc::write(2, self.bytes.as_ptr().cast(), self.len as _) };
     }
 }
 
@@ -101,13 +122,30 @@ fn report(what: &[u8]) {
 extern "C" fn crashed(signal: libc::c_int) {
     report(match signal {
         libc::SIGSEGV => b"memory fault (SIGSEGV)",
+        #[cfg(unix)]
         libc::SIGBUS => b"bus error (SIGBUS)",
         libc::SIGFPE => b"arithmetic fault (SIGFPE)",
         libc::SIGILL => b"illegal instruction (SIGILL)",
         _ => b"abort (SIGABRT)",
     });
     // SAFETY: the handler was reset (SA_RESETHAND): the signal now takes its default action.
-    unsafe { libc::raise(signal) };
+    #[cfg(unix)]
+    unsafe {
+        libc::raise(signal)
+    };
+    // Windows' C runtime would exit with 3, as abort() does: the exception's own code says
+    // what it was (an access violation, ...), as a process that an exception ends has.
+    #[cfg(windows)]
+    {
+        let code: u32 = match signal {
+            libc::SIGSEGV => 0xC000_0005,
+            libc::SIGILL => 0xC000_001D,
+            libc::SIGFPE => 0xC000_0094,
+            _ => 0xC000_0409,
+        };
+        // SAFETY: _exit ends the process at once.
+        unsafe { libc::_exit(code as i32) };
+    }
 }
 
 extern "C" fn stopped(_: libc::c_int) {

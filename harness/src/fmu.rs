@@ -107,8 +107,21 @@ pub mod in_progress {
     }
 }
 
-/// The FMI 2.0 platform whose binaries the harness loads.
-const PLATFORM: &str = "linux64";
+/// The folders of `binaries/` that hold this machine's binaries, in the order they are tried:
+/// FMI 2.0's name, then the FMI 3.0 platform tuple that FMI 2.0.4 names every other platform
+/// by (a universal `darwin64` file serves Apple silicon too).
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+const PLATFORMS: &[&str] = &["linux64", "x86_64-linux"];
+#[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+const PLATFORMS: &[&str] = &["aarch64-linux"];
+#[cfg(all(windows, target_arch = "x86_64"))]
+const PLATFORMS: &[&str] = &["win64", "x86_64-windows"];
+#[cfg(all(target_os = "macos", target_arch = "x86_64"))]
+const PLATFORMS: &[&str] = &["darwin64", "x86_64-darwin"];
+#[cfg(all(target_os = "macos", target_arch = "aarch64"))]
+const PLATFORMS: &[&str] = &["aarch64-darwin", "darwin64"];
+/// The binary's file name extension here.
+const SUFFIX: &str = std::env::consts::DLL_EXTENSION;
 
 /// The functions of every closed-loop step, taken from the binding once: its wrappers test at
 /// every call whether the library has the function, which the load checked already.
@@ -173,7 +186,11 @@ impl Fmu {
         description: Description,
         checked: archive::Checked,
     ) -> anyhow::Result<Fmu> {
-        let extracted = checked.extract_matching(archive::needed_on(PLATFORM))?;
+        let extracted = checked.extract_matching(|name| {
+            PLATFORMS
+                .iter()
+                .any(|platform| archive::needed_on(platform)(name))
+        })?;
         Fmu::load(description, extracted)
     }
 
@@ -182,11 +199,13 @@ impl Fmu {
         let Description { path, md } = description;
         let path = path.as_path();
         let identifier = model_identifier(&md).to_string();
-        let binary = extracted
-            .path()
-            .join("binaries")
-            .join(PLATFORM)
-            .join(format!("{identifier}.so"));
+        let file = format!("{identifier}.{SUFFIX}");
+        let binaries = extracted.path().join("binaries");
+        let binary = PLATFORMS
+            .iter()
+            .map(|platform| binaries.join(platform).join(&file))
+            .find(|b| b.is_file())
+            .unwrap_or_else(|| binaries.join(PLATFORMS[0]).join(&file));
         if !binary.is_file() {
             let mut found: Vec<&str> = extracted
                 .entries
@@ -197,8 +216,13 @@ impl Fmu {
             found.sort_unstable();
             found.dedup();
             return Err(anyhow!(
-                "{}: no binary binaries/{PLATFORM}/{identifier}.so (platforms in the archive: {})",
+                "{}: no binary {} for this machine (platforms in the archive: {})",
                 path.display(),
+                PLATFORMS
+                    .iter()
+                    .map(|p| format!("binaries/{p}/{file}"))
+                    .collect::<Vec<_>>()
+                    .join(" or "),
                 if found.is_empty() {
                     "none".into()
                 } else {
@@ -606,11 +630,16 @@ impl Drop for Instance {
 /// the unreserved characters of RFC 3986 and '/' percent-encoded (as Python's
 /// `Path.as_uri()` does), so that spaces, '%', '#' or non-ASCII names in the temporary folder
 /// reach the FMU intact.
+/// A Windows path (`C:\dir`) becomes `file:///C:/dir`, RFC 8089's form.
 pub fn file_uri(path: &Path) -> String {
-    use std::os::unix::ffi::OsStrExt;
     let mut uri = String::from("file://");
-    for &b in path.as_os_str().as_bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+    let bytes = path.as_os_str().as_encoded_bytes();
+    if bytes.get(1) == Some(&b':') && cfg!(windows) {
+        uri.push('/');
+    }
+    for &b in bytes {
+        let b = if b == b'\\' && cfg!(windows) { b'/' } else { b };
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) || (b == b':' && cfg!(windows)) {
             uri.push(b as char);
         } else {
             uri.push_str(&format!("%{b:02X}"));

@@ -18,7 +18,7 @@ pub mod archive;
 pub mod check;
 #[cfg(feature = "import")]
 pub mod child;
-#[cfg(all(unix, feature = "import"))]
+#[cfg(all(any(unix, windows), feature = "import"))]
 pub mod crash;
 pub mod described;
 pub mod description;

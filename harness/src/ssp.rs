@@ -472,19 +472,8 @@ fn write_package(
     // Tables of external signals go along, next to the SSD, as the scenario refers to them.
     // Written next to `to` and renamed when complete: a failed export leaves no partial
     // package and keeps an older one.
-    let folder = match to.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
     // As `heli run --out`: the package's folder is made if it is missing.
-    std::fs::create_dir_all(folder)
-        .map_err(|e| anyhow!("cannot create {}: {e}", folder.display()))?;
-    let mut temp = tempfile::Builder::new();
-    #[cfg(unix)]
-    temp.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666)); // less the umask
-    let file = temp
-        .tempfile_in(folder)
-        .map_err(|e| anyhow!("cannot write in {}: {e}", folder.display()))?;
+    let file = crate::results::temporary_beside(to)?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);

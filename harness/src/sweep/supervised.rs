@@ -353,6 +353,14 @@ fn signal(pid: u32, how: Kill) {
         // SAFETY: kill with a pid and a signal number has no memory effects.
         unsafe { libc::kill(pid as libc::pid_t, sig) };
     }
-    #[cfg(not(unix))]
-    let _ = (pid, how);
+    // Windows has no SIGTERM: the worker is ended at once (its row says so, without the call).
+    #[cfg(windows)]
+    {
+        let _ = how;
+        let _ = std::process::Command::new("taskkill")
+            .args(["/F", "/PID", &pid.to_string()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status();
+    }
 }
