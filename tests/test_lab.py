@@ -339,3 +339,24 @@ def test_the_lab_survives_running_out_of_file_descriptors(plant_fmu, controller_
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+def test_heli_lab_finds_the_fmus_beside_the_program_or_says_to_pass_dist(tmp_path, plant_fmu, controller_fmu):
+    # From another folder: the repository's target/release/heli finds dist/ above it.
+    server = subprocess.Popen([str(HELI), 'lab', '--port', '0'], cwd=tmp_path,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert re.search(r'http://127\.0\.0\.1:\d+/', server.stdout.readline())
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+    # A heli with no FMUs anywhere near says where it looked and what to pass.
+    shutil_copy = __import__('shutil').copy
+    shutil_copy(HELI, tmp_path / 'heli')
+    r = subprocess.run([str(tmp_path / 'heli'), 'lab', '--port', '0'], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 1 and 'no HeliPlant.fmu in dist, ' in r.stderr and 'pass --dist FOLDER' in r.stderr, \
+        r.stderr
+    r = subprocess.run([str(HELI), 'lab', '--port', '0', '--dist', str(tmp_path / 'none')], capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 1 and r.stderr.count('HeliPlant.fmu') == 1, r.stderr

@@ -123,9 +123,10 @@ pub enum Command {
         /// Open the page in the default browser.
         #[arg(long)]
         open: bool,
-        /// The folder with HeliPlant.fmu and HeliController.fmu.
-        #[arg(long, default_value = "dist")]
-        dist: PathBuf,
+        /// The folder with HeliPlant.fmu and HeliController.fmu (default: ./dist, else the
+        /// folder of the heli program or a dist/ beside or above it).
+        #[arg(long)]
+        dist: Option<PathBuf>,
     },
     /// The lab's design workflow (Tasks 4-8) from HeliPlant's parameters: linear model, G(s),
     /// reduction, lead designs, margins, Nyquist, coupled and nonlinear checks.

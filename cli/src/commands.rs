@@ -110,7 +110,39 @@ pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<
     Ok(())
 }
 
-pub fn lab(host: &str, expose: bool, port: u16, open: bool, dist: &Path) -> Result<()> {
+/// The folder of the lab's FMUs: `given`, else the first of ./dist, the heli program's folder,
+/// a dist/ in it, and a dist/ above it (target/release/heli of this repository) that holds
+/// HeliPlant.fmu.
+fn lab_fmus(given: Option<&Path>) -> Result<std::path::PathBuf> {
+    if let Some(d) = given {
+        return Ok(d.to_path_buf());
+    }
+    let mut candidates = vec![std::path::PathBuf::from("dist")];
+    if let Some(dir) = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.parent().map(Path::to_path_buf))
+    {
+        candidates.push(dir.clone());
+        candidates.push(dir.join("dist"));
+        for up in dir.ancestors().skip(1).take(3) {
+            candidates.push(up.join("dist"));
+        }
+    }
+    candidates
+        .iter()
+        .find(|d| d.join("HeliPlant.fmu").is_file())
+        .cloned()
+        .ok_or_else(|| {
+            let looked: Vec<String> = candidates.iter().map(|d| d.display().to_string()).collect();
+            anyhow!(
+                "no HeliPlant.fmu in {}: pass --dist FOLDER (the folder `heli dist` writes)",
+                looked.join(", ")
+            )
+        })
+}
+
+pub fn lab(host: &str, expose: bool, port: u16, open: bool, dist: Option<&Path>) -> Result<()> {
+    let dist = lab_fmus(dist)?;
     let options = heli_lab::server::Options {
         host: host.to_string(),
         expose,

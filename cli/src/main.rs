@@ -41,7 +41,7 @@ fn main() -> ExitCode {
             expose,
             open,
             dist,
-        } => commands::lab(&host, expose, port, open, &dist),
+        } => commands::lab(&host, expose, port, open, dist.as_deref()),
         Command::Run {
             scenario,
             out,

@@ -7,7 +7,7 @@
 
 use crate::panel::{self, Panel};
 use crate::rows::Rows;
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use harness::described::Described;
 use harness::fmu::Description;
 use harness::in_process::{self, InProcess};
@@ -337,7 +337,7 @@ impl Lab {
     /// U FF,Phi, U FF,Psi zero; the compensators' corner frequencies and alphas of the shipped
     /// design; the joystick's reference filter T_ref = 0.3 s).
     pub fn new(plant: &Path, controller: &Path) -> anyhow::Result<Lab> {
-        let read = |p: &Path| Description::read(p).with_context(|| format!("{}", p.display()));
+        let read = |p: &Path| Description::read(p);
         let descriptions = vec![
             read(plant)?,
             read(controller)?,
