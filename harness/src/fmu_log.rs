@@ -1,8 +1,9 @@
 //! Where FMUs' log lines go: fmi-sys's C shim formats each message and hands it to the `log`
-//! crate with the instance name as target; this sink prints problems to stderr (everything
-//! with `verbose`) and keeps each instance's last lines for error messages. The lines are kept
-//! per thread: an FMU logs during the call that went wrong, on the caller's thread, and the
-//! workers of a sweep run instances of the same names side by side.
+//! crate with the instance name as target; this sink prints warnings to stderr (everything
+//! with `verbose`) and keeps each instance's last lines for error messages (errors are said
+//! there, once). The lines are kept per thread: an FMU logs during the call that went wrong,
+//! on the caller's thread, and the workers of a sweep run instances of the same names side by
+//! side.
 
 use std::cell::RefCell;
 use std::collections::{HashMap, VecDeque};
@@ -26,7 +27,9 @@ impl log::Log for Sink {
     fn log(&self, r: &log::Record) {
         let line = format!("{}", r.args());
         let who = r.target();
-        if r.level() <= log::Level::Warn || VERBOSE.load(Ordering::Relaxed) {
+        // Errors are not printed here: the failed call's error carries them (its last log
+        // lines), so that each is said once.
+        if r.level() == log::Level::Warn || VERBOSE.load(Ordering::Relaxed) {
             eprintln!("[{who}] {}: {line}", r.level().as_str().to_lowercase());
         }
         // try_with: a line logged while the thread ends is printed only.
