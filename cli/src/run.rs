@@ -45,7 +45,9 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
             let _ = std::fs::remove_file(out.join(format!("{name}.partial.{ext}")));
         }
     }
-    if let Some(m) = r.end.message() {
+    // A run an FMU ended is complete, and told so here; a failed one is told once, by its
+    // error below.
+    if let End::Terminated(m) = &r.end {
         eprintln!("heli: {m}");
     }
     let sum = written?;

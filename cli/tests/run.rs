@@ -251,3 +251,36 @@ fn an_fmu_that_hangs_is_stopped_by_the_timeout_and_a_stop_signal_cleans_up_too()
     );
     assert_eq!(files(&tmp), Vec::<String>::new(), "temporary folders left");
 }
+
+#[test]
+fn an_fmu_s_error_is_said_once_in_the_error_of_the_call_that_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.toml");
+    std::fs::write(
+        &s,
+        format!(
+            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\nparameters = {{ error_at = 0.3 }}\n",
+            gain_fmu().display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (code, err) = heli(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("g: fmi2DoStep returned fmi2Error; its last log lines:"),
+        "{err}"
+    );
+    let line = err
+        .lines()
+        .find(|l| l.contains("[g]"))
+        .unwrap_or_else(|| panic!("no log line of g: {err}"));
+    let said = line.trim().trim_start_matches("[g] ");
+    assert_eq!(err.matches(said).count(), 1, "{err}");
+}
