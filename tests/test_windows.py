@@ -95,3 +95,44 @@ def test_a_crashing_and_a_hanging_fmu_dll_are_reported_under_wine_and_leave_no_f
         if k == 3.0:
             assert 'memory fault (SIGSEGV) during fmi2DoStep of FMU instance "c"' in r.stderr, r.stderr
     assert _temp_folders() == before, 'temporary folders left'
+
+
+def test_heli_lab_under_wine_flies_task_9_2_in_chromium(heli_exe, plant_fmu, controller_fmu):
+    import re
+    import shutil as sh
+    sync_api = pytest.importorskip('playwright.sync_api')
+    chromium = sh.which('chromium') or sh.which('chromium-browser')
+    before = _temp_folders()
+    server = subprocess.Popen(['wine', str(heli_exe), 'lab', '--port', '0', '--dist', str(ROOT / 'dist')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              env=dict(os.environ, WINEDEBUG='-all'), cwd=ROOT)
+    try:
+        url = re.search(r'http://127\.0\.0\.1:\d+/', server.stdout.readline()).group(0)
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=['--no-sandbox'])
+            page = browser.new_page(viewport={'width': 1200, 'height': 860})
+            page.goto(url)
+            page.wait_for_function('status !== null')
+            page.click('#page-settings')
+            page.fill('#start-angle', '10')
+            page.click('#apply-start')
+            page.click('#page-controller')
+            page.click('#load-design')
+            page.wait_for_function("status.parameters.find(p => p[0] === 'K_phi')[1] > 0")
+            page.click('#page-run')
+            page.click('#automatic')
+            page.click('#start')
+            page.wait_for_function('status.running && status.t > 6.0', timeout=30000)
+            s = page.evaluate('status')
+            browser.close()
+        # Task 9.2 from 10 deg: settled, no trip, in real time.
+        assert abs(s['now']['phi']) < 1e-3 and abs(s['now']['psi']) < 2e-3, s['now']
+        assert s['tripped'] == [False, False]
+        assert 0.8 < s['real_time_factor'] < 1.2, s['real_time_factor']
+    finally:
+        server.kill()
+        server.wait(timeout=10)
+        # Killed, the lab could not remove its FMUs' extraction folders (Ctrl-C would have).
+        for name in set(_temp_folders()) - set(before):
+            path = os.path.join(WINE_TEMP, name)
+            sh.rmtree(path, ignore_errors=True) if os.path.isdir(path) else os.remove(path)
