@@ -114,6 +114,18 @@ fn reason(status: u16) -> &'static str {
     }
 }
 
+/// Answers a request that is not served with `status` and `{"error": why}`.
+fn refuse(mut s: TcpStream, status: u16, why: &str) {
+    let body = serde_json::json!({ "error": why }).to_string();
+    let _ = write_head(
+        &mut s,
+        status,
+        &[("Content-Type", "application/json")],
+        Some(body.len() as u64),
+    )
+    .and_then(|()| s.write_all(body.as_bytes()));
+}
+
 fn write_head(
     s: &mut TcpStream,
     status: u16,
@@ -319,18 +331,11 @@ impl Server {
             let _ = s.set_read_timeout(Some(limits.read_timeout));
             let _ = s.set_write_timeout(Some(limits.read_timeout));
             if active.load(Ordering::SeqCst) >= limits.connections {
-                let mut s = s;
                 let why = format!(
-                    "{{\"error\":\"{} connections are open, the most this lab serves\"}}",
+                    "{} connections are open, the most this lab serves",
                     limits.connections
                 );
-                let _ = write_head(
-                    &mut s,
-                    503,
-                    &[("Content-Type", "application/json")],
-                    Some(why.len() as u64),
-                )
-                .and_then(|()| s.write_all(why.as_bytes()));
+                refuse(s, 503, &why);
                 continue;
             }
             active.fetch_add(1, Ordering::SeqCst);
@@ -341,16 +346,7 @@ impl Server {
                     let _count = Count(counted);
                     match read_request(s, &limits) {
                         Ok(request) => handle(request),
-                        Err((mut s, Some((status, why)))) => {
-                            let body = serde_json::json!({ "error": why }).to_string();
-                            let _ = write_head(
-                                &mut s,
-                                status,
-                                &[("Content-Type", "application/json")],
-                                Some(body.len() as u64),
-                            )
-                            .and_then(|()| s.write_all(body.as_bytes()));
-                        }
+                        Err((s, Some((status, why)))) => refuse(s, status, &why),
                         Err((_, None)) => {}
                     }
                 });
