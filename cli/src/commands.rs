@@ -309,11 +309,10 @@ fn supervised_runs(
     };
     let s = Supervision {
         worker: &worker,
-        workers,
         timeout,
         stop: &|| supervise::stop_signal() != 0,
     };
-    supervised::run(runs, which, &s, on_outcome)
+    supervised::Pool::new(workers).run(runs, which, &s, on_outcome)
 }
 
 /// After a stop: the rows done, as `<stem>.partial.csv`, and the error that says so.

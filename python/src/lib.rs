@@ -24,6 +24,21 @@ create_exception!(
     "What heli reports as an error."
 );
 
+/// A child process's Python: this extension (argv[1]) loaded alone, as `m` (no numpy, no
+/// pandas: the package's __init__ is not run), then `$call`.
+macro_rules! child_code {
+    ($call:literal) => {
+        concat!(
+            "import importlib.util as u, sys\n",
+            "s = u.spec_from_file_location('heli._native', sys.argv[1])\n",
+            "m = u.module_from_spec(s)\n",
+            "s.loader.exec_module(m)\n",
+            $call,
+            "\n"
+        )
+    };
+}
+
 fn error(e: anyhow::Error) -> PyErr {
     HeliError::new_err(format!("{e:#}"))
 }
@@ -46,15 +61,24 @@ fn value(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
     }
 }
 
-/// `scenario` with `parameters` ("instance.parameter" to a value) given to its instances.
-fn with_parameters(mut s: Scenario, parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
+/// The parameters ("instance.parameter" to a value) as the scenario file would type them.
+fn given(parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Value)>> {
+    let mut out = Vec::new();
     for (k, v) in parameters.into_iter().flat_map(|d| d.iter()) {
         let name: String = k.extract().map_err(|_| {
             let shown = k.repr().map(|r| r.to_string()).unwrap_or_default();
             HeliError::new_err(format!("parameter name {shown}: not a str"))
         })?;
         let value = value(&name, &v)?;
-        s.set_parameter(&name, value)
+        out.push((name, value));
+    }
+    Ok(out)
+}
+
+/// `scenario` with `parameters` given to its instances.
+fn with_parameters(mut s: Scenario, parameters: &[(String, Value)]) -> PyResult<Scenario> {
+    for (name, value) in parameters {
+        s.set_parameter(name, value.clone())
             .map_err(|e| HeliError::new_err(format!("parameter {e:#}")))?;
     }
     Ok(s)
@@ -97,11 +121,11 @@ fn run<'py>(
             "timeout = {t}: it must be a number of seconds > 0"
         )));
     }
-    let s = with_parameters(Scenario::load(&scenario).map_err(error)?, parameters)?;
+    let parameters = given(parameters)?;
+    let s = with_parameters(Scenario::load(&scenario).map_err(error)?, &parameters)?;
     let (run, summary) = if supervised {
         let scenario = std::path::absolute(&scenario).unwrap_or(scenario);
-        let request =
-            isolated::Request::new(scenario, given(parameters)?, harness::fmu_log::verbose());
+        let request = isolated::Request::new(scenario, parameters, harness::fmu_log::verbose());
         run_in_child(py, request, timeout)?
     } else {
         py.detach(|| isolated::run_scenario(&s, harness::fmu_log::verbose()))
@@ -138,22 +162,8 @@ fn run<'py>(
     ))
 }
 
-/// The parameters as the scenario file would type them, checked as `with_parameters` does.
-fn given(parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Value)>> {
-    let mut out = Vec::new();
-    for (k, v) in parameters.into_iter().flat_map(|d| d.iter()) {
-        let name: String = k.extract()?;
-        out.push((name.clone(), value(&name, &v)?));
-    }
-    Ok(out)
-}
-
 /// The child of a supervised run: this extension alone, answering one request on stdin.
-const RUN_CHILD: &str = "import importlib.util as u, sys\n\
-    s = u.spec_from_file_location('heli._native', sys.argv[1])\n\
-    m = u.module_from_spec(s)\n\
-    s.loader.exec_module(m)\n\
-    m._run_child()\n";
+const RUN_CHILD: &str = child_code!("m._run_child()");
 
 /// Serves one run to the parent on stdin and stdout, with the crash reports.
 #[pyfunction]
@@ -245,11 +255,7 @@ struct Sweep {
 
 /// A worker process: this extension, loaded without the package (no numpy, no pandas), serving
 /// the sweep file argv[2] (see harness::sweep::supervised).
-const WORKER: &str = "import importlib.util as u, sys\n\
-    s = u.spec_from_file_location('heli._native', sys.argv[1])\n\
-    m = u.module_from_spec(s)\n\
-    s.loader.exec_module(m)\n\
-    m._sweep_worker(sys.argv[2])\n";
+const WORKER: &str = child_code!("m._sweep_worker(sys.argv[2])");
 
 /// Serves the runs of the sweep file `path` to a parent on stdin and stdout, as a worker of a
 /// supervised sweep: with the crash reports, leaving Ctrl-C to the parent.
@@ -384,7 +390,6 @@ impl Sweep {
                         };
                         let s = sweep::supervised::Supervision {
                             worker: &command,
-                            workers: 0, // the pool's
                             timeout: self.timeout,
                             stop: &stop,
                         };

@@ -22,7 +22,6 @@ use std::time::{Duration, Instant};
 pub struct Supervision<'a> {
     /// A worker's command, given the worker's private temporary folder (to be its TMPDIR).
     pub worker: &'a (dyn Fn(&Path) -> Command + Sync),
-    pub workers: usize,
     /// The longest one run may take \[s\].
     pub timeout: Option<f64>,
     /// Whether the caller asks to stop: called every 20 ms on the calling thread (where,
@@ -83,18 +82,6 @@ fn ask(w: &mut Process, i: usize) -> Option<Answer> {
     wire::read(w.stdout.as_mut()?).ok().flatten()
 }
 
-/// Runs the runs `which` (indices into `runs.values`) on `s.workers` supervised workers (see
-/// the module), started for this call and ended after it; `on_outcome(k, outcome)` takes the
-/// outcome of `which[k]` as it comes (in the order the runs end), on the workers' threads.
-pub fn run(
-    runs: &Runs,
-    which: &[usize],
-    s: &Supervision,
-    on_outcome: &(dyn Fn(usize, Outcome) + Sync),
-) -> anyhow::Result<Supervised> {
-    Pool::new(s.workers).run(runs, which, s, on_outcome)
-}
-
 /// Supervised workers kept from one [`Pool::run`] to the next (each with its FMUs loaded);
 /// they end when the pool is dropped.
 pub struct Pool {
@@ -125,7 +112,9 @@ impl Pool {
         self.started
     }
 
-    /// Runs the runs `which` on the pool's workers (its own count; `s.workers` is not read).
+    /// Runs the runs `which` (indices into `runs.values`) on the pool's workers;
+    /// `on_outcome(k, outcome)` takes the outcome of `which[k]` as it comes (in the order the
+    /// runs end), on the workers' threads.
     pub fn run(
         &mut self,
         runs: &Runs,
