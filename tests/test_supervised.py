@@ -114,24 +114,30 @@ def test_a_dask_sweep_of_crashing_fmus_completes_its_table_without_killing_a_wor
     assert statuses[1.0] == statuses[2.0] == statuses[7.0] == 'complete', statuses
 
 
-def test_ctrl_c_stops_a_python_sweep_at_once_with_keyboard_interrupt(misbehaving):
-    script = textwrap.dedent(f'''
+def _interrupted_after(call):
+    """Runs `call` (Python) in a fresh interpreter that sends itself SIGINT after 1 s; how long
+    until KeyboardInterrupt came [s]."""
+    script = textwrap.dedent('''
         import os, signal, sys, threading, time
         import heli
-        sweep = heli.Sweep({str(misbehaving / 'k.toml')!r}, workers=1)
         threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         t0 = time.monotonic()
         try:
-            sweep.frame([5])   # K_phi = 6: hangs
+            CALL
         except KeyboardInterrupt:
             print("interrupted after", time.monotonic() - t0)
             sys.exit(0)
         sys.exit(1)
-    ''')
+    ''').replace('CALL', call)
     r = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
-    seconds = float(r.stdout.split()[-1])
-    assert 1.0 <= seconds < 3.0, r.stdout
+    return float(r.stdout.split()[-1])
+
+
+def test_ctrl_c_stops_a_python_sweep_at_once_with_keyboard_interrupt(misbehaving):
+    # K_phi = 6 hangs.
+    seconds = _interrupted_after(f'heli.Sweep({str(misbehaving / "k.toml")!r}, workers=1).frame([5])')
+    assert 1.0 <= seconds < 3.0, seconds
 
 
 def test_heli_run_of_a_crashing_fmu_raises_heli_error_naming_the_call_and_the_interpreter_goes_on(misbehaving):
@@ -148,21 +154,8 @@ def test_heli_run_of_a_crashing_fmu_raises_heli_error_naming_the_call_and_the_in
 
 
 def test_ctrl_c_stops_heli_run_at_once(misbehaving):
-    script = textwrap.dedent(f'''
-        import os, signal, sys, threading, time
-        import heli
-        threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
-        t0 = time.monotonic()
-        try:
-            heli.run({str(misbehaving / 's.toml')!r}, {{'c.K_phi': 6.0}})   # hangs
-        except KeyboardInterrupt:
-            print("interrupted after", time.monotonic() - t0)
-            sys.exit(0)
-        sys.exit(1)
-    ''')
-    r = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert 1.0 <= float(r.stdout.split()[-1]) < 3.0, r.stdout
+    seconds = _interrupted_after(f'heli.run({str(misbehaving / "s.toml")!r}, {{"c.K_phi": 6.0}})')
+    assert 1.0 <= seconds < 3.0, seconds
 
 
 def test_heli_run_peaks_within_twice_the_recording_it_returns(tmp_path, plant_fmu, controller_fmu):

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{files, gain_fmu, heli, stub_fmu};
+use common::{files, gain_fmu, gain_rewritten, heli, stub_fmu};
 use std::path::Path;
 use std::process::Command;
 
@@ -78,48 +78,46 @@ fn a_run_that_stops_early_is_written_as_partial_and_keeps_the_complete_results()
 #[test]
 fn an_fmu_that_ends_the_simulation_is_a_complete_run() {
     let dir = tempfile::tempdir().unwrap();
-    let s = dir.path().join("stair.toml");
-    std::fs::write(
-        &s,
-        format!(
-            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\n\
-             parameters = {{ terminate_at = 0.55 }}\n",
-            gain_fmu().display()
-        ),
-    )
-    .unwrap();
+    let (code, err) = run_gain(dir.path(), "stair", "terminate_at = 0.55");
     let out = dir.path().join("out");
-    let (code, err) = heli(&[
-        "run",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        s.to_str().unwrap(),
-    ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("g ended the simulation at t = 0.55"), "{err}");
     let csv = std::fs::read_to_string(out.join("stair.csv")).unwrap();
     assert!(csv.lines().last().unwrap().starts_with("0.55,"), "{csv}");
 }
 
+/// heli run of `<dir>/<name>.toml`, Gain.fmu from 0 to 1 s with `parameters`, into `<dir>/out`:
+/// its exit code and stderr.
+fn run_gain(dir: &Path, name: &str, parameters: &str) -> (i32, String) {
+    let s = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &s,
+        format!(
+            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\n\
+             parameters = {{ {parameters} }}\n",
+            gain_fmu().display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    heli(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        s.to_str().unwrap(),
+    ])
+}
+
 /// A copy of Gain.fmu at `to` whose modelDescription.xml is changed by `edit`.
 fn gain_with(to: &Path, edit: impl Fn(String) -> String) {
-    use std::io::{Read, Write};
-    let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
-    let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
-    for i in 0..src.len() {
-        let mut e = src.by_index(i).unwrap();
-        let name = e.name().to_string();
-        let mut bytes = Vec::new();
-        e.read_to_end(&mut bytes).unwrap();
+    gain_rewritten(to, |name, bytes| {
         if name == "modelDescription.xml" {
-            bytes = edit(String::from_utf8(bytes).unwrap()).into_bytes();
+            edit(String::from_utf8(bytes).unwrap()).into_bytes()
+        } else {
+            bytes
         }
-        w.start_file(name, zip::write::SimpleFileOptions::default())
-            .unwrap();
-        w.write_all(&bytes).unwrap();
-    }
-    w.finish().unwrap();
+    });
 }
 
 #[test]
@@ -255,23 +253,7 @@ fn an_fmu_that_hangs_is_stopped_by_the_timeout_and_a_stop_signal_cleans_up_too()
 #[test]
 fn an_fmu_s_error_is_said_once_in_the_error_of_the_call_that_failed() {
     let dir = tempfile::tempdir().unwrap();
-    let s = dir.path().join("s.toml");
-    std::fs::write(
-        &s,
-        format!(
-            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\nparameters = {{ error_at = 0.3 }}\n",
-            gain_fmu().display()
-        ),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let (code, err) = heli(&[
-        "run",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        s.to_str().unwrap(),
-    ]);
+    let (code, err) = run_gain(dir.path(), "s", "error_at = 0.3");
     assert_eq!(code, 1, "{err}");
     assert!(
         err.contains("g: fmi2DoStep returned fmi2Error; its last log lines:"),

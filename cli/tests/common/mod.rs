@@ -55,7 +55,6 @@ pub fn stub_fmu(dir: &Path, to: &Path, do_step: &str) {
 /// Gain.fmu with its binary replaced by a C stub: `code` defines the functions `own`, every
 /// other function a master calls succeeds and does nothing.
 pub fn stub_fmu_with(dir: &Path, to: &Path, own: &[&str], code: &str) {
-    use std::io::{Read, Write};
     let c = dir.join("stub.c");
     let mut src = String::from(
         "#include <stddef.h>\n#include <stdint.h>\n\
@@ -79,6 +78,18 @@ pub fn stub_fmu_with(dir: &Path, to: &Path, own: &[&str], code: &str) {
         .unwrap();
     assert!(built.success());
     let lib = std::fs::read(&so).unwrap();
+    gain_rewritten(to, |name, bytes| {
+        if name == "binaries/linux64/Gain.so" {
+            lib.clone()
+        } else {
+            bytes
+        }
+    });
+}
+
+/// A copy of Gain.fmu at `to`, each entry's bytes as `edit` gives them (name, bytes).
+pub fn gain_rewritten(to: &Path, edit: impl Fn(&str, Vec<u8>) -> Vec<u8>) {
+    use std::io::{Read, Write};
     let mut src = zip::ZipArchive::new(std::fs::File::open(gain_fmu()).unwrap()).unwrap();
     let mut w = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
     for i in 0..src.len() {
@@ -86,9 +97,7 @@ pub fn stub_fmu_with(dir: &Path, to: &Path, own: &[&str], code: &str) {
         let name = e.name().to_string();
         let mut bytes = Vec::new();
         e.read_to_end(&mut bytes).unwrap();
-        if name == "binaries/linux64/Gain.so" {
-            bytes = lib.clone();
-        }
+        let bytes = edit(&name, bytes);
         w.start_file(name, zip::write::SimpleFileOptions::default())
             .unwrap();
         w.write_all(&bytes).unwrap();
