@@ -48,6 +48,11 @@ pub enum Command {
         /// hangs).
         #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
         timeout: Option<f64>,
+        /// Run in this process instead of a supervised child (where heli cannot start itself
+        /// again, as under qemu-user without binfmt_misc): an FMU that crashes then ends heli,
+        /// and --timeout does not apply.
+        #[arg(long, conflicts_with = "timeout")]
+        in_process: bool,
     },
     /// Write the system of a scenario as an SSP 1.0 package (SystemStructure.ssd, the FMUs
     /// under resources/), which fmpy.ssp, ecospy and `heli run` can run.

@@ -3,6 +3,7 @@
 use crate::supervise;
 use anyhow::{anyhow, Context, Result};
 use harness::{check, results, scenario, ssp};
+use std::io::Write;
 use std::path::Path;
 
 /// A check that found a violation exits with this code after naming it.
@@ -278,13 +279,21 @@ pub fn sweep(
     }
     let (converged, failed, lost) = (collector.converged, collector.failed, collector.lost);
     collector.finish()?;
-    println!(
+    // SIGPIPE is ignored here (see main): a closed stdout loses the report, not the results.
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(
+        stdout,
         "{runs_done} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded{}",
         runs_done as f64 / seconds,
         100.0 * converged as f64 / runs_done.max(1) as f64,
         if lost > 0 { format!(", {lost} crashed or timed out (each cost its worker process)") } else { String::new() }
     );
-    println!("wrote {} and {}", table.display(), envelope_svg.display());
+    let _ = writeln!(
+        stdout,
+        "wrote {} and {}",
+        table.display(),
+        envelope_svg.display()
+    );
     Ok(())
 }
 

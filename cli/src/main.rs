@@ -15,10 +15,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     harness::fmu_log::set_verbose(cli.verbose);
     #[cfg(unix)]
-    if !matches!(cli.command, Command::Lab { .. }) {
+    if !matches!(cli.command, Command::Lab { .. })
+        && (!matches!(cli.command, Command::Sweep { .. })
+            || std::env::var_os(supervise::SWEEP_WORKER).is_some())
+    {
         // Output into a closed pipe (`heli run --json | head`) ends the process quietly, as
         // other command-line tools do, instead of a panic in println!. The lab keeps Rust's
-        // default (ignored), so that a browser closing its connection is an error to handle.
+        // default (ignored), so that a browser closing its connection is an error to handle,
+        // and so does a sweep's parent, to which a worker that died is an error, not its end.
         // SAFETY: setting a signal's disposition to the default is async-signal-safe and
         // done before any thread starts.
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
@@ -48,8 +52,9 @@ fn main() -> ExitCode {
             quiet,
             json,
             timeout,
+            in_process,
         } => {
-            if std::env::var_os(supervise::CHILD).is_some() {
+            if in_process || std::env::var_os(supervise::CHILD).is_some() {
                 supervise::install_crash_reports();
                 run::run(&scenario, &out, quiet, json)
             } else {

@@ -168,6 +168,7 @@ fn run_on(
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = which.get(k) else { break };
+                    let fresh = worker.is_none();
                     let w = match worker {
                         Some(w) => w,
                         None => {
@@ -209,6 +210,10 @@ fn run_on(
                             if stopped.load(Ordering::SeqCst) && !watched.timed_out {
                                 break; // stopped: the run is not done
                             }
+                            if fresh && could_not_start(status, &tail) {
+                                *lock(fatal) = Some(NOT_STARTED.to_string());
+                                break;
+                            }
                             lost(i, runs.values[i].clone(), status, &tail, &watched, timeout)
                         }
                     };
@@ -248,6 +253,16 @@ fn run_on(
         done: done.into_inner(),
         stopped: stopped.into_inner(),
     })
+}
+
+const NOT_STARTED: &str = "a worker process exited with status 127 before its first answer: \
+     its program could not be started (as under qemu-user without binfmt_misc); run the sweep \
+     in threads of this process instead (`heli sweep --threads`, or supervised=False in Python)";
+
+/// A new worker that ended with 127 and said nothing: what a process that could not execute
+/// the program exits with (posix_spawn's child), which costs the sweep, not one run.
+fn could_not_start(status: Option<ExitStatus>, tail: &[String]) -> bool {
+    status.and_then(|s| s.code()) == Some(127) && tail.is_empty()
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
