@@ -57,6 +57,11 @@ def test_the_archive_holds_binaries_for_the_five_platforms_in_the_standard_s_fol
     # The documentation names exactly the folders the archive has.
     assert sorted(set(re.findall(r'<code>binaries/([\w-]+)</code>', page))) == PLATFORMS, page
     assert '{{' not in page
+    # Each folder's line says how it is tested here: what runs under an emulator, what is only built.
+    tested = dict(re.findall(r'<li><code>binaries/([\w-]+)</code>: [^<]*Tested: ([^<]*)</li>', page))
+    assert sorted(tested) == PLATFORMS, page
+    assert 'qemu-user' in tested['aarch64-linux'] and 'Wine' in tested['win64']
+    assert all('not run' in tested[f] for f in ('darwin64', 'aarch64-darwin'))
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])

@@ -93,6 +93,17 @@ pub fn platform_text(folder: &str) -> &'static str {
     }
 }
 
+/// How each platform folder is tested here, for the FMU's documentation.
+pub fn platform_tested(folder: &str) -> &'static str {
+    match folder {
+        "linux64" => "run by every test",
+        "aarch64-linux" => "run under qemu-user: Task 3 and the Task 9.2 loop give linux64's results bit for bit",
+        "win64" => "run under Wine: every shipped scenario gives linux64's results bit for bit",
+        "darwin64" | "aarch64-darwin" => "built and checked (architectures, exports, linked libraries, signature), not run: it is built on Linux, with no Mac to run it",
+        _ => "",
+    }
+}
+
 /// Replaces `{{platforms}}` in the staged FMU's documentation/index.html with the list of the
 /// platform folders it carries.
 fn name_platforms(staging: &Path, platforms: &[&str]) -> anyhow::Result<()> {
@@ -102,7 +113,13 @@ fn name_platforms(staging: &Path, platforms: &[&str]) -> anyhow::Result<()> {
     };
     let list: Vec<String> = platforms
         .iter()
-        .map(|p| format!("<li><code>binaries/{p}</code>: {}</li>", platform_text(p)))
+        .map(|p| {
+            format!(
+                "<li><code>binaries/{p}</code>: {}. Tested: {}.</li>",
+                platform_text(p),
+                platform_tested(p)
+            )
+        })
         .collect();
     let text = text.replace(
         "{{platforms}}",
@@ -253,8 +270,23 @@ pub fn build_and_pack(
     Ok(written)
 }
 
+/// The stub of macOS's libiconv, which the libc crate names (`heli` links it; the FMUs do not):
+/// its install name and the functions libc declares, for both architectures.
+const LIBICONV_TBD: &str = "--- !tapi-tbd
+tbd-version: 4
+targets: [ x86_64-macos, arm64-macos ]
+install-name: '/usr/lib/libiconv.2.dylib'
+current-version: 7
+compatibility-version: 7
+exports:
+  - targets: [ x86_64-macos, arm64-macos ]
+    symbols: [ _iconv, _iconv_close, _iconv_open ]
+...
+";
+
 /// A folder for SDKROOT with the stubs of libSystem (and of libc and libm, which rustc also
-/// names and which are libSystem on macOS) from zig's, so that LLVM's ld64 links without Xcode.
+/// names and which are libSystem on macOS) from zig's, and of libiconv, so that LLVM's ld64
+/// links without Xcode.
 fn darwin_sdk(target: &Path) -> anyhow::Result<PathBuf> {
     let zig_lib = zig_lib_dir()?;
     let stub = zig_lib.join("libc/darwin/libSystem.tbd");
@@ -265,6 +297,7 @@ fn darwin_sdk(target: &Path) -> anyhow::Result<PathBuf> {
         fs::copy(&stub, lib.join(name))
             .map_err(|e| anyhow!("cannot copy zig's {}: {e}", stub.display()))?;
     }
+    fs::write(lib.join("libiconv.tbd"), LIBICONV_TBD).map_err(anyhow::Error::from)?;
     Ok(sdk)
 }
 
