@@ -4,6 +4,7 @@
     r = heli.run("scenarios/task9_2_nonlinear.toml", {"plant.m_H": 1.1})
     r.time, r["plant.phi_H"], r.summary, r.frame()
     table = heli.sweep("scenarios/sweeps/task7_robustness.toml")   # a pandas DataFrame
+    heli.fmu("HeliPlant"), heli.scenario("task9_2_nonlinear")    # the shipped files' paths
 
 The runs are heli's own (the same code as the `heli` command, bit for bit); errors are
 `heli.HeliError` with heli's messages. `heli.dask.sweep` runs a sweep on a Dask cluster.
@@ -11,9 +12,11 @@ The runs are heli's own (the same code as the `heli` command, bit for bit); erro
 
 from __future__ import annotations
 
+import difflib
 import json
 import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -21,7 +24,42 @@ import pandas as pd
 from . import _native
 from ._native import HeliError
 
-__all__ = ["HeliError", "Result", "Sweep", "run", "sweep"]
+__all__ = ["HeliError", "Result", "Sweep", "fmu", "run", "scenario", "sweep"]
+
+_HERE = Path(__file__).resolve().parent
+
+
+def _shipped(folder: str) -> Path:
+    """A folder of shipped files: the wheel's copy (heli/_data/FOLDER), else the repository's
+    (a build from source: dist/ as `heli dist` writes it, scenarios/)."""
+    bundled = _HERE / "_data" / folder
+    return bundled if bundled.is_dir() else _HERE.parent.parent / folder
+
+
+def _find(kind: str, folder: Path, name: str, suffix: str) -> str:
+    stem = name[: -len(suffix)] if name.endswith(suffix) else name
+    path = folder / (stem + suffix)
+    if path.is_file():
+        return str(path)
+    known = sorted(p.relative_to(folder).with_suffix("").as_posix() for p in folder.rglob("*" + suffix))
+    if not known:
+        raise HeliError(f"no {kind} in {folder}: this installation ships none"
+                        + (" (run `heli dist` to build the FMUs)" if kind == "FMU" else ""))
+    close = difflib.get_close_matches(stem, known, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise HeliError(f"no {kind} named {name!r}{hint} (shipped: {', '.join(known)})")
+
+
+def fmu(name: str) -> str:
+    """The path of a shipped FMU: "HeliPlant", "HeliController" or "HeliSignal" (for fmpy,
+    OpenModelica or a scenario of your own)."""
+    return _find("FMU", _shipped("dist"), name, ".fmu")
+
+
+def scenario(name: str) -> str:
+    """The path of a shipped scenario, e.g. "task9_2_nonlinear" or "sweeps/task7_robustness",
+    for `run`, `sweep` and the `heli` command; its FMUs are the shipped ones."""
+    return _find("scenario", _shipped("scenarios"), name, ".toml")
 
 
 @dataclass(repr=False)
