@@ -5,6 +5,8 @@
 #   python-control, ecospy, pytest), for the tests only.
 # - ensure_python_package: the harness's Python package (python/: PyO3, built by maturin from
 #   the venv) installed into .venv, editable, so the tests import the tree's own build.
+# - ensure_wheelhouse: the wheels a user's fresh venv pulls in beside heli's (numpy, pandas, and
+#   fmpy for the README's example), downloaded once, so that tests/test_wheel.py installs offline.
 # - ensure_tools: zig and cargo-zigbuild (pinned, from PyPI, in ~/.cache/heli-fmu/tools: outside
 #   the work tree, since zig names its library folder relative to the working directory when it
 #   lies below it, which bindgen's include paths then miss), on PATH: heli dist cross-builds
@@ -46,6 +48,19 @@ ensure_python_package() {
         echo "$log" >&2
         echo "setup: building the Python package (python/) failed" >&2
         return 1
+    fi
+}
+
+WHEELHOUSE="${XDG_CACHE_HOME:-$HOME/.cache}/heli-fmu/wheelhouse"
+export WHEELHOUSE
+ensure_wheelhouse() {
+    local want
+    want=$(grep -iE '^(numpy|pandas|fmpy)==' "$ROOT/tests/requirements.txt" | tr '\n' ' ')
+    if [ "$(cat "$WHEELHOUSE/.pinned" 2>/dev/null)" != "$want" ]; then
+        echo "setup: downloading $want into $WHEELHOUSE" >&2
+        # shellcheck disable=SC2086
+        python3 -m pip download -q --disable-pip-version-check -d "$WHEELHOUSE" $want
+        echo "$want" > "$WHEELHOUSE/.pinned"
     fi
 }
 
@@ -125,5 +140,36 @@ ensure_test_tools() {
     apt_install x86_64-w64-mingw32-gcc gcc-mingw-w64-x86-64
     apt_install wine wine64
     apt_install chromium chromium
+    ensure_arm64_python
+    # Wine's prefix, made once and waited for: made by a test's first Wine run instead, its
+    # update in the background can fail the runs that follow without a word.
+    if [ ! -f "${WINEPREFIX:-$HOME/.wine}/system.reg" ]; then
+        echo "setup: making Wine's prefix" >&2
+        WINEDEBUG=-all wineboot --init >/dev/null 2>&1 || true
+        wineserver -w
+    fi
+}
+
+# Debian's Python for arm64, unpacked (not installed) into ~/.cache/heli-fmu/arm64-python: the
+# aarch64 wheel's extension is imported and run under qemu-user with it (tests/test_wheel.py).
+ARM64_PYTHON="${XDG_CACHE_HOME:-$HOME/.cache}/heli-fmu/arm64-python"
+export ARM64_PYTHON
+ensure_arm64_python() {
+    local packages=(python3.11-minimal libpython3.11-minimal libpython3.11-stdlib libexpat1 zlib1g)
+    [ "$(cat "$ARM64_PYTHON/.packages" 2>/dev/null)" = "${packages[*]}" ] && return
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "setup: please run as root once (dpkg --add-architecture arm64, for ${packages[*]})" >&2
+        exit 1
+    fi
+    echo "setup: unpacking Debian's arm64 ${packages[*]} into $ARM64_PYTHON" >&2
+    dpkg --print-foreign-architectures | grep -qx arm64 || dpkg --add-architecture arm64
+    apt-get update -qq
+    local debs
+    debs=$(mktemp -d)
+    (cd "$debs" && apt-get download -qq "${packages[@]/%/:arm64}" 2>/dev/null)
+    rm -rf "$ARM64_PYTHON"
+    for deb in "$debs"/*.deb; do dpkg -x "$deb" "$ARM64_PYTHON"; done
+    rm -rf "$debs"
+    echo "${packages[*]}" > "$ARM64_PYTHON/.packages"
 }
 

@@ -6,6 +6,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ensure_tools
 ensure_venv
 ensure_test_tools
+ensure_wheelhouse
 ensure_rust_checks
 cd "$ROOT"
 cargo fmt --all --check
@@ -25,5 +26,9 @@ cargo run --release -q -p heli -- dist
 # heli for Windows, which tests/test_windows.py runs under Wine.
 cargo clippy --release -q --target x86_64-pc-windows-gnu -p heli -- -D warnings
 cargo zigbuild --release -q --target x86_64-pc-windows-gnu -p heli
+# release/ for Linux (x86_64, aarch64) and Windows, whose wheel and archives tests/test_wheel.py
+# installs and runs, under qemu-user and Wine (scripts/release.sh without arguments builds all
+# five platforms, macOS's too).
+bash scripts/release.sh x86_64-linux aarch64-linux x86_64-windows
 ensure_python_package
 "$PYTHON" -m pytest tests -q
