@@ -6,6 +6,7 @@ README's."""
 
 import csv
 import io
+import math
 import os
 import pathlib
 import re
@@ -142,6 +143,26 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.wait_for_function("document.getElementById('error-banner').hidden")
     assert page.inner_text('#motor-r') == 'OK'
     page.click('#page-run')
+
+
+def test_start_then_automatic_with_the_shipped_design_takes_over_without_a_trip(page):
+    # Tasks 10.3 and 13.3 in the manual's order: START, then Automatic.
+    page.keyboard.press('Space')
+    wait_until(page, lambda s: not s['running'], 5, 'STOP')
+    page.click('#page-controller')
+    page.click('#load-design')
+    wait_until(page, lambda s: dict(s['parameters'])['T_ref'] == 0.3, 5, 'the design with its T_ref')
+    page.click('#page-run')
+    page.click('#start')
+    resting = wait_until(page, lambda s: s['running'] and s['t'] > 3.0, 10, 'three seconds idle')['now']
+    page.click('#automatic')
+    s = wait_until(page, lambda s: s['mode'] == 'automatic', 5, 'Automatic')
+    page.wait_for_function("document.getElementById('ref-phi').value !== '0'")
+    assert abs(float(page.input_value('#ref-phi')) - math.degrees(s['reference'][0])) < 0.01
+    engaged = s['t']
+    s = wait_until(page, lambda s: s['t'] > engaged + 4.0, 10, 'four seconds in Automatic')
+    assert s['tripped'] == [False, False], s
+    assert abs(s['now']['phi'] - resting['phi']) < math.radians(1), (resting, s['now'])
 
 
 def test_record_gives_heli_record_csv_sampled_at_1_ms(page):

@@ -191,6 +191,11 @@ function update(s) {
     $('i-r').textContent = n.i_R.toFixed(3); $('i-s').textContent = n.i_S.toFixed(3);
     $('phi').textContent = (n.phi / DEG).toFixed(2); $('psi').textContent = (n.psi / DEG).toFixed(2);
   }
+  // The references as the lab has them (Automatic takes over from the present angles).
+  for (const [axis, id] of [[0, 'ref-phi'], [1, 'ref-psi']]) {
+    const f = $(id), text = String(+(s.reference[axis] / DEG).toFixed(2));
+    if (document.activeElement !== f && f.value !== text) f.value = text;
+  }
   for (const [name, value] of s.parameters) {
     const f = $('p-' + name);
     if (f && !dirty.has(name) && document.activeElement !== f) f.value = String(value);

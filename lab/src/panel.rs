@@ -27,6 +27,10 @@ pub struct Panel {
     /// The Joystick buttons of Reference Tracking: the axis follows the joystick.
     pub joystick_phi: bool,
     pub joystick_psi: bool,
+    /// The plant's angles \[rad\]: the references outside Automatic, so that the controller
+    /// tracks the helicopter at zero error and Automatic takes over from where it is.
+    pub phi_H: f64,
+    pub phi_V: f64,
     /// The controller's voltages.
     pub U_R_controller: f64,
     pub U_S_controller: f64,
@@ -51,6 +55,8 @@ impl Default for Panel {
             psi_field: 0.0,
             joystick_phi: false,
             joystick_psi: false,
+            phi_H: 0.0,
+            phi_V: 0.0,
             U_R_controller: 0.0,
             U_S_controller: 0.0,
             U_FF_phi: 0.0,
@@ -64,7 +70,8 @@ impl Default for Panel {
 }
 
 impl Panel {
-    fn phi_ref(&self) -> f64 {
+    /// What Reference Tracking asks for: the field, or the joystick.
+    fn phi_desired(&self) -> f64 {
         if self.joystick_phi {
             self.joystick_y * self.range_phi
         } else {
@@ -72,11 +79,27 @@ impl Panel {
         }
     }
 
-    fn psi_ref(&self) -> f64 {
+    fn psi_desired(&self) -> f64 {
         if self.joystick_psi {
             self.joystick_x * self.range_psi
         } else {
             self.psi_field
+        }
+    }
+
+    fn phi_ref(&self) -> f64 {
+        if self.mode == AUTOMATIC {
+            self.phi_desired()
+        } else {
+            self.phi_H
+        }
+    }
+
+    fn psi_ref(&self) -> f64 {
+        if self.mode == AUTOMATIC {
+            self.psi_desired()
+        } else {
+            self.phi_V
         }
     }
 
@@ -122,6 +145,8 @@ static VARIABLES: &[V] = &[
     V::input("psi_field", 5, field!(psi_field)).unit("rad").text("The Psi field of Reference Tracking"),
     V::input("joystick_phi", 8, field!(bool: joystick_phi)).text("Reference Tracking's Joystick button of phi: phi_ref follows joystick_y"),
     V::input("joystick_psi", 9, field!(bool: joystick_psi)).text("Reference Tracking's Joystick button of psi: psi_ref follows joystick_x"),
+    V::input("phi_H", 16, field!(phi_H)).unit("rad").text("The plant's phi_H: phi_ref outside Automatic (bumpless engagement)"),
+    V::input("phi_V", 17, field!(phi_V)).unit("rad").text("The plant's phi_V: psi_ref outside Automatic"),
     V::input("U_R_controller", 6, field!(U_R_controller)).unit("V").text("The controller's main rotor voltage"),
     V::input("U_S_controller", 7, field!(U_S_controller)).unit("V").text("The controller's rear rotor voltage"),
     V::parameter("U_FF_phi", 10, field!(U_FF_phi)).tunable().unit("V").text("The Controller page's U_FF,Phi: manual mode deflects around it"),
@@ -130,8 +155,10 @@ static VARIABLES: &[V] = &[
     V::parameter("manual_S", 13, field!(manual_S)).unit("V").text("Manual mode: full joystick deflection adds this to U_FF,Psi"),
     V::parameter("range_phi", 14, field!(range_phi)).unit("rad").text("Reference Tracking: full joystick deflection is this phi_ref"),
     V::parameter("range_psi", 15, field!(range_psi)).unit("rad").text("Reference Tracking: full joystick deflection is this psi_ref"),
-    V::output("phi_ref", 20, Access::real(Panel::phi_ref)).unit("rad").depends_on(&["joystick_y", "phi_field", "joystick_phi"]).text("The controller's reference of phi_H"),
-    V::output("psi_ref", 21, Access::real(Panel::psi_ref)).unit("rad").depends_on(&["joystick_x", "psi_field", "joystick_psi"]).text("The controller's reference of phi_V"),
+    V::output("phi_desired", 24, Access::real(Panel::phi_desired)).unit("rad").depends_on(&["joystick_y", "phi_field", "joystick_phi"]).text("Reference Tracking's phi: the Phi field or the joystick (Heli_data_log.m's PHI_desired)"),
+    V::output("psi_desired", 25, Access::real(Panel::psi_desired)).unit("rad").depends_on(&["joystick_x", "psi_field", "joystick_psi"]).text("Reference Tracking's psi: the Psi field or the joystick"),
+    V::output("phi_ref", 20, Access::real(Panel::phi_ref)).unit("rad").depends_on(&["mode", "joystick_y", "phi_field", "joystick_phi", "phi_H"]).text("The controller's reference of phi_H: phi_desired in Automatic, else phi_H"),
+    V::output("psi_ref", 21, Access::real(Panel::psi_ref)).unit("rad").depends_on(&["mode", "joystick_x", "psi_field", "joystick_psi", "phi_V"]).text("The controller's reference of phi_V: psi_desired in Automatic, else phi_V"),
     V::output("U_R", 22, Access::real(Panel::U_R)).unit("V").depends_on(&["mode", "U_R_controller", "joystick_y"]).text("The main rotor voltage applied"),
     V::output("U_S", 23, Access::real(Panel::U_S)).unit("V").depends_on(&["mode", "U_S_controller", "joystick_x"]).text("The rear rotor voltage applied"),
 ];

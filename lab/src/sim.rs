@@ -30,6 +30,9 @@ pub const SAMPLE_EVERY: u64 = 10;
 pub const T_TRIP: f64 = 0.1;
 /// Manual mode: full joystick deflection adds this much to U_FF (main, rear rotor).
 pub const MANUAL_VOLTS: [f64; 2] = [10.0, 8.0];
+/// The reference filter of the lab's shipped design \[s\]: it keeps the currents of a
+/// reference step below the motor bridge's trip.
+pub const T_REF: f64 = 0.3;
 /// Reference tracking: full joystick deflection is this reference (phi, psi) \[rad\].
 pub const JOYSTICK_RANGE: [f64; 2] = [
     45.0 * std::f64::consts::PI / 180.0,
@@ -224,9 +227,9 @@ const SESSION: f64 = 86400.0;
 /// The recorded variables, one row per step: what the live views, Record and the session
 /// take.
 const RECORDED: [&str; 8] = [
-    "panel.phi_ref",
+    "panel.phi_desired",
     "plant.phi_H",
-    "panel.psi_ref",
+    "panel.psi_desired",
     "plant.phi_V",
     "panel.U_R",
     "panel.U_S",
@@ -246,6 +249,8 @@ struct Controls {
     parameters: Vec<VarRef>,
     /// U_FF_phi and U_FF_psi of the panel.
     panel_uff: [VarRef; 2],
+    /// The plant's phi_H and phi_V.
+    angles: [VarRef; 2],
 }
 
 impl Controls {
@@ -263,6 +268,7 @@ impl Controls {
                 .map(|(n, _, _)| v(&format!("controller.{n}")))
                 .collect::<anyhow::Result<_>>()?,
             panel_uff: [v("panel.U_FF_phi")?, v("panel.U_FF_psi")?],
+            angles: [v("plant.phi_H")?, v("plant.phi_V")?],
         })
     }
 }
@@ -277,6 +283,8 @@ fn scenario(plant: &Path, controller: &Path) -> anyhow::Result<Scenario> {
          [[fmu]]\nname = \"panel\"\npath = \"{panel}\"\n\n\
          [[connection]]\nfrom = \"plant.y_H\"\nto = \"controller.y_H\"\n\n\
          [[connection]]\nfrom = \"plant.y_V\"\nto = \"controller.y_V\"\n\n\
+         [[connection]]\nfrom = \"plant.phi_H\"\nto = \"panel.phi_H\"\n\n\
+         [[connection]]\nfrom = \"plant.phi_V\"\nto = \"panel.phi_V\"\n\n\
          [[connection]]\nfrom = \"panel.phi_ref\"\nto = \"controller.phi_ref\"\n\n\
          [[connection]]\nfrom = \"panel.psi_ref\"\nto = \"controller.psi_ref\"\n\n\
          [[connection]]\nfrom = \"controller.U_R\"\nto = \"panel.U_R_controller\"\n\n\
@@ -335,7 +343,7 @@ pub struct Lab {
 impl Lab {
     /// The lab on these FMUs; the Controller page starts as Task 12.1 says (K Phi, K Psi,
     /// U FF,Phi, U FF,Psi zero; the compensators' corner frequencies and alphas of the shipped
-    /// design; the joystick's reference filter T_ref = 0.3 s).
+    /// design; the reference filter [`T_REF`]). "Load the shipped design" loads all of them.
     pub fn new(plant: &Path, controller: &Path) -> anyhow::Result<Lab> {
         let read = |p: &Path| Description::read(p);
         let descriptions = vec![
@@ -353,14 +361,16 @@ impl Lab {
                 .and_then(|v| v.start.as_deref())
                 .and_then(|s| s.parse::<f64>().ok())
                 .ok_or_else(|| anyhow!("the controller's {name} has no numeric start value"))?;
-            design.push((name.to_string(), start));
+            // The lab's design filters the references (the FMU's T_ref is 0: Task 9.2 has
+            // no filter).
+            let shipped = if name == "T_ref" { T_REF } else { start };
+            design.push((name.to_string(), shipped));
         }
         let parameters = design
             .iter()
             .map(|(n, v)| {
                 let v = match n.as_str() {
                     "K_phi" | "K_psi" | "U_FF_phi" | "U_FF_psi" => 0.0,
-                    "T_ref" => 0.3,
                     _ => *v,
                 };
                 (n.clone(), v)
@@ -423,7 +433,27 @@ impl Lab {
                 self.recording = false;
                 self.message = "STOP: idle".into();
             }
-            Command::SetMode { mode } => self.mode = mode,
+            Command::SetMode { mode } => {
+                // Bumpless: outside Automatic the controller tracks the helicopter at zero
+                // error (the panel's references are its angles), so Automatic takes over from
+                // the present angles, the voltages continuing from U_FF.
+                if mode == Mode::Automatic && self.mode != Mode::Automatic && self.flight.is_some()
+                {
+                    let c = &self.controls;
+                    for ((reference, angle), range) in
+                        self.reference.iter_mut().zip(&c.angles).zip(JOYSTICK_RANGE)
+                    {
+                        let angle = self.system.get(angle).map_err(|e| format!("{e:#}"))?;
+                        *reference = angle.clamp(-2.0 * range, 2.0 * range);
+                    }
+                    self.message = format!(
+                        "Automatic from the present angles: Phi {:.2} deg, Psi {:.2} deg",
+                        self.reference[0].to_degrees(),
+                        self.reference[1].to_degrees()
+                    );
+                }
+                self.mode = mode
+            }
             Command::SetParameter { name, value } => self.set_parameter(&name, value)?,
             Command::LoadDesign => {
                 for (name, value) in self.design.clone() {

@@ -65,6 +65,14 @@ fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_
         },
     );
     ok(&mut lab, Command::LoadDesign);
+    // Task 9.2 has no reference filter.
+    ok(
+        &mut lab,
+        Command::SetParameter {
+            name: "T_ref".into(),
+            value: 0.0,
+        },
+    );
     ok(
         &mut lab,
         Command::SetMode {
@@ -132,6 +140,52 @@ fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_
     let after = lab.status().now.unwrap().U_R;
     assert!((after - before).abs() > 0.1, "{before} -> {after}");
     assert_eq!(lab.status().parameters[0], ("K_phi".to_string(), 2.0 * k));
+}
+
+#[test]
+fn automatic_engaged_after_start_takes_over_from_the_present_angles_without_a_trip() {
+    // Tasks 10.3 and 13.3: START (idle: the helicopter sinks onto its stop), then Automatic
+    // with the shipped design.
+    let mut lab = lab();
+    ok(&mut lab, Command::LoadDesign);
+    ok(&mut lab, Command::Start);
+    lab.advance_to(3.0, 10.0).unwrap();
+    let resting = lab.status().now.unwrap();
+    assert!(resting.phi.abs() > 0.5, "on the stop: {resting:?}");
+    ok(
+        &mut lab,
+        Command::SetMode {
+            mode: Mode::Automatic,
+        },
+    );
+    let s = lab.status();
+    assert!(
+        (s.reference[0] - resting.phi).abs() < 1e-4 && (s.reference[1] - resting.psi).abs() < 1e-4,
+        "the references are the present angles: {:?} {resting:?}",
+        s.reference
+    );
+    lab.advance_to(3.001, 10.0).unwrap();
+    let first = lab.status().now.unwrap();
+    let uff = |lab: &Lab, n: &str| {
+        let parameters = lab.status().parameters;
+        parameters.iter().find(|(p, _)| p == n).unwrap().1
+    };
+    // The voltages continue from U_FF: the compensators had tracked at zero error.
+    assert!(
+        (first.U_R - uff(&lab, "U_FF_phi")).abs() < 0.05
+            && (first.U_S - uff(&lab, "U_FF_psi")).abs() < 0.05,
+        "{first:?}"
+    );
+    lab.advance_to(8.0, 10.0).unwrap();
+    let s = lab.status();
+    let now = s.now.unwrap();
+    assert_eq!(s.tripped, [false, false], "{now:?}");
+    assert!(
+        (now.phi - resting.phi).abs() < 1f64.to_radians(),
+        "{resting:?} -> {now:?}"
+    );
+    // The shipped design includes its reference filter.
+    assert_eq!(uff(&lab, "T_ref"), heli_lab::sim::T_REF);
 }
 
 #[test]
