@@ -129,10 +129,12 @@ def test_task3_runs_into_both_stops(results):
 def test_joystick_writes_the_labs_record(results):
     _, _, out = results['joystick']
     lines = (out / 'heli_record.csv').read_text().splitlines()
-    assert lines[0] == 'PHI_desired,PHI_actual,PSI_desired,PSI_actual'
+    assert lines[0] == 'PHI_desired,PHI_actual,PSI_desired,PSI_actual,time'
     assert len(lines) == 1 + 12001  # 12 s at 1 ms
     data = np.loadtxt(out / 'heli_record.csv', delimiter=',', skiprows=1)
-    assert data.shape == (12001, 4)
+    assert data.shape == (12001, 5)
+    # The time column: the recording's times, 1 ms apart.
+    assert data[0, 4] == 0.0 and data[-1, 4] == 12.0 and np.allclose(np.diff(data[:, 4]), 1e-3, atol=1e-12)
     assert np.max(data[:, 2]) == pytest.approx(0.35) and np.abs(data[-1, 3]) < 0.01
 
 

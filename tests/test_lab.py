@@ -178,10 +178,12 @@ def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
         page.click('#download')
     text = open(d.value.path()).read()
     rows = list(csv.reader(io.StringIO(text)))
-    assert rows[0] == ['PHI_desired', 'PHI_actual', 'PSI_desired', 'PSI_actual']
+    assert rows[0] == ['PHI_desired', 'PHI_actual', 'PSI_desired', 'PSI_actual', 'time']
     assert len(rows) - 1 == s['recorded_rows']
     values = [[float(x) for x in r] for r in rows[1:]]
-    assert all(len(r) == 4 for r in values)
+    assert all(len(r) == 5 for r in values)
+    # The time column: 1 ms apart, from where Record was pressed.
+    assert all(abs(b[4] - a[4] - 0.001) < 1e-9 for a, b in zip(values, values[1:]))
     page.keyboard.press('Space')
 
 

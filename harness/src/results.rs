@@ -146,8 +146,12 @@ pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
     })
 }
 
-/// Writes the lab's heli_record.csv: a header line, then PHI_desired, PHI_actual, PSI_desired,
-/// PSI_actual per recorded point, as Heli_data_log.m reads it (csvread(file, 1, 0)).
+/// The header of the lab's heli_record.csv: Heli_data_log.m's four columns (it reads them as
+/// csvread(file, 1, 0) and takes columns 1-4), then the time \[s\] of each sample.
+pub const LAB_RECORD_HEADER: &str = "PHI_desired,PHI_actual,PSI_desired,PSI_actual,time\n";
+
+/// Writes the lab's heli_record.csv: [`LAB_RECORD_HEADER`], then PHI_desired, PHI_actual,
+/// PSI_desired, PSI_actual and the time per recorded point.
 pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> anyhow::Result<()> {
     let col = |name: &str| {
         run.column(name)
@@ -159,12 +163,13 @@ pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> anyhow::Res
         col(&spec.psi_desired)?,
         col(&spec.psi_actual)?,
     ];
+    let times = run.times();
     write_atomically(path, |w| {
-        writeln!(w, "PHI_desired,PHI_actual,PSI_desired,PSI_actual")?;
+        w.write_all(LAB_RECORD_HEADER.as_bytes())?;
         let mut numbers = crate::number::Numbers::default();
         let [a, b, c, d] = &cols;
-        for (((a, b), c), d) in a.iter().zip(b).zip(c).zip(d) {
-            for (i, x) in [a, b, c, d].into_iter().enumerate() {
+        for ((((a, b), c), d), t) in a.iter().zip(b).zip(c).zip(d).zip(&times) {
+            for (i, x) in [a, b, c, d, t].into_iter().enumerate() {
                 if i > 0 {
                     w.write_all(b",")?;
                 }

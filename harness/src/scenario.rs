@@ -149,7 +149,7 @@ pub struct SummarySpec {
 }
 
 /// The lab's heli_record.csv (Task 15, Heli_data_log.m): PHI_desired, PHI_actual, PSI_desired,
-/// PSI_actual, one row per output interval, no time column.
+/// PSI_actual and the time, one row per output interval.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LabRecord {

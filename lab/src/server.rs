@@ -5,6 +5,7 @@
 use crate::http::{self, Request};
 use crate::sim::{Command, Lab, Sample, Status};
 use anyhow::anyhow;
+use harness::results::LAB_RECORD_HEADER;
 use std::collections::VecDeque;
 use std::io::Write;
 use std::path::PathBuf;
@@ -252,10 +253,7 @@ fn simulate(
                 }
                 Job::Download(what) => {
                     let (file, empty) = match what {
-                        "record" => (
-                            lab.record_file(),
-                            "PHI_desired,PHI_actual,PSI_desired,PSI_actual\n",
-                        ),
+                        "record" => (lab.record_file(), LAB_RECORD_HEADER),
                         "session.csv" => (lab.session_file(), "time,phi_ref,psi_ref\n"),
                         _ => (Ok(None), ""),
                     };

@@ -393,7 +393,7 @@ impl Lab {
             joystick: [0.0; 2],
             start_angle: 0.0,
             recording: false,
-            record: Rows::new("PHI_desired,PHI_actual,PSI_desired,PSI_actual\n"),
+            record: Rows::new(harness::results::LAB_RECORD_HEADER),
             session: Rows::new("time,phi_ref,psi_ref\n"),
             samples: VecDeque::new(),
             next_sample: 0,
@@ -567,7 +567,7 @@ impl Lab {
         let [phi_desired, phi, psi_desired, psi, U_R, U_S, i_R, i_S] =
             <[f64; 8]>::try_from(&self.row[..]).expect("the recorded row");
         if self.recording {
-            self.record.push(&[phi_desired, phi, psi_desired, psi]);
+            self.record.push(&[phi_desired, phi, psi_desired, psi, t]);
         }
         self.session.push(&[t, phi_desired, psi_desired]);
         let sample = Sample {
@@ -686,8 +686,8 @@ impl Lab {
     }
 
     /// heli_record.csv of the last recording, in the lab's format (Heli_data_log.m, and the
-    /// `[lab_record]` of scenarios): PHI_desired, PHI_actual, PSI_desired, PSI_actual per
-    /// 1 ms sample.
+    /// `[lab_record]` of scenarios): PHI_desired, PHI_actual, PSI_desired, PSI_actual and the
+    /// time per 1 ms sample.
     pub fn record_csv(&mut self) -> Result<String, String> {
         self.record.text()
     }

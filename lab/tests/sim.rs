@@ -243,9 +243,22 @@ fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
     lab.advance_to(0.5, 10.0).unwrap();
     let csv = lab.record_csv().unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], "PHI_desired,PHI_actual,PSI_desired,PSI_actual");
+    assert_eq!(
+        lines[0],
+        "PHI_desired,PHI_actual,PSI_desired,PSI_actual,time"
+    );
     assert_eq!(lines.len() - 1, 250, "250 ms at 1 ms");
     assert!(lines[1].starts_with("0.0,") && lines[1].split(',').nth(2) == Some("0.1"));
+    // The time of each sample, 1 ms apart from START.
+    let times: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(times[0], 0.0);
+    assert!(
+        times.windows(2).all(|w| ((w[1] - w[0]) - H).abs() < 1e-12),
+        "{times:?}"
+    );
     let session = lab.session_csv().unwrap();
     assert_eq!(session.lines().count() - 1, 500);
     let scenario = lab.session_scenario();
