@@ -24,6 +24,17 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
+    let mut outputs = Vec::new();
+    for stem in [name.clone(), format!("{name}.partial")] {
+        for ext in ["csv", "svg", "summary.txt"] {
+            outputs.push(out.join(format!("{stem}.{ext}")));
+        }
+    }
+    if let Some(lab) = &s.lab_record {
+        outputs.push(out.join(&lab.path));
+        outputs.push(out.join(lab.path.with_extension("partial.csv")));
+    }
+    s.refuse_overwriting_inputs(path, &outputs)?;
     let mut system = master::System::build(&s, harness::fmu_log::verbose())?;
     let started = Instant::now();
     let mut progress = Progress::new(!quiet && std::io::stderr().is_terminal(), started);

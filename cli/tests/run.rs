@@ -86,6 +86,52 @@ fn an_fmu_that_ends_the_simulation_is_a_complete_run() {
     assert!(csv.lines().last().unwrap().starts_with("0.55,"), "{csv}");
 }
 
+#[test]
+fn a_result_that_would_overwrite_an_input_of_its_run_is_refused_before_the_run() {
+    // A lab session replayed where it was downloaded: session.csv is its table of references.
+    let dir = tempfile::tempdir().unwrap();
+    let table = "time,u\n0,0\n1,2\n";
+    std::fs::write(dir.path().join("session.csv"), table).unwrap();
+    let scenario = dir.path().join("session.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "stop = 1.0\nstep = 0.1\n[[fmu]]\nname = \"g\"\npath = \"{}\"\n\
+             [[input]]\nto = \"g.u\"\nsignal = {{ kind = \"table\", path = \"session.csv\", column = \"u\" }}\n",
+            gain_fmu().display()
+        ),
+    )
+    .unwrap();
+    let (code, err) = heli(&[
+        "run",
+        "--quiet",
+        "--out",
+        dir.path().to_str().unwrap(),
+        scenario.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("session.csv would be written over the table of the input to g.u")
+            && err.contains("give another --out"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("session.csv")).unwrap(),
+        table
+    );
+    assert_eq!(files(dir.path()), ["session.csv", "session.toml"]);
+    // Elsewhere the same run goes.
+    let out = dir.path().join("out");
+    let (code, err) = heli(&[
+        "run",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        scenario.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
+
 /// heli run of `<dir>/<name>.toml`, Gain.fmu from 0 to 1 s with `parameters`, into `<dir>/out`:
 /// its exit code and stderr.
 fn run_gain(dir: &Path, name: &str, parameters: &str) -> (i32, String) {

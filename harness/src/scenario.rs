@@ -331,6 +331,48 @@ impl Scenario {
         }
     }
 
+    /// The files the scenario reads, each with what it is: its FMUs and its signal tables.
+    pub fn input_files(&self) -> Vec<(PathBuf, String)> {
+        let fmus = self.fmus.iter().map(|f| {
+            (
+                self.resolve(&f.path),
+                format!("the FMU of instance \"{}\"", f.name),
+            )
+        });
+        let tables = self.inputs.iter().filter_map(|i| match &i.signal {
+            Signal::Table { path, .. } => Some((
+                self.resolve(path),
+                format!("the table of the input to {}", i.to),
+            )),
+            _ => None,
+        });
+        fmus.chain(tables).collect()
+    }
+
+    /// Refuses outputs (files to be written) that are one of the scenario's own files, before
+    /// anything runs: a result written over its input would lose it.
+    pub fn refuse_overwriting_inputs(
+        &self,
+        scenario: &Path,
+        outputs: &[PathBuf],
+    ) -> anyhow::Result<()> {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        let mut inputs = self.input_files();
+        inputs.push((scenario.to_path_buf(), "the scenario".into()));
+        for out in outputs {
+            if let Some((_, what)) = inputs.iter().find(|(input, _)| same(out, input)) {
+                return Err(anyhow!(
+                    "{} would be written over {what}, which this run reads; give another --out",
+                    out.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// A path of the scenario, relative to its folder.
     pub fn resolve(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {
