@@ -102,13 +102,7 @@ fn a_result_that_would_overwrite_an_input_of_its_run_is_refused_before_the_run()
         ),
     )
     .unwrap();
-    let (code, err) = heli(&[
-        "run",
-        "--quiet",
-        "--out",
-        dir.path().to_str().unwrap(),
-        scenario.to_str().unwrap(),
-    ]);
+    let (code, err) = run_quiet(dir.path(), &scenario);
     assert_eq!(code, 1, "{err}");
     assert!(
         err.contains("session.csv would be written over the table of the input to g.u")
@@ -121,15 +115,19 @@ fn a_result_that_would_overwrite_an_input_of_its_run_is_refused_before_the_run()
     );
     assert_eq!(files(dir.path()), ["session.csv", "session.toml"]);
     // Elsewhere the same run goes.
-    let out = dir.path().join("out");
-    let (code, err) = heli(&[
+    let (code, err) = run_quiet(&dir.path().join("out"), &scenario);
+    assert_eq!(code, 0, "{err}");
+}
+
+/// `heli run --quiet --out OUT SCENARIO`: its exit code and stderr.
+fn run_quiet(out: &Path, scenario: &Path) -> (i32, String) {
+    heli(&[
         "run",
         "--quiet",
         "--out",
         out.to_str().unwrap(),
         scenario.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    ])
 }
 
 /// heli run of `<dir>/<name>.toml`, Gain.fmu from 0 to 1 s with `parameters`, into `<dir>/out`:
@@ -145,14 +143,7 @@ fn run_gain(dir: &Path, name: &str, parameters: &str) -> (i32, String) {
         ),
     )
     .unwrap();
-    let out = dir.join("out");
-    heli(&[
-        "run",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        s.to_str().unwrap(),
-    ])
+    run_quiet(&dir.join("out"), &s)
 }
 
 /// A copy of Gain.fmu at `to` whose modelDescription.xml is changed by `edit`.
