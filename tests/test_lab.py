@@ -132,10 +132,14 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.keyboard.down('ArrowUp')  # full joystick: 6 V + 10 V on a slow rotor
     s = wait_until(page, lambda s: s['tripped'][0], 5, 'Over Current Error')
     page.keyboard.up('ArrowUp')
-    assert page.is_visible('#error-banner') and page.inner_text('#error-banner') == 'Over Current Error'
+    # The error says when it tripped: a time of this flight, kept while the motor is off.
+    assert s['tripped_at'][0] is not None and 2.0 < s['tripped_at'][0] <= s['t'] and s['tripped_at'][1] is None, s
+    banner = f"Main motor: Over Current Error at t = {s['tripped_at'][0]:.3f} s"
+    page.wait_for_function(f"document.getElementById('error-banner').textContent === {banner!r}")
+    assert page.is_visible('#error-banner')
     page.screenshot(path=str(shots / 'lab-overcurrent.png'))
     page.click('#page-settings')
-    assert page.inner_text('#motor-r') == 'Over Current Error'
+    assert page.inner_text('#motor-r') == banner[len('Main motor: '):]
     apply_parameter(page, 'U_FF_phi', '3')
     page.click('#page-settings')
     page.click('#clear-error')

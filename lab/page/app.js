@@ -183,8 +183,11 @@ function update(s) {
   $('recorded').textContent = s.recorded_rows + ' samples' + (s.recording ? ' (recording)' : '');
   const tripped = s.tripped[0] || s.tripped[1];
   $('error-banner').hidden = !tripped;
-  $('motor-r').textContent = s.tripped[0] ? 'Over Current Error' : 'OK';
-  $('motor-s').textContent = s.tripped[1] ? 'Over Current Error' : 'OK';
+  const error = (axis) => `Over Current Error at t = ${(s.tripped_at[axis] ?? s.t).toFixed(3)} s`;
+  $('error-banner').textContent = [0, 1].filter((a) => s.tripped[a])
+    .map((a) => (a ? 'Rear motor: ' : 'Main motor: ') + error(a)).join('; ');
+  $('motor-r').textContent = s.tripped[0] ? error(0) : 'OK';
+  $('motor-s').textContent = s.tripped[1] ? error(1) : 'OK';
   const n = s.now;
   if (n) {
     $('u-r').textContent = n.U_R.toFixed(3); $('u-s').textContent = n.U_S.toFixed(3);

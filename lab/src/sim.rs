@@ -208,6 +208,8 @@ pub struct Status {
     pub joystick: [f64; 2],
     /// Over Current Error of the main and the rear motor.
     pub tripped: [bool; 2],
+    /// When each motor's Over Current Error began \[s since START\] (None while it runs).
+    pub tripped_at: [Option<f64>; 2],
     pub recording: bool,
     pub recorded_rows: usize,
     pub start_angle: f64,
@@ -333,6 +335,7 @@ pub struct Lab {
     next_sample: u64,
     now: Option<Sample>,
     tripped: [bool; 2],
+    tripped_at: [Option<f64>; 2],
     message: String,
     /// Real-time bookkeeping.
     wall_origin: f64,
@@ -399,6 +402,7 @@ impl Lab {
             next_sample: 0,
             now: None,
             tripped: [false; 2],
+            tripped_at: [None; 2],
             message: String::new(),
             wall_origin: 0.0,
             rtf_window: VecDeque::new(),
@@ -424,6 +428,7 @@ impl Lab {
                     self.samples.clear();
                     self.session.clear();
                     self.tripped = [false; 2];
+                    self.tripped_at = [None; 2];
                     self.message = "START".into();
                 }
             }
@@ -606,6 +611,10 @@ impl Lab {
             self.system.get(&c.tripped[0])? != 0.0,
             self.system.get(&c.tripped[1])? != 0.0,
         ];
+        let now = f.t;
+        for (at, tripped) in self.tripped_at.iter_mut().zip(self.tripped) {
+            *at = if tripped { at.or(Some(now)) } else { None };
+        }
         Ok(())
     }
 
@@ -663,6 +672,7 @@ impl Lab {
             joystick_tracking: self.joystick_tracking,
             joystick: self.joystick,
             tripped: self.tripped,
+            tripped_at: self.tripped_at,
             recording: self.recording,
             recorded_rows: self.record.len(),
             start_angle: self.start_angle,

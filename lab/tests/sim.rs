@@ -205,6 +205,11 @@ fn a_huge_manual_voltage_trips_the_main_motor_until_clear_error() {
     lab.advance_to(2.5, 10.0).unwrap();
     let s = lab.status();
     assert_eq!(s.tripped, [true, false], "{s:?}");
+    // It tripped 0.1 s over i_max after Manual at 2 s, and keeps that time.
+    let at = s.tripped_at[0].expect("the time it tripped");
+    assert!(at > 2.1 - 1e-9 && at < 2.5 && s.tripped_at[1].is_none(), "{s:?}");
+    lab.advance_to(2.55, 10.0).unwrap();
+    assert_eq!(lab.status().tripped_at[0], Some(at));
     let now = s.now.unwrap();
     assert!(
         now.i_R.abs() < 10.0,
@@ -216,6 +221,7 @@ fn a_huge_manual_voltage_trips_the_main_motor_until_clear_error() {
     ok(&mut lab, Command::ClearError);
     lab.advance_to(2.6, 10.0).unwrap();
     assert_eq!(lab.status().tripped, [false, false]);
+    assert_eq!(lab.status().tripped_at, [None, None]);
     // STOP sets idle (and ends the experiment).
     ok(&mut lab, Command::Stop);
     assert_eq!(lab.status().mode, Mode::Idle);
