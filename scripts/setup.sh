@@ -166,7 +166,8 @@ ensure_arm64_python() {
     apt-get update -qq
     local debs
     debs=$(mktemp -d)
-    (cd "$debs" && apt-get download -qq "${packages[@]/%/:arm64}" 2>/dev/null)
+    chmod a+rwx "$debs" # apt's download sandbox (user _apt) writes there
+    (cd "$debs" && apt-get download -qq "${packages[@]/%/:arm64}")
     rm -rf "$ARM64_PYTHON"
     for deb in "$debs"/*.deb; do dpkg -x "$deb" "$ARM64_PYTHON"; done
     rm -rf "$debs"
