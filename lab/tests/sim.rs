@@ -207,7 +207,10 @@ fn a_huge_manual_voltage_trips_the_main_motor_until_clear_error() {
     assert_eq!(s.tripped, [true, false], "{s:?}");
     // It tripped 0.1 s over i_max after Manual at 2 s, and keeps that time.
     let at = s.tripped_at[0].expect("the time it tripped");
-    assert!(at > 2.1 - 1e-9 && at < 2.5 && s.tripped_at[1].is_none(), "{s:?}");
+    assert!(
+        at > 2.1 - 1e-9 && at < 2.5 && s.tripped_at[1].is_none(),
+        "{s:?}"
+    );
     lab.advance_to(2.55, 10.0).unwrap();
     assert_eq!(lab.status().tripped_at[0], Some(at));
     let now = s.now.unwrap();
