@@ -9,7 +9,8 @@
 # - SHA256SUMS.
 # Usage: bash scripts/release.sh [PLATFORM...], PLATFORM among x86_64-linux aarch64-linux
 # x86_64-windows x86_64-darwin aarch64-darwin (FMI 3.0's platform tuples; default: all five).
-# release/ is replaced only when everything is built and checked.
+# release/ is replaced only when everything is built and checked. HELI_RELEASE_NO_WHEEL="P ..."
+# leaves those platforms' wheels out (scripts/test.sh: a partial release/ for the tests).
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ensure_tools
 ensure_venv
@@ -88,6 +89,7 @@ for p in "${platforms[@]}"; do
         tar -C "$work/archive" -czf "$work/release/$name.tar.gz" "$name"
     fi
     rm -rf "$work/archive"
+    [[ " ${HELI_RELEASE_NO_WHEEL:-} " == *" $p "* ]] && continue
 
     # The wheel: python/heli with _data/{bin,dist,scenarios} (gitignored; included by
     # pyproject.toml's [tool.maturin] include).

@@ -26,9 +26,10 @@ cargo run --release -q -p heli -- dist
 # heli for Windows, which tests/test_windows.py runs under Wine.
 cargo clippy --release -q --target x86_64-pc-windows-gnu -p heli -- -D warnings
 cargo zigbuild --release -q --target x86_64-pc-windows-gnu -p heli
-# release/ for Linux (x86_64, aarch64) and Windows, whose wheel and archives tests/test_wheel.py
-# installs and runs, under qemu-user and Wine (scripts/release.sh without arguments builds all
-# five platforms, macOS's too).
-bash scripts/release.sh x86_64-linux aarch64-linux x86_64-windows
+# release/ for Linux (x86_64, aarch64) and Windows, whose wheels and archives tests/test_wheel.py
+# installs and runs, under qemu-user and Wine; not the Windows wheel, which no test installs (no
+# Windows CPython here) and whose build costs CI minutes. scripts/release.sh without arguments
+# builds all five platforms' everything, macOS's too.
+HELI_RELEASE_NO_WHEEL=x86_64-windows bash scripts/release.sh x86_64-linux aarch64-linux x86_64-windows
 ensure_python_package
 "$PYTHON" -m pytest tests -q
