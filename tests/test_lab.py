@@ -169,6 +169,30 @@ def test_start_then_automatic_with_the_shipped_design_takes_over_without_a_trip(
     assert abs(s['now']['phi'] - resting['phi']) < math.radians(1), (resting, s['now'])
 
 
+def test_a_phi_step_shows_its_rise_overshoot_settling_and_error(page):
+    # Task 13.3: a step of the reference in Automatic (flying since the test before, from the
+    # upper stop), to 0 deg, where U_FF holds the helicopter (the design has no integral action).
+    s = status(page)
+    assert s['running'] and s['mode'] == 'automatic' and s['reference'][0] > 0.5, s
+    target = 0
+    page.fill('#ref-phi', str(target))
+    page.press('#ref-phi', 'Enter')
+    s = wait_until(page, lambda s: s['figures'][0] and s['figures'][0]['target'] == 0
+                   and s['figures'][0]['settling_time'] is not None
+                   and s['t'] > s['figures'][0]['since'] + 4.0, 10, 'the step settled, 4 s after it')
+    f = s['figures'][0]
+    assert abs(math.degrees(f['target']) - target) < 1e-9, f
+    cells = page.eval_on_selector_all('#fig-phi td', 'cells => cells.map((c) => c.textContent)')
+    assert cells[0] == 'Phi'
+    assert cells[1].startswith(f"{math.degrees(f['initial']):.1f} \u2192 {target:.1f} at "), cells
+    assert cells[2] == f"{f['rise_time']:.3f} s", cells
+    assert cells[3] == f"{f['overshoot_percent']:.1f} %", cells
+    assert cells[4] == f"{f['settling_time'] - f['since']:.3f} s", cells
+    assert cells[5] == f"{math.degrees(f['steady_state_error']):.2f} deg", cells
+    assert 0.5 < f['rise_time'] < 2 and f['overshoot_percent'] < 5, f
+    assert s['tripped'] == [False, False], s
+
+
 def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
     page.click('#record')
     first = wait_until(page, lambda s: s['recording'], 5, 'recording')

@@ -52,6 +52,92 @@ pub struct FlagFigures {
     pub time_true: f64,
 }
 
+/// The figures of a step response, sample by sample: what [`summarize`] says of an axis,
+/// kept up to date while a run goes on (the lab's figures after each reference change).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepResponse {
+    initial: f64,
+    target: f64,
+    /// The settling band: within it of the target the output has settled.
+    band: f64,
+    t10: Option<f64>,
+    t90: Option<f64>,
+    /// The largest fraction of the way travelled so far.
+    most: f64,
+    /// The first time after the last sample outside the band (None while outside).
+    settled_at: Option<f64>,
+    last: f64,
+}
+
+impl StepResponse {
+    /// A step from `y0` at `t0` to `target`, settled within 2 % of the distance.
+    pub fn new(t0: f64, y0: f64, target: f64) -> StepResponse {
+        StepResponse::with_band(t0, y0, target, 0.02 * (target - y0).abs())
+    }
+
+    /// A step with this settling band.
+    pub fn with_band(t0: f64, y0: f64, target: f64, band: f64) -> StepResponse {
+        let mut s = StepResponse {
+            initial: y0,
+            target,
+            band,
+            t10: None,
+            t90: None,
+            most: f64::MIN,
+            settled_at: Some(t0),
+            last: y0,
+        };
+        s.push(t0, y0);
+        s
+    }
+
+    /// Whether the target is a step away from the initial value (else rise and overshoot are
+    /// undefined).
+    fn moves(&self) -> bool {
+        (self.target - self.initial).abs() > 1e-12
+    }
+
+    /// The output `y` at time `t`, after every earlier sample.
+    pub fn push(&mut self, t: f64, y: f64) {
+        if self.moves() {
+            let fraction = (y - self.initial) / (self.target - self.initial);
+            if self.t10.is_none() && fraction >= 0.1 {
+                self.t10 = Some(t);
+            }
+            if self.t90.is_none() && fraction >= 0.9 {
+                self.t90 = Some(t);
+            }
+            self.most = self.most.max(fraction);
+        }
+        if (y - self.target).abs() > self.band {
+            self.settled_at = None;
+        } else if self.settled_at.is_none() {
+            self.settled_at = Some(t);
+        }
+        self.last = y;
+    }
+
+    /// The target of the step.
+    pub fn target(&self) -> f64 {
+        self.target
+    }
+
+    /// The figures so far, for the axis `name` in `unit`.
+    pub fn figures(&self, name: &str, unit: &str) -> AxisFigures {
+        let moves = self.moves();
+        AxisFigures {
+            name: name.to_string(),
+            initial: self.initial,
+            target: self.target,
+            rise_time: self.t10.zip(self.t90).map(|(a, b)| b - a),
+            overshoot_percent: moves.then(|| (self.most - 1.0).max(0.0) * 100.0),
+            settling_time: self.settled_at,
+            steady_state_error: self.target - self.last,
+            unit: unit.to_string(),
+        }
+    }
+}
+
 fn col(run: &Run, name: &str) -> anyhow::Result<Vec<f64>> {
     run.column(name)
         .ok_or_else(|| anyhow!("summary: \"{name}\" is not recorded (add it to record)"))
@@ -79,47 +165,18 @@ pub fn summarize(run: &Run, spec: &SummarySpec) -> anyhow::Result<Summary> {
             (None, Some(v)) => v,
             (None, None) => 0.0,
         };
-        let y0 = y[0];
-        let dist = target - y0;
-        let end = *y.last().expect("rows");
-        let (mut rise, mut overshoot) = (None, None);
-        let band = if dist.abs() > 1e-12 {
-            0.02 * dist.abs()
+        let (y0, dist) = (y[0], target - y[0]);
+        let mut step = if dist.abs() > 1e-12 {
+            StepResponse::new(t[0], y0, target)
         } else {
-            0.02 * y.iter().map(|v| (v - target).abs()).fold(0.0, f64::max)
+            // No step: settled within 2 % of the largest deviation.
+            let band = 0.02 * y.iter().map(|v| (v - target).abs()).fold(0.0, f64::max);
+            StepResponse::with_band(t[0], y0, target, band)
         };
-        if dist.abs() > 1e-12 {
-            let frac = |v: f64| (v - y0) / dist;
-            let t10 = t
-                .iter()
-                .zip(&y)
-                .find(|(_, &v)| frac(v) >= 0.1)
-                .map(|(t, _)| *t);
-            let t90 = t
-                .iter()
-                .zip(&y)
-                .find(|(_, &v)| frac(v) >= 0.9)
-                .map(|(t, _)| *t);
-            rise = t10.zip(t90).map(|(a, b)| b - a);
-            overshoot =
-                Some((y.iter().map(|&v| frac(v)).fold(f64::MIN, f64::max) - 1.0).max(0.0) * 100.0);
+        for (t, y) in t.iter().zip(&y).skip(1) {
+            step.push(*t, *y);
         }
-        let outside = y.iter().rposition(|v| (v - target).abs() > band);
-        let settling = match outside {
-            None => Some(t[0]),
-            Some(i) if i + 1 < t.len() => Some(t[i + 1]),
-            Some(_) => None,
-        };
-        s.axes.push(AxisFigures {
-            name: a.name.clone(),
-            initial: y0,
-            target,
-            rise_time: rise,
-            overshoot_percent: overshoot,
-            settling_time: settling,
-            steady_state_error: target - end,
-            unit: run.unit_of(&a.output).to_string(),
-        });
+        s.axes.push(step.figures(&a.name, run.unit_of(&a.output)));
     }
     for l in &spec.limit {
         let y = col(run, &l.signal)?;

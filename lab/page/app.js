@@ -194,6 +194,18 @@ function update(s) {
     $('i-r').textContent = n.i_R.toFixed(3); $('i-s').textContent = n.i_S.toFixed(3);
     $('phi').textContent = (n.phi / DEG).toFixed(2); $('psi').textContent = (n.psi / DEG).toFixed(2);
   }
+  for (const [axis, id] of [[0, 'fig-phi'], [1, 'fig-psi']]) {
+    const cells = $(id).cells, f = s.figures[axis];
+    const seconds = (x) => (x === null ? '\u2013' : x.toFixed(3) + ' s');
+    const text = !f ? ['', '', '', '', ''] : [
+      `${(f.initial / DEG).toFixed(1)} \u2192 ${(f.target / DEG).toFixed(1)} at ${f.since.toFixed(2)} s`,
+      seconds(f.rise_time),
+      f.overshoot_percent === null ? '\u2013' : f.overshoot_percent.toFixed(1) + ' %',
+      seconds(f.settling_time === null ? null : f.settling_time - f.since),
+      (f.steady_state_error / DEG).toFixed(2) + ' deg',
+    ];
+    text.forEach((t, i) => { cells[i + 1].textContent = t; });
+  }
   // The references as the lab has them (Automatic takes over from the present angles).
   for (const [axis, id] of [[0, 'ref-phi'], [1, 'ref-psi']]) {
     const f = $(id), text = String(+(s.reference[axis] / DEG).toFixed(2));

@@ -14,6 +14,7 @@ use harness::in_process::{self, InProcess};
 use harness::master::System;
 use harness::plan::VarRef;
 use harness::scenario::Scenario;
+use harness::summary::{AxisFigures, StepResponse};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -210,6 +211,8 @@ pub struct Status {
     pub tripped: [bool; 2],
     /// When each motor's Over Current Error began \[s since START\] (None while it runs).
     pub tripped_at: [Option<f64>; 2],
+    /// The figures of each axis (phi, psi) since its reference last changed in Automatic.
+    pub figures: [Option<StepFigures>; 2],
     pub recording: bool,
     pub recorded_rows: usize,
     pub start_angle: f64,
@@ -220,6 +223,16 @@ pub struct Status {
     pub real_time_factor: f64,
     pub overruns: u64,
     pub message: String,
+}
+
+/// The step response of one axis since its reference changed, with the figures of `heli
+/// run`'s summary (rise, overshoot, settling time, steady-state error).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StepFigures {
+    /// When the reference changed \[s since START\]; the settling time counts from START too.
+    pub since: f64,
+    #[serde(flatten)]
+    pub figures: AxisFigures,
 }
 
 /// The lab's system runs at most this long per START (a day); FMI needs no stop time, but a
@@ -336,6 +349,8 @@ pub struct Lab {
     now: Option<Sample>,
     tripped: [bool; 2],
     tripped_at: [Option<f64>; 2],
+    /// Each axis's step response since its reference changed (Automatic only), and when.
+    steps: [Option<(f64, StepResponse)>; 2],
     message: String,
     /// Real-time bookkeeping.
     wall_origin: f64,
@@ -403,6 +418,7 @@ impl Lab {
             now: None,
             tripped: [false; 2],
             tripped_at: [None; 2],
+            steps: [None; 2],
             message: String::new(),
             wall_origin: 0.0,
             rtf_window: VecDeque::new(),
@@ -429,6 +445,7 @@ impl Lab {
                     self.session.clear();
                     self.tripped = [false; 2];
                     self.tripped_at = [None; 2];
+                    self.steps = [None; 2];
                     self.message = "START".into();
                 }
             }
@@ -575,6 +592,18 @@ impl Lab {
             self.record.push(&[phi_desired, phi, psi_desired, psi, t]);
         }
         self.session.push(&[t, phi_desired, psi_desired]);
+        for ((step, desired), y) in self
+            .steps
+            .iter_mut()
+            .zip([phi_desired, psi_desired])
+            .zip([phi, psi])
+        {
+            match step {
+                _ if self.mode != Mode::Automatic => *step = None,
+                Some((_, s)) if s.target() == desired => s.push(t, y),
+                _ => *step = Some((t, StepResponse::new(t, y, desired))),
+            }
+        }
         let sample = Sample {
             t,
             phi_desired,
@@ -673,6 +702,12 @@ impl Lab {
             joystick: self.joystick,
             tripped: self.tripped,
             tripped_at: self.tripped_at,
+            figures: [0, 1].map(|a| {
+                self.steps[a].map(|(since, s)| StepFigures {
+                    since,
+                    figures: s.figures(["phi", "psi"][a], "rad"),
+                })
+            }),
             recording: self.recording,
             recorded_rows: self.record.len(),
             start_angle: self.start_angle,

@@ -285,6 +285,76 @@ fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
 }
 
 #[test]
+fn after_a_reference_step_each_axis_shows_heli_run_s_summary_figures_of_it() {
+    let mut lab = lab();
+    ok(&mut lab, Command::LoadDesign);
+    ok(
+        &mut lab,
+        Command::SetMode {
+            mode: Mode::Automatic,
+        },
+    );
+    ok(&mut lab, Command::Start);
+    ok(&mut lab, Command::Record { on: true });
+    lab.advance_to(2.0, 10.0).unwrap();
+    assert_eq!(
+        lab.status().figures[0].as_ref().map(|f| f.since),
+        Some(0.0),
+        "the references of START"
+    );
+    ok(
+        &mut lab,
+        Command::SetReference {
+            axis: 0,
+            value: 10f64.to_radians(),
+        },
+    );
+    lab.advance_to(12.0, 10.0).unwrap();
+    let s = lab.status();
+    let phi = s.figures[0].clone().expect("phi's step");
+    assert_eq!(phi.since, 2.0);
+    assert_eq!(phi.figures.target, 10f64.to_radians());
+    // heli run's summary of the recorded samples since the step gives the same figures.
+    let csv = lab.record_csv().unwrap();
+    let mut rows = Vec::new();
+    for line in csv.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        if v[4] >= phi.since {
+            rows.extend([v[4], v[1]]);
+        }
+    }
+    let run = harness::results::Run {
+        columns: vec!["plant.phi_H".into()],
+        units: vec!["rad".into()],
+        rows,
+        text_columns: vec![],
+        texts: vec![],
+        end: harness::results::End::Complete,
+    };
+    let spec: harness::scenario::SummarySpec = toml::from_str(&format!(
+        "axis = [{{ name = \"phi\", output = \"plant.phi_H\", reference_value = {:?} }}]",
+        10f64.to_radians()
+    ))
+    .unwrap();
+    let summary = harness::summary::summarize(&run, &spec).unwrap();
+    assert_eq!(phi.figures, summary.axes[0]);
+    let f = &phi.figures;
+    // The design has no integral action: phi stays 6 deg off and never settles within 2 %.
+    assert!(
+        f.rise_time.is_some() && f.overshoot_percent.is_some() && f.settling_time.is_none(),
+        "{f:?}"
+    );
+    assert_eq!(f.steady_state_error, f.target - s.now.unwrap().phi);
+    // psi's reference did not change: it has no step to rise or overshoot.
+    let psi = s.figures[1].clone().unwrap();
+    assert_eq!((psi.since, psi.figures.rise_time), (0.0, None));
+    // Outside Automatic there is no reference to follow.
+    ok(&mut lab, Command::SetMode { mode: Mode::Manual });
+    lab.advance_to(12.01, 10.0).unwrap();
+    assert_eq!(lab.status().figures, [None, None]);
+}
+
+#[test]
 fn bad_input_is_refused_and_changes_nothing() {
     let mut lab = lab();
     let before = lab.status();
