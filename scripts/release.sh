@@ -3,7 +3,8 @@
 # - HeliPlant.fmu, HeliController.fmu, HeliSignal.fmu: every platform's binaries (heli dist).
 # - heli-VERSION-PLATFORM.tar.gz (a .zip for Windows): the heli program with the FMUs in dist/
 #   and the shipped scenarios beside it, so that `heli run scenarios/task9_2_nonlinear.toml` and
-#   `heli lab` work in the unpacked folder.
+#   `heli lab` (and `heli lab --static`, from dist/heli_lab.wasm) work in the unpacked folder.
+# - heli-lab-static-VERSION.zip: the static lab (`heli lab --static`), for any plain web server.
 # - heli-VERSION-*.whl: the Python package (abi3: one wheel per platform for every CPython from
 #   3.9), carrying the FMUs, the scenarios and its platform's heli as the `heli` command.
 # - SHA256SUMS.
@@ -63,6 +64,9 @@ cargo build --release -q -p heli
 target/release/heli dist --out "$work/dist"
 mkdir -p "$work/release"
 cp "$work"/dist/*.fmu "$work/release/"
+# The static lab: the page with the simulation in the browser, for any plain web server.
+target/release/heli lab --static "$work/static/heli-lab-static-$version" --dist "$work/dist" >/dev/null 2>&1
+(cd "$work/static" && "$PYTHON" -m zipfile -c "$work/release/heli-lab-static-$version.zip" "heli-lab-static-$version")
 
 for p in "${platforms[@]}"; do
     target=$(rust_target "$p")

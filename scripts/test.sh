@@ -19,6 +19,8 @@ CARGO_TARGET_DIR="$ROOT/target/msrv" cargo "+$MSRV" check --workspace --all-targ
 # no C: they build for WebAssembly (the browser lab runs them there).
 cargo check --target wasm32-unknown-unknown -p fmi-model -p heli-plant -p heli-controller -p heli-signal --quiet
 cargo check --target wasm32-unknown-unknown -p fmi2-export -p harness --no-default-features --quiet
+# The static lab's module (heli dist builds it): the lab without its server, linted as built.
+cargo clippy --release --target wasm32-unknown-unknown -p heli-lab-web --quiet -- -D warnings
 cargo test --workspace --release
 # Debug assertions run in the model and export crates.
 cargo test -p fmi-model -p fmi2-export -p heli-plant -p heli-controller -p heli-signal

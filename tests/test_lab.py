@@ -1,8 +1,9 @@
 """heli lab in a real browser: Debian's chromium, headless, driven by Playwright. The lab's
-Tasks 11-15 on the simulated helicopter: START, Automatic from phi_H = 10 deg, a gain changed
-while flying, an Over Current Error and Clear Error, Record and heli_record.csv, refused input.
-Screenshots go to a temporary folder; with HELI_SCREENSHOTS=docs/screenshots they renew the
-README's."""
+Tasks 11-15 on the simulated helicopter, each against `heli lab` and against the static lab
+(`heli lab --static`, the simulation in the page's Web Worker, served by a plain file server):
+START, Automatic from phi_H = 10 deg, a gain changed while flying, an Over Current Error and
+Clear Error, Record and heli_record.csv, refused input. Screenshots go to a temporary folder;
+with HELI_SCREENSHOTS=docs/screenshots they renew the README's."""
 
 import csv
 import io
@@ -12,6 +13,7 @@ import pathlib
 import re
 import shutil
 import subprocess
+import sys
 import time
 
 import pytest
@@ -42,15 +44,59 @@ def lab(plant_fmu, controller_fmu):
 
 
 @pytest.fixture(scope='module')
-def page(lab):
+def static_lab(plant_fmu, tmp_path_factory):
+    """The static lab written by `heli lab --static`, served by Python's plain file server."""
+    folder = tmp_path_factory.mktemp('static-lab')
+    subprocess.run([str(HELI), 'lab', '--static', str(folder), '--dist', str(ROOT / 'dist')],
+                   check=True, capture_output=True, timeout=60)
+    server = subprocess.Popen([sys.executable, '-u', '-m', 'http.server', '--bind', '127.0.0.1', '0',
+                               '--directory', str(folder)],
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    match = re.search(r'port (\d+)', server.stdout.readline())
+    assert match
+    yield f'http://127.0.0.1:{match.group(1)}/'
+    server.terminate()
+    server.wait(timeout=10)
+
+
+@pytest.fixture(scope='module')
+def browser():
     assert CHROMIUM, 'chromium is missing (scripts/setup.sh installs Debian\'s chromium)'
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=['--no-sandbox'])
-        page = browser.new_page(viewport={'width': 1200, 'height': 860}, accept_downloads=True)
-        page.goto(lab)
-        page.wait_for_function('status !== null')
-        yield page
+        yield browser
         browser.close()
+
+
+def open_page(browser, url):
+    page = browser.new_page(viewport={'width': 1200, 'height': 860}, accept_downloads=True)
+    page.goto(url)
+    page.wait_for_function('status !== null')
+    return page
+
+
+@pytest.fixture(scope='module', params=['heli lab', 'static'])
+def page(request, browser):
+    """The lab's page, from `heli lab` and from the static lab; the tests taking it run in
+    order on one page per lab, as a student goes through the tasks."""
+    url = request.getfixturevalue('lab' if request.param == 'heli lab' else 'static_lab')
+    page = open_page(browser, url)
+    yield page
+    page.close()
+
+
+@pytest.fixture(scope='module')
+def server_page(browser, lab):
+    """A page of `heli lab`, for what only a server has (tabs, requests from elsewhere)."""
+    page = open_page(browser, lab)
+    yield page
+    page.close()
+
+
+def shot(shots, page, name):
+    """The screenshot `lab-NAME.png`, `lab-static-NAME.png` for the static lab."""
+    static = page.evaluate("document.querySelector('meta[name=\"heli-transport\"]').content") == 'worker'
+    page.screenshot(path=str(shots / f"lab-{'static-' if static else ''}{name}.png"))
 
 
 def status(page):
@@ -101,7 +147,7 @@ def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page, shots):
     assert abs(s['now']['phi']) < 1e-3 and abs(s['now']['psi']) < 2e-3, s['now']
     assert s['tripped'] == [False, False]
     assert 0.8 < s['real_time_factor'] < 1.2, s['real_time_factor']
-    page.screenshot(path=str(shots / 'lab-run.png'))
+    shot(shots, page, 'run')
 
 
 def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page, shots):
@@ -117,7 +163,7 @@ def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(p
     apply_parameter(page, 'alpha_phi', '1.5')
     page.wait_for_function("document.getElementById('message').textContent.includes('alpha_phi')")
     assert parameter(page, 'K_phi') == round(1.2 * k, 6) and parameter(page, 'alpha_phi') < 1
-    page.screenshot(path=str(shots / 'lab-controller.png'))
+    shot(shots, page, 'controller')
     page.click('#page-run')
 
 
@@ -137,7 +183,7 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     banner = f"Main motor: Over Current Error at t = {s['tripped_at'][0]:.3f} s"
     page.wait_for_function(f"document.getElementById('error-banner').textContent === {banner!r}")
     assert page.is_visible('#error-banner')
-    page.screenshot(path=str(shots / 'lab-overcurrent.png'))
+    shot(shots, page, 'overcurrent')
     page.click('#page-settings')
     assert page.inner_text('#motor-r') == banner[len('Main motor: '):]
     apply_parameter(page, 'U_FF_phi', '3')
@@ -180,9 +226,10 @@ def test_a_phi_step_shows_its_rise_overshoot_settling_and_error(page):
     s = wait_until(page, lambda s: s['figures'][0] and s['figures'][0]['target'] == 0
                    and s['figures'][0]['settling_time'] is not None
                    and s['t'] > s['figures'][0]['since'] + 4.0, 10, 'the step settled, 4 s after it')
+    # The status and the table as the page drew them from it, read at one moment.
+    s, cells = page.evaluate("[status, [...document.querySelectorAll('#fig-phi td')].map((c) => c.textContent)]")
     f = s['figures'][0]
     assert abs(math.degrees(f['target']) - target) < 1e-9, f
-    cells = page.eval_on_selector_all('#fig-phi td', 'cells => cells.map((c) => c.textContent)')
     assert cells[0] == 'Phi'
     assert cells[1].startswith(f"{math.degrees(f['initial']):.1f} \u2192 {target:.1f} at "), cells
     assert cells[2] == f"{f['rise_time']:.3f} s", cells
@@ -215,7 +262,36 @@ def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
     page.keyboard.press('Space')
 
 
-def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(page, lab):
+def test_the_static_lab_runs_task_9_2_in_the_browser_bit_for_bit_as_heli_run(browser, static_lab, tmp_path):
+    # The harness's master driving the models linked into heli_lab.wasm, in the page's worker,
+    # against `heli run` loading the FMUs: the same CSV, byte for byte.
+    page = browser.new_page()
+    asked = []
+    page.on('request', lambda r: asked.append(r.url))
+    page.goto(static_lab)
+    page.wait_for_function('status !== null')
+    scenario = ROOT / 'scenarios' / 'task9_2_nonlinear.toml'
+    answer = page.evaluate('(text) => lab.request({ run: text })', scenario.read_text())
+    assert 'error' not in answer, answer
+    subprocess.run([str(HELI), 'run', str(scenario), '--out', str(tmp_path), '--quiet'], check=True,
+                   capture_output=True, timeout=60)
+    assert answer['text'] == (tmp_path / 'task9_2_nonlinear.csv').read_text()
+    # What the master cannot run here is refused with why, and the lab goes on.
+    other = scenario.read_text().replace('../dist/HeliController.fmu', 'Other.fmu')
+    refused = page.evaluate('(text) => lab.request({ run: text })', other)
+    assert 'this lab links in HeliPlant.fmu, HeliController.fmu, HeliSignal.fmu' in refused['error'], refused
+    refused = page.evaluate('(text) => lab.request({ run: text })', 'stop = "soon"')
+    assert 'stop' in refused['error'], refused
+    t = status(page)['t']
+    assert 'error' not in page.evaluate('lab.command({ action: "start" })')
+    wait_until(page, lambda s: s['running'] and s['t'] > t + 0.5, 5, 'START after the refusals')
+    # Everything the page loaded came from the folder's own server.
+    assert asked and all(url.startswith(static_lab) for url in asked), asked
+    page.close()
+
+
+def test_a_second_tab_sees_the_same_run_and_malformed_requests_are_answered(server_page, lab):
+    page = server_page
     import json
     import urllib.error
     import urllib.request
@@ -277,7 +353,8 @@ def command(url, body, origin=None, secret=None, host=None):
                                   timeout=5)
 
 
-def test_no_foreign_page_host_or_network_can_drive_the_lab(lab, page):
+def test_no_foreign_page_host_or_network_can_drive_the_lab(lab, server_page):
+    page = server_page
     import urllib.error
     import urllib.request
     port = lab.rstrip('/').rsplit(':', 1)[1]
@@ -411,3 +488,24 @@ def test_heli_lab_finds_the_fmus_beside_the_program_or_says_to_pass_dist(tmp_pat
     r = subprocess.run([str(HELI), 'lab', '--port', '0', '--dist', str(tmp_path / 'none')], capture_output=True,
                        text=True, timeout=30)
     assert r.returncode == 1 and r.stderr.count('HeliPlant.fmu') == 1, r.stderr
+
+
+def test_heli_lab_static_writes_the_static_lab_or_says_what_is_wrong(tmp_path, plant_fmu):
+    r = subprocess.run([str(HELI), 'lab', '--static', str(tmp_path / 'site')], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in (tmp_path / 'site').iterdir()) == \
+        ['app.js', 'heli_lab.wasm', 'index.html', 'style.css', 'worker.js']
+    assert (tmp_path / 'site' / 'heli_lab.wasm').read_bytes() == (ROOT / 'dist' / 'heli_lab.wasm').read_bytes()
+    # A folder that is a file, a dist/ without the module, a server option: refused with why.
+    (tmp_path / 'file').write_text('x')
+    r = subprocess.run([str(HELI), 'lab', '--static', str(tmp_path / 'file')], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 1 and 'file' in r.stderr, r.stderr
+    r = subprocess.run([str(HELI), 'lab', '--static', str(tmp_path / 'other'), '--dist', str(tmp_path)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and 'heli_lab.wasm' in r.stderr and 'cannot read' in r.stderr, r.stderr
+    assert not (tmp_path / 'other').exists()
+    r = subprocess.run([str(HELI), 'lab', '--static', str(tmp_path / 'other'), '--port', '9'],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and 'cannot be used with' in r.stderr, r.stderr

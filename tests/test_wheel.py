@@ -166,6 +166,25 @@ def test_the_linux_archive_unpacked_runs_a_shipped_scenario_to_the_reference(tmp
     assert r.returncode == 0, r.stderr
     assert (folder / 'out' / 'task9_2_nonlinear.csv').read_bytes() == \
         (ROOT / 'references' / 'task9_2_nonlinear.csv').read_bytes()
+    # And the static lab, from the module in its dist/.
+    r = subprocess.run(['./heli', 'lab', '--static', 'site'], capture_output=True, text=True, cwd=folder,
+                       env=_without_rust())
+    assert r.returncode == 0, r.stderr
+    assert (folder / 'site' / 'heli_lab.wasm').read_bytes() == (folder / 'dist' / 'heli_lab.wasm').read_bytes()
+    assert 'python3 -m http.server -d site' in r.stderr, r.stderr
+
+
+def test_the_static_lab_s_zip_is_the_page_its_worker_and_dist_s_module(tmp_path):
+    archive = _one('heli-lab-static-*.zip')
+    top = archive.name[:-len('.zip')]
+    with zipfile.ZipFile(archive) as z:
+        assert sorted(z.namelist()) == sorted(f'{top}/{n}' for n in
+                                              ['index.html', 'app.js', 'style.css', 'worker.js', 'heli_lab.wasm'])
+        assert z.read(f'{top}/heli_lab.wasm') == (ROOT / 'dist' / 'heli_lab.wasm').read_bytes()
+        page = z.read(f'{top}/index.html').decode()
+    # The page of the static lab: its simulation in the worker, no server's secret.
+    assert '<meta name="heli-transport" content="worker">' in page and '{{' not in page
+    assert '<meta name="heli-secret" content="">' in page
 
 
 def test_the_windows_archive_holds_heli_exe_the_fmus_and_the_scenarios_and_runs_under_wine(tmp_path):

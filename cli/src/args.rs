@@ -128,10 +128,15 @@ pub enum Command {
         /// Open the page in the default browser.
         #[arg(long)]
         open: bool,
-        /// The folder with HeliPlant.fmu and HeliController.fmu (default: ./dist, else the
-        /// folder of the heli program or a dist/ beside or above it).
+        /// The folder with HeliPlant.fmu and HeliController.fmu, and heli_lab.wasm for
+        /// --static (default: ./dist, else the folder of the heli program or a dist/ beside or
+        /// above it).
         #[arg(long)]
         dist: Option<PathBuf>,
+        /// Write the static lab into DIR instead of serving: the same page with the simulation
+        /// in the browser (heli_lab.wasm in a Web Worker), for any plain file server.
+        #[arg(long = "static", value_name = "DIR", conflicts_with_all = ["port", "host", "expose", "open"])]
+        static_dir: Option<PathBuf>,
     },
     /// The lab's design workflow (Tasks 4-8) from HeliPlant's parameters: linear model, G(s),
     /// reduction, lead designs, margins, Nyquist, coupled and nonlinear checks.

@@ -111,10 +111,10 @@ pub fn export_ssp(path: &Path, out: &Path, signal_fmu: Option<&Path>) -> Result<
     Ok(())
 }
 
-/// The folder of the lab's FMUs: `given`, else the first of ./dist, the heli program's folder,
-/// a dist/ in it, and a dist/ above it (target/release/heli of this repository) that holds
-/// HeliPlant.fmu.
-fn lab_fmus(given: Option<&Path>) -> Result<std::path::PathBuf> {
+/// The folder of the lab's files (`file`: HeliPlant.fmu, heli_lab.wasm): `given`, else the
+/// first of ./dist, the heli program's folder, a dist/ in it, and a dist/ above it
+/// (target/release/heli of this repository) that holds `file`.
+fn lab_folder(given: Option<&Path>, file: &str) -> Result<std::path::PathBuf> {
     if let Some(d) = given {
         return Ok(d.to_path_buf());
     }
@@ -131,19 +131,34 @@ fn lab_fmus(given: Option<&Path>) -> Result<std::path::PathBuf> {
     }
     candidates
         .iter()
-        .find(|d| d.join("HeliPlant.fmu").is_file())
+        .find(|d| d.join(file).is_file())
         .cloned()
         .ok_or_else(|| {
             let looked: Vec<String> = candidates.iter().map(|d| d.display().to_string()).collect();
             anyhow!(
-                "no HeliPlant.fmu in {}: pass --dist FOLDER (the folder `heli dist` writes)",
+                "no {file} in {}: pass --dist FOLDER (the folder `heli dist` writes)",
                 looked.join(", ")
             )
         })
 }
 
+/// `heli lab --static DIR`: the page, its worker and heli_lab.wasm, for a plain file server.
+pub fn lab_static(dir: &Path, dist: Option<&Path>) -> Result<()> {
+    let wasm = lab_folder(dist, heli_dist::LAB_WASM)?.join(heli_dist::LAB_WASM);
+    let bytes = harness::input::read_bytes(&wasm, harness::input::MAX_TEXT)?;
+    for f in heli_lab::page::write_static(dir, &bytes)? {
+        println!("{}", f.display());
+    }
+    eprintln!(
+        "heli lab: the static lab is in {0}; serve it with any file server, e.g. \
+         python3 -m http.server -d {0}, and open its address",
+        dir.display()
+    );
+    Ok(())
+}
+
 pub fn lab(host: &str, expose: bool, port: u16, open: bool, dist: Option<&Path>) -> Result<()> {
-    let dist = lab_fmus(dist)?;
+    let dist = lab_folder(dist, "HeliPlant.fmu")?;
     let options = heli_lab::server::Options {
         host: host.to_string(),
         expose,

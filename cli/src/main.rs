@@ -45,7 +45,11 @@ fn main() -> ExitCode {
             expose,
             open,
             dist,
-        } => commands::lab(&host, expose, port, open, dist.as_deref()),
+            static_dir,
+        } => match static_dir {
+            Some(dir) => commands::lab_static(&dir, dist.as_deref()),
+            None => commands::lab(&host, expose, port, open, dist.as_deref()),
+        },
         Command::Run {
             scenario,
             out,

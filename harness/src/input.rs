@@ -32,18 +32,24 @@ pub fn check(path: &Path, max: u64) -> anyhow::Result<()> {
 
 /// The text of `path`, a regular file of at most `max` bytes.
 pub fn read_text(path: &Path, max: u64) -> anyhow::Result<String> {
+    String::from_utf8(read_bytes(path, max)?)
+        .map_err(|e| anyhow!("{}: cannot read: not UTF-8 text ({e})", path.display()))
+}
+
+/// The bytes of `path`, a regular file of at most `max` bytes.
+pub fn read_bytes(path: &Path, max: u64) -> anyhow::Result<Vec<u8>> {
     check(path, max)?;
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     std::fs::File::open(path)
-        .and_then(|f| f.take(max + 1).read_to_string(&mut text))
+        .and_then(|f| f.take(max + 1).read_to_end(&mut bytes))
         .map_err(|e| anyhow!("{}: cannot read: {e}", path.display()))?;
-    if text.len() as u64 > max {
+    if bytes.len() as u64 > max {
         return Err(anyhow!(
             "{}: grew past {max} bytes while read",
             path.display()
         ));
     }
-    Ok(text)
+    Ok(bytes)
 }
 
 /// The path below a folder that `name` (a '/'-separated relative path, as in an archive)

@@ -33,6 +33,7 @@ pub mod master;
 pub mod names;
 pub mod number;
 pub mod plan;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod results;
 pub mod scenario;

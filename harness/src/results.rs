@@ -113,37 +113,40 @@ pub fn write_atomically(
 
 /// Writes `run` as CSV; numbers in their shortest exact form.
 pub fn write_csv(run: &Run, path: &Path) -> anyhow::Result<()> {
-    write_atomically(path, |w| {
-        let header: Vec<String> = std::iter::once("time")
-            .chain(run.columns.iter().map(String::as_str))
-            .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
-            .collect();
-        writeln!(w, "{}", header.join(","))?;
-        // Written value by value into the buffered writer: no string per value or per row.
-        let mut numbers = crate::number::Numbers::default();
-        let per_row = run.text_columns.len();
-        for (r, row) in run.rows.chunks(run.width()).enumerate() {
-            let mut texts = run
-                .text_columns
-                .iter()
-                .zip(&run.texts[r * per_row..])
-                .peekable();
-            for (i, x) in row.iter().enumerate() {
-                if i > 0 {
-                    w.write_all(b",")?;
-                }
-                match texts.peek() {
-                    Some((&c, text)) if c + 1 == i => {
-                        write!(w, "\"{}\"", text.replace('"', "\"\""))?;
-                        texts.next();
-                    }
-                    _ => numbers.write(w, *x)?,
-                }
+    write_atomically(path, |w| csv_to(run, w))
+}
+
+/// [`write_csv`]'s text, to `w`.
+pub fn csv_to(run: &Run, w: &mut impl Write) -> std::io::Result<()> {
+    let header: Vec<String> = std::iter::once("time")
+        .chain(run.columns.iter().map(String::as_str))
+        .map(|c| format!("\"{}\"", c.replace('"', "\"\"")))
+        .collect();
+    writeln!(w, "{}", header.join(","))?;
+    // Written value by value into the buffered writer: no string per value or per row.
+    let mut numbers = crate::number::Numbers::default();
+    let per_row = run.text_columns.len();
+    for (r, row) in run.rows.chunks(run.width()).enumerate() {
+        let mut texts = run
+            .text_columns
+            .iter()
+            .zip(&run.texts[r * per_row..])
+            .peekable();
+        for (i, x) in row.iter().enumerate() {
+            if i > 0 {
+                w.write_all(b",")?;
             }
-            w.write_all(b"\n")?;
+            match texts.peek() {
+                Some((&c, text)) if c + 1 == i => {
+                    write!(w, "\"{}\"", text.replace('"', "\"\""))?;
+                    texts.next();
+                }
+                _ => numbers.write(w, *x)?,
+            }
         }
-        Ok(())
-    })
+        w.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 /// The header of the lab's heli_record.csv: Heli_data_log.m's four columns (it reads them as

@@ -18,15 +18,77 @@ function say(text, error) {
   m.className = error ? 'message error' : 'message';
 }
 
+// Where the simulation runs: `heli lab` (HTTP, this start's secret) or, in the static lab,
+// this page's Web Worker. Both take the same commands and send the same events.
+const lab = document.querySelector('meta[name="heli-transport"]').content === 'worker'
+  ? workerLab() : serverLab();
+
+function serverLab() {
+  return {
+    async command(command) {
+      const r = await fetch('/command', {
+        method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Heli-Secret': SECRET },
+        body: JSON.stringify(command),
+      });
+      const answer = await r.json();
+      return r.ok ? {} : { error: answer.error || ('refused: ' + r.status) };
+    },
+    listen(onEvent) {
+      new EventSource('/events?secret=' + SECRET).onmessage = (e) => onEvent(JSON.parse(e.data));
+    },
+    // The download links are the server's own.
+    downloads() {},
+  };
+}
+
+function workerLab() {
+  const worker = new Worker('worker.js');
+  const waiting = new Map();
+  let next = 0, onEvent = null;
+  worker.onmessage = (e) => {
+    const m = e.data;
+    if (m.event) { if (onEvent) onEvent(JSON.parse(m.event)); return; }
+    if (m.fatal) { say(m.fatal, true); return; }
+    const done = waiting.get(m.id);
+    waiting.delete(m.id);
+    if (done) done(m);
+  };
+  worker.onerror = (e) => say('the simulation stopped: ' + e.message, true);
+  const request = (body) => new Promise((resolve) => {
+    const id = next++;
+    waiting.set(id, resolve);
+    worker.postMessage({ id, ...body });
+  });
+  return {
+    request,
+    command: (command) => request({ command }),
+    listen(f) { onEvent = f; },
+    // The files are made in the worker: each link saves what it answers, as a Blob.
+    downloads() {
+      for (const [id, what] of [['download', 0], ['download-session-csv', 1], ['download-session-toml', 2]]) {
+        const a = $(id);
+        a.href = '#';
+        a.addEventListener('click', async (e) => {
+          if (a.dataset.ready) { delete a.dataset.ready; return; }
+          e.preventDefault();
+          const r = await request({ download: what });
+          if (r.error) { say(r.error, true); return; }
+          if (a.href.startsWith('blob:')) URL.revokeObjectURL(a.href);
+          a.href = URL.createObjectURL(new Blob([r.text], { type: 'text/plain' }));
+          a.dataset.ready = '1';
+          a.click();
+        });
+      }
+    },
+  };
+}
+lab.downloads();
+
 async function send(command, field) {
   try {
-    const r = await fetch('/command', {
-      method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Heli-Secret': SECRET },
-      body: JSON.stringify(command),
-    });
-    const answer = await r.json();
-    if (!r.ok) {
-      say(answer.error || ('refused: ' + r.status), true);
+    const r = await lab.command(command);
+    if (r.error) {
+      say(r.error, true);
       if (field) field.classList.add('refused');
       return false;
     }
@@ -158,9 +220,7 @@ setInterval(readJoystick, 20);
 
 // --- the event stream ---
 
-const events = new EventSource('/events?secret=' + SECRET);
-events.onmessage = (e) => {
-  const data = JSON.parse(e.data);
+lab.listen((data) => {
   if (data.reset) history = [];
   history.push(...data.samples);
   if (history.length) {
@@ -169,7 +229,7 @@ events.onmessage = (e) => {
   }
   status = data.status;
   if (status) update(status);
-};
+});
 
 function update(s) {
   $('clock').textContent = 't = ' + s.t.toFixed(3) + ' s';

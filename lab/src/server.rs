@@ -3,7 +3,8 @@
 //! waits). One thread owns the simulation (FMU instances belong to one thread); requests
 //! reach it through a queue, and each connection has a thread of its own.
 use crate::http::{self, Request};
-use crate::sim::{Command, Lab, Sample, Status};
+use crate::page;
+use crate::sim::{Command, Event, Lab, Sample, Status};
 use anyhow::anyhow;
 use harness::results::LAB_RECORD_HEADER;
 use std::collections::VecDeque;
@@ -156,10 +157,6 @@ impl Guard {
         None
     }
 }
-
-const PAGE: &str = include_str!("../page/index.html");
-const SCRIPT: &str = include_str!("../page/app.js");
-const STYLE: &str = include_str!("../page/style.css");
 
 /// Serves the lab until [`Stopper::stop`]; `ready` gets the URL once the server listens, and
 /// the stopper.
@@ -320,16 +317,19 @@ fn handle(
     };
     match (method.as_str(), url.as_str()) {
         ("GET", "/") => {
-            let page = PAGE.replace("{{secret}}", guard.secret());
+            let secret = guard.secret();
+            let page = page::index(page::Transport::Server { secret });
             respond(request, 200, "text/html; charset=utf-8", page)
         }
         ("GET", "/app.js") => respond(
             request,
             200,
             "text/javascript; charset=utf-8",
-            SCRIPT.into(),
+            page::SCRIPT.into(),
         ),
-        ("GET", "/style.css") => respond(request, 200, "text/css; charset=utf-8", STYLE.into()),
+        ("GET", "/style.css") => {
+            respond(request, 200, "text/css; charset=utf-8", page::STYLE.into())
+        }
         ("GET", "/events") => stream(request, p),
         ("GET", "/heli_record.csv") => match ask(Job::Download("record")) {
             Ok(csv) => download(request, "heli_record.csv", "text/csv", csv),
@@ -404,7 +404,12 @@ fn stream(request: Request, p: Arc<Mutex<Published>>) {
                 .collect();
             let reset = seen.is_none();
             seen = p.newest.or(seen);
-            serde_json::json!({ "status": p.status, "samples": samples, "reset": reset })
+            let event = Event {
+                status: p.status.as_ref(),
+                samples,
+                reset,
+            };
+            serde_json::to_string(&event).unwrap_or_default()
         };
         let text = format!("data: {event}\n\n");
         if w.write_all(text.as_bytes())

@@ -2,19 +2,21 @@
 //! lab's [`Panel`] (linked in-process), run by the harness's master at h = 1 ms: the same
 //! exchange, initialization and recording as `heli run`. The page's controls are the panel's
 //! inputs, set between steps; what is left here is the lab's pacing and bookkeeping (Tasks
-//! 10-15).
+//! 10-15). `heli lab` loads the FMUs; the static lab ([`Lab::linked`]) links their models in,
+//! called through the same FMI functions.
 #![allow(non_snake_case)]
 
 use crate::panel::{self, Panel};
 use crate::rows::Rows;
 use anyhow::anyhow;
 use harness::described::Described;
-use harness::fmu::Description;
+use harness::description::Description;
 use harness::in_process::{self, InProcess};
 use harness::master::System;
 use harness::plan::VarRef;
 use harness::scenario::Scenario;
 use harness::summary::{AxisFigures, StepResponse};
+use harness::unit::Unit;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -197,6 +199,16 @@ pub struct Sample {
     pub i_S: f64,
 }
 
+/// One message of the live stream (the server's events, the static lab's worker): the status,
+/// the samples the page has not seen, and whether they start over (START: the page drops its
+/// history).
+#[derive(Debug, Serialize)]
+pub struct Event<'a> {
+    pub status: Option<&'a Status>,
+    pub samples: Vec<&'a Sample>,
+    pub reset: bool,
+}
+
 /// What the page shows besides the samples.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Status {
@@ -321,8 +333,19 @@ struct Flight {
     clear_steps: u32,
 }
 
+/// Where the plant and the controller come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Members {
+    /// HeliPlant.fmu and HeliController.fmu, loaded.
+    #[cfg(feature = "server")]
+    Loaded,
+    /// Their models, linked in (the same code, through the same FMI functions).
+    Linked,
+}
+
 /// The lab: the system, the page's settings, the experiment and what it recorded.
 pub struct Lab {
+    members: Members,
     plant_path: PathBuf,
     controller_path: PathBuf,
     system: System,
@@ -362,13 +385,32 @@ impl Lab {
     /// The lab on these FMUs; the Controller page starts as Task 12.1 says (K Phi, K Psi,
     /// U FF,Phi, U FF,Psi zero; the compensators' corner frequencies and alphas of the shipped
     /// design; the reference filter [`T_REF`]). "Load the shipped design" loads all of them.
+    #[cfg(feature = "server")]
     pub fn new(plant: &Path, controller: &Path) -> anyhow::Result<Lab> {
         let read = |p: &Path| Description::read(p);
-        let descriptions = vec![
-            read(plant)?,
-            read(controller)?,
-            in_process::description::<Panel>()?,
+        let descriptions = [read(plant)?, read(controller)?];
+        Lab::of(Members::Loaded, plant, controller, descriptions)
+    }
+
+    /// [`Lab::new`] with the models of HeliPlant and HeliController linked in: the static
+    /// lab, where there are no files to load. Its replay scenario names HeliPlant.fmu and
+    /// HeliController.fmu beside it.
+    pub fn linked() -> anyhow::Result<Lab> {
+        let descriptions = [
+            in_process::description::<heli_plant::HeliPlant>()?,
+            in_process::description::<heli_controller::HeliController>()?,
         ];
+        let (plant, controller) = (Path::new("HeliPlant.fmu"), Path::new("HeliController.fmu"));
+        Lab::of(Members::Linked, plant, controller, descriptions)
+    }
+
+    fn of(
+        members: Members,
+        plant: &Path,
+        controller: &Path,
+        [plant_md, controller_md]: [Description; 2],
+    ) -> anyhow::Result<Lab> {
+        let descriptions = vec![plant_md, controller_md, in_process::description::<Panel>()?];
         let controller_md = descriptions[1].md.clone();
         let described = Described::new(scenario(plant, controller)?, descriptions)?;
         let controls = Controls::of(&described)?;
@@ -394,8 +436,9 @@ impl Lab {
                 (n.clone(), v)
             })
             .collect();
-        let system = instantiate(described)?;
+        let system = instantiate(members, described)?;
         Ok(Lab {
+            members,
             plant_path: plant.to_path_buf(),
             controller_path: controller.to_path_buf(),
             row: vec![0.0; RECORDED.len()],
@@ -552,7 +595,7 @@ impl Lab {
     fn take_off(&mut self) -> anyhow::Result<Flight> {
         // A member that cannot be reset (after a fatal error) is made anew.
         if self.used && self.system.reset().is_err() {
-            self.system = instantiate(self.system.described.clone())?;
+            self.system = instantiate(self.members, self.system.described.clone())?;
         }
         self.used = true;
         let mut names = vec!["plant.phistart_H".to_string()];
@@ -738,6 +781,7 @@ impl Lab {
     }
 
     /// [`Lab::record_csv`] as a file to send (None: no recording yet, the header alone).
+    #[cfg(feature = "server")]
     pub fn record_file(&mut self) -> Result<Option<std::fs::File>, String> {
         self.record.file()
     }
@@ -749,6 +793,7 @@ impl Lab {
     }
 
     /// [`Lab::session_csv`] as a file to send (None: no session yet, the header alone).
+    #[cfg(feature = "server")]
     pub fn session_file(&mut self) -> Result<Option<std::fs::File>, String> {
         self.session.file()
     }
@@ -788,8 +833,21 @@ impl Lab {
     }
 }
 
-/// The lab's system with the panel linked in-process and the FMUs loaded.
-fn instantiate(described: Described) -> anyhow::Result<System> {
-    let panel: InProcess<Panel> = InProcess::instantiate("panel", false);
-    System::instantiate_with(described, false, vec![Box::new(panel)])
+/// The lab's system with the panel linked in-process, and the plant and the controller loaded
+/// from their FMUs or linked in too.
+fn instantiate(members: Members, described: Described) -> anyhow::Result<System> {
+    let panel: Box<dyn Unit> = Box::new(InProcess::<Panel>::instantiate("panel", false));
+    match members {
+        #[cfg(feature = "server")]
+        Members::Loaded => System::instantiate_with(described, false, vec![panel]),
+        Members::Linked => {
+            let plant = InProcess::<heli_plant::HeliPlant>::instantiate("plant", false);
+            let controller =
+                InProcess::<heli_controller::HeliController>::instantiate("controller", false);
+            System::with_units(
+                described,
+                vec![Box::new(plant), Box::new(controller), panel],
+            )
+        }
+    }
 }

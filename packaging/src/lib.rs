@@ -68,6 +68,46 @@ fn run(cmd: &mut Command) -> anyhow::Result<()> {
     }
 }
 
+/// The static lab's WebAssembly module as it goes beside the FMUs (`heli lab --static` finds it
+/// there).
+pub const LAB_WASM: &str = "heli_lab.wasm";
+
+/// Builds the static lab's WebAssembly module (the `heli-lab-web` crate, for
+/// wasm32-unknown-unknown) of the workspace at `root` and writes `<out>/heli_lab.wasm`.
+pub fn build_lab_wasm(root: &Path, out: &Path) -> anyhow::Result<PathBuf> {
+    const TARGET: &str = "wasm32-unknown-unknown";
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    run(Command::new(&cargo).current_dir(root).args([
+        "build",
+        "--release",
+        "--quiet",
+        "--target",
+        TARGET,
+        "-p",
+        "heli-lab-web",
+    ]))
+    .map_err(|e| {
+        anyhow!("{e}\nthe static lab needs the Rust target: rustup target add {TARGET}")
+    })?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let built = target
+        .join(TARGET)
+        .join("release")
+        .join("heli_lab_web.wasm");
+    fs::create_dir_all(out).map_err(|e| anyhow!("cannot make {}: {e}", out.display()))?;
+    let to = out.join(LAB_WASM);
+    let partial = out.join(format!(".{LAB_WASM}.partial"));
+    fs::copy(&built, &partial)
+        .and_then(|_| fs::rename(&partial, &to))
+        .map_err(|e| {
+            let _ = fs::remove_file(&partial);
+            anyhow!("cannot copy {} to {}: {e}", built.display(), to.display())
+        })?;
+    Ok(to)
+}
+
 /// Which binaries `build_and_pack` puts in the FMUs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Platforms {
