@@ -175,9 +175,12 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     apply_parameter(page, 'U_FF_phi', '6')
     page.click('#page-run')
     page.click('#manual')
-    page.keyboard.down('ArrowUp')  # full joystick: 6 V + 10 V on a slow rotor
+    # The pad's top edge at once: 6 V + 10 V on a rotor that turns slowly trips the main motor.
+    box = page.locator('#pad').bounding_box()
+    page.mouse.move(box['x'] + box['width'] / 2, box['y'] + 1)
+    page.mouse.down()
     s = wait_until(page, lambda s: s['tripped'][0], 5, 'Over Current Error')
-    page.keyboard.up('ArrowUp')
+    page.mouse.up()
     # The error says when it tripped: a time of this flight, kept while the motor is off.
     assert s['tripped_at'][0] is not None and 2.0 < s['tripped_at'][0] <= s['t'] and s['tripped_at'][1] is None, s
     banner = f"Main motor: Over Current Error at t = {s['tripped_at'][0]:.3f} s"
@@ -193,6 +196,15 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.wait_for_function("document.getElementById('error-banner').hidden")
     assert page.inner_text('#motor-r') == 'OK'
     page.click('#page-run')
+    # Task 12.2's arrow keys are proportional: a held key deflects further the longer it is
+    # held, and springs back when released.
+    page.locator('body').click(position={'x': 5, 'y': 5})  # no field has the keys
+    page.keyboard.down('ArrowUp')
+    partly = wait_until(page, lambda s: 0 < s['joystick'][1], 2, 'a deflection')['joystick'][1]
+    assert partly < 0.9, partly
+    wait_until(page, lambda s: s['joystick'][1] == 1, 3, 'full deflection, held')
+    page.keyboard.up('ArrowUp')
+    wait_until(page, lambda s: s['joystick'] == [0, 0], 2, 'the stick back in the middle')
 
 
 def test_start_then_automatic_with_the_shipped_design_takes_over_without_a_trip(page):
@@ -259,6 +271,66 @@ def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
     assert all(len(r) == 5 for r in values)
     # The time column: 1 ms apart, from where Record was pressed.
     assert all(abs(b[4] - a[4] - 0.001) < 1e-9 for a, b in zip(values, values[1:]))
+    page.keyboard.press('Space')
+
+
+def test_task_15_a_figure_of_eight_traced_on_the_pad_stays_within_the_stops_and_is_recorded(page, shots):
+    # Task 15: flying in Automatic with the shipped design, Record, both Joystick buttons, and
+    # a figure of eight traced with the pointer at a quarter of the joystick's travel (the
+    # shipped design's phi loop is linear only a few degrees about 0).
+    page.click('#page-controller')
+    page.click('#load-design')
+    wait_until(page, lambda s: dict(s['parameters'])['K_phi'] > 0, 5, 'the design loaded')
+    page.click('#page-run')
+    page.click('#start')
+    wait_until(page, lambda s: s['running'] and s['t'] > 3.0, 10, 'resting on the stop')
+    page.click('#automatic')
+    page.wait_for_function("document.getElementById('ref-phi').value !== '0'")  # taken over
+    engaged = status(page)['t']
+    wait_until(page, lambda s: s['t'] > engaged + 4.0, 10, 'the rotors up to speed in Automatic')
+    # 15.1: the helicopter in its middle position first.
+    for axis, field in enumerate(['#ref-phi', '#ref-psi']):
+        page.fill(field, '0')
+        page.press(field, 'Enter')
+        wait_until(page, lambda s: abs(s['now']['phi' if axis == 0 else 'psi']) < math.radians(3), 15,
+                   f'{field} at 0')
+    page.select_option('#sensitivity', '0.25')
+    page.click('#record')
+    for b in ['#joy-phi', '#joy-psi']:
+        page.click(b)
+    wait_until(page, lambda s: s['joystick_tracking'] == [True, True] and s['recording'], 5, 'tracking, recording')
+    box = page.locator('#pad').bounding_box()
+    cx, cy, r = box['x'] + box['width'] / 2, box['y'] + box['height'] / 2, 0.45 * box['width']
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    seen = []
+    steps = 160
+    for k in range(steps + 1):  # two loops of the eight, about 10 s
+        a = 2 * math.pi * k / (steps / 2)
+        page.mouse.move(cx + r * math.sin(a), cy - r * math.sin(a) * math.cos(a))
+        time.sleep(0.06)
+        if k % 4 == 0:
+            seen.append(status(page))
+    page.mouse.up()
+    s = wait_until(page, lambda s: s['joystick'] == [0, 0], 5, 'the pad released')
+    for b in ['#joy-phi', '#joy-psi', '#record']:
+        page.click(b)
+    shot(shots, page, 'figure-of-eight')
+    phis = [math.degrees(x['now']['phi']) for x in seen]
+    psis = [math.degrees(x['now']['psi']) for x in seen]
+    track = ' '.join(f"{x['t']:.1f}:{x['tripped']}:{math.degrees(x['now']['phi']):.0f},{math.degrees(x['now']['psi']):.0f}"
+                     f":{x['now']['U_R']:.1f},{x['now']['U_S']:.1f}:{x['now']['i_R']:.1f},{x['now']['i_S']:.1f}"
+                     for x in seen)
+    assert all(x['tripped'] == [False, False] for x in seen + [s]), track
+    # Within the stops (+-60, +-170 deg) with room, and the helicopter went where it was led.
+    assert max(map(abs, phis)) < 55 and max(map(abs, psis)) < 160, track
+    assert max(psis) > 8 and min(psis) < -8 and max(phis) - min(phis) > 5, track
+    with page.expect_download() as d:
+        page.click('#download')
+    rows = list(csv.reader(io.StringIO(open(d.value.path()).read())))
+    psi_desired = [float(r[2]) for r in rows[1:]]
+    # A quarter: the pad's travel is a quarter of Reference Tracking's +-90 deg of psi.
+    assert 15 < math.degrees(max(psi_desired)) <= 22.5 + 1e-9, max(psi_desired)
     page.keyboard.press('Space')
 
 

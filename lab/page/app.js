@@ -7,7 +7,10 @@ const DEG = Math.PI / 180;
 const SECRET = document.querySelector('meta[name="heli-secret"]').content;
 let status = null;
 let history = [];           // samples of the last 20 s
-const joystick = { x: 0, y: 0, keys: { x: 0, y: 0 }, pad: null, sent: '' };
+// The arrow keys: a held key deflects further the longer it is held (full after KEY_RAMP s), a
+// released one springs back to the middle, as a stick does.
+const KEY_RAMP = 0.5;
+const joystick = { x: 0, y: 0, held: { x: 0, y: 0 }, keys: { x: 0, y: 0 }, pad: null, sent: '' };
 const dirty = new Set();    // Controller fields the user is editing
 
 // --- commands ---
@@ -129,11 +132,11 @@ document.addEventListener('keydown', (e) => {
   if (e.code === 'Space') { e.preventDefault(); stop(); return; }  // as in the lab
   if (document.activeElement && document.activeElement.tagName === 'INPUT') return;
   const k = { ArrowLeft: ['x', -1], ArrowRight: ['x', 1], ArrowUp: ['y', 1], ArrowDown: ['y', -1] }[e.key];
-  if (k) { e.preventDefault(); joystick.keys[k[0]] = k[1]; }
+  if (k) { e.preventDefault(); joystick.held[k[0]] = k[1]; }
 });
 document.addEventListener('keyup', (e) => {
   const k = { ArrowLeft: 'x', ArrowRight: 'x', ArrowUp: 'y', ArrowDown: 'y' }[e.key];
-  if (k) joystick.keys[k] = 0;
+  if (k) joystick.held[k] = 0;
 });
 
 $('automatic').addEventListener('click', () => send({ action: 'set_mode', mode: 'automatic' }));
@@ -197,7 +200,15 @@ pad.addEventListener('pointerdown', (e) => { pad.setPointerCapture(e.pointerId);
 pad.addEventListener('pointermove', (e) => { if (joystick.pad) padPosition(e); });
 pad.addEventListener('pointerup', () => { joystick.pad = null; });
 
+// The sensitivity scales every source's deflection: the pad's and the keys' full travel is
+// this fraction of the joystick's (finer references and voltages, Tasks 12.2 and 15).
+const sensitivity = () => Number($('sensitivity').value);
+
 function readJoystick() {
+  for (const a of ['x', 'y']) {
+    const k = joystick.held[a];
+    joystick.keys[a] = k ? Math.max(-1, Math.min(1, joystick.keys[a] + k * 0.02 / KEY_RAMP)) : 0;
+  }
   const pads = navigator.getGamepads ? [...navigator.getGamepads()].filter((g) => g) : [];
   let x, y, source;
   if (pads.length) {
@@ -207,8 +218,9 @@ function readJoystick() {
   } else {
     x = joystick.keys.x; y = joystick.keys.y; source = 'mouse / arrow keys';
   }
-  joystick.x = Math.max(-1, Math.min(1, x));
-  joystick.y = Math.max(-1, Math.min(1, y));
+  const k = sensitivity();
+  joystick.x = Math.max(-1, Math.min(1, x)) * k;
+  joystick.y = Math.max(-1, Math.min(1, y)) * k;
   $('joystick-source').textContent = source;
   const text = joystick.x.toFixed(3) + ',' + joystick.y.toFixed(3);
   if (text !== joystick.sent) {
@@ -280,10 +292,22 @@ function update(s) {
 
 // --- drawing ---
 
-function chart(canvas, series, unit) {
+// A canvas drawn at its laid-out size in device pixels (sharp on HiDPI screens, resized with
+// the window); the context works in CSS pixels.
+function fit(canvas) {
+  const r = window.devicePixelRatio || 1;
+  const w = Math.max(1, Math.round(canvas.clientWidth)), h = Math.max(1, Math.round(canvas.clientHeight));
+  if (canvas.width !== Math.round(w * r) || canvas.height !== Math.round(h * r)) {
+    canvas.width = Math.round(w * r); canvas.height = Math.round(h * r);
+  }
   const g = canvas.getContext('2d');
-  const w = canvas.width, h = canvas.height;
+  g.setTransform(r, 0, 0, r, 0, 0);
   g.clearRect(0, 0, w, h);
+  return { g, w, h };
+}
+
+function chart(canvas, series, unit) {
+  const { g, w, h } = fit(canvas);
   if (!history.length) return;
   const t1 = history[history.length - 1].t, t0 = t1 - 20;
   let lo = Infinity, hi = -Infinity;
@@ -307,40 +331,83 @@ function chart(canvas, series, unit) {
   }
 }
 
+// The helicopter as it stands: positive phi_H lowers the main rotor (at 0 V it rests on the
+// +60 deg stop); phi_V is drawn counter-clockwise seen from above.
+const STOP_H = 60, STOP_V = 170;
 function drawing() {
-  const c = $('drawing'), g = c.getContext('2d');
-  g.clearRect(0, 0, c.width, c.height);
+  const { g, w, h } = fit($('drawing'));
   const n = status && status.now;
   const phi = n ? n.phi : 0, psi = n ? n.psi : 0;
-  g.font = '12px sans-serif'; g.fillStyle = '#333';
-  // Side view: the beam about the horizontal axis, stops at +-60 deg.
-  g.fillText('side view: phi_H = ' + (phi / DEG).toFixed(1) + ' deg', 20, 16);
-  const cx = 180, cy = 120, L = 130;
-  g.strokeStyle = '#999'; g.setLineDash([4, 4]);
-  for (const a of [60, -60]) { g.beginPath(); g.moveTo(cx, cy); g.lineTo(cx + 150 * Math.cos(a * DEG), cy - 150 * Math.sin(a * DEG)); g.stroke(); }
+  const ink = '#333', beam = '#0b2a5b', rotor = '#2f64c0', stop = '#b3261e';
+  const label = (text, x, y, align) => { g.fillStyle = ink; g.textAlign = align || 'left'; g.fillText(text, x, y); };
+  g.font = '12px sans-serif'; g.lineCap = 'round';
+
+  // Side view, main rotor to the right: the beam turns about the pivot by phi_H.
+  const cx = w * 0.27, cy = h * 0.5, L = Math.min(w * 0.2, h * 0.42);
+  label('side view: phi_H = ' + (phi / DEG).toFixed(1) + ' deg', 10, 16);
+  const along = (r, a) => [cx + r * Math.cos(a), cy + r * Math.sin(a)];
+  g.strokeStyle = stop; g.setLineDash([4, 4]); g.lineWidth = 1;
+  for (const a of [STOP_H, -STOP_H]) {
+    const [x, y] = along(0.8 * L, a * DEG);
+    g.beginPath(); g.moveTo(cx, cy); g.lineTo(x, y); g.stroke();
+    label(`stop ${a > 0 ? '+' : '\u2212'}${STOP_H}\u00b0`, x + 4, y + (a > 0 ? 0 : 10));
+  }
   g.setLineDash([]);
-  g.fillStyle = '#555'; g.fillRect(cx - 6, cy, 12, 90);
-  g.strokeStyle = '#0b2a5b'; g.lineWidth = 5; g.beginPath();
-  g.moveTo(cx - 0.6 * L * Math.cos(phi), cy + 0.6 * L * Math.sin(phi)); g.lineTo(cx + L * Math.cos(phi), cy - L * Math.sin(phi)); g.stroke();
-  g.lineWidth = 1; g.fillStyle = '#2f64c0';
-  g.beginPath(); g.arc(cx + L * Math.cos(phi), cy - L * Math.sin(phi), 9, 0, 2 * Math.PI); g.fill();
-  // Top view: the beam about the vertical axis, stops at +-170 deg.
-  g.fillStyle = '#333'; g.fillText('top view: phi_V = ' + (psi / DEG).toFixed(1) + ' deg', 400, 16);
-  const tx = 540, ty = 120, R = 80;
-  g.strokeStyle = '#999'; g.beginPath(); g.arc(tx, ty, R, 0, 2 * Math.PI); g.stroke();
-  g.strokeStyle = '#b3261e';
-  for (const a of [170, -170]) { g.beginPath(); g.moveTo(tx + (R - 8) * Math.sin(a * DEG), ty - (R - 8) * Math.cos(a * DEG)); g.lineTo(tx + (R + 8) * Math.sin(a * DEG), ty - (R + 8) * Math.cos(a * DEG)); g.stroke(); }
-  g.strokeStyle = '#0b2a5b'; g.lineWidth = 5; g.beginPath();
-  g.moveTo(tx - 0.5 * R * Math.sin(psi), ty + 0.5 * R * Math.cos(psi)); g.lineTo(tx + R * Math.sin(psi), ty - R * Math.cos(psi)); g.stroke();
-  g.lineWidth = 1;
+  g.fillStyle = '#777'; g.fillRect(cx - 5, cy, 10, h - cy - 4);  // the stand
+  const front = along(L, phi), back = along(-0.75 * L, phi);
+  g.strokeStyle = beam; g.lineWidth = 5;
+  g.beginPath(); g.moveTo(...back); g.lineTo(...front); g.stroke();
+  // The counterweight on its arm below the pivot, turning with the beam.
+  const down = [cx - 0.35 * L * Math.sin(phi), cy + 0.35 * L * Math.cos(phi)];
+  g.lineWidth = 3; g.beginPath(); g.moveTo(cx, cy); g.lineTo(...down); g.stroke();
+  g.fillStyle = '#555'; g.beginPath(); g.arc(...down, 7, 0, 2 * Math.PI); g.fill();
+  label('counterweight', down[0] + 10, down[1] + 4);
+  // The main rotor: its disc across the beam's end; the rear rotor: a disc in the beam's plane.
+  const nx = Math.sin(phi), ny = -Math.cos(phi);
+  g.strokeStyle = rotor; g.lineWidth = 4;
+  g.beginPath(); g.moveTo(front[0] - 0.22 * L * Math.cos(phi) + 6 * nx, front[1] - 0.22 * L * Math.sin(phi) + 6 * ny);
+  g.lineTo(front[0] + 0.22 * L * Math.cos(phi) + 6 * nx, front[1] + 0.22 * L * Math.sin(phi) + 6 * ny); g.stroke();
+  const [mx, my] = along(L + 0.3 * L, phi);
+  label('main rotor (U_R)', mx, my + 4, Math.cos(phi) > 0.3 ? 'left' : 'center');
+  g.lineWidth = 3; g.beginPath(); g.arc(back[0], back[1], 0.1 * L, 0, 2 * Math.PI); g.stroke();
+  label('rear rotor (U_S)', back[0], back[1] + 0.1 * L + 14, 'center');
+  g.fillStyle = ink; g.beginPath(); g.arc(cx, cy, 3, 0, 2 * Math.PI); g.fill();
+
+  // Top view: the beam about the vertical axis by phi_V, the stops at +-170 deg behind.
+  const tx = w * 0.75, ty = h * 0.55, R = Math.min(w * 0.15, h * 0.36);
+  label('top view: phi_V = ' + (psi / DEG).toFixed(1) + ' deg', w * 0.55, 16);
+  const at = (r, a) => [tx - r * Math.sin(a), ty - r * Math.cos(a)];
+  g.strokeStyle = '#bbb'; g.lineWidth = 1; g.beginPath(); g.arc(tx, ty, R, 0, 2 * Math.PI); g.stroke();
+  g.strokeStyle = stop; g.lineWidth = 2;
+  for (const a of [STOP_V, -STOP_V]) {
+    const [x0, y0] = at(R - 8, a * DEG), [x1, y1] = at(R + 8, a * DEG);
+    g.beginPath(); g.moveTo(x0, y0); g.lineTo(x1, y1); g.stroke();
+  }
+  label(`stops \u00b1${STOP_V}\u00b0`, tx, ty + R + 16, 'center');
+  const tip = at(R, psi), tail = at(-0.75 * R, psi);
+  g.strokeStyle = beam; g.lineWidth = 5; g.beginPath(); g.moveTo(...tail); g.lineTo(...tip); g.stroke();
+  g.strokeStyle = rotor; g.lineWidth = 2; g.beginPath(); g.arc(...tip, 0.22 * R, 0, 2 * Math.PI); g.stroke();
+  label('main rotor', tip[0], tip[1] - 0.22 * R - 4, 'center');
+  g.lineWidth = 3; g.beginPath();
+  g.moveTo(tail[0] - 0.12 * R * Math.cos(psi), tail[1] + 0.12 * R * Math.sin(psi));
+  g.lineTo(tail[0] + 0.12 * R * Math.cos(psi), tail[1] - 0.12 * R * Math.sin(psi)); g.stroke();
+  label('rear rotor', tail[0] + 0.12 * R + 4, tail[1] + 4);
+  g.lineWidth = 1; g.textAlign = 'left';
 }
 
 function padDrawing() {
-  const g = pad.getContext('2d'), w = pad.width, h = pad.height;
-  g.clearRect(0, 0, w, h);
+  const { g, w, h } = fit(pad);
   g.strokeStyle = '#bbb'; g.beginPath(); g.moveTo(w / 2, 0); g.lineTo(w / 2, h); g.moveTo(0, h / 2); g.lineTo(w, h / 2); g.stroke();
+  // The deflection sent, on the scale of the pad's travel.
+  const k = sensitivity();
   g.fillStyle = '#2f64c0'; g.beginPath();
-  g.arc((joystick.x + 1) / 2 * w, (1 - joystick.y) / 2 * h, 8, 0, 2 * Math.PI); g.fill();
+  g.arc((joystick.x / k + 1) / 2 * w, (1 - joystick.y / k) / 2 * h, 8, 0, 2 * Math.PI); g.fill();
+  g.fillStyle = '#555'; g.font = '11px sans-serif'; g.textAlign = 'left';
+  const range = status ? status.joystick_range : null;
+  if (range) {
+    g.fillText(`Phi ±${(k * range[0] / DEG).toFixed(1)}°, U_R ±${(k * range[2]).toFixed(1)} V`, 4, 12);
+    g.fillText(`Psi ±${(k * range[1] / DEG).toFixed(1)}°, U_S ±${(k * range[3]).toFixed(1)} V`, 4, h - 4);
+  }
 }
 
 function frame() {

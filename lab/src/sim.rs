@@ -219,6 +219,9 @@ pub struct Status {
     pub reference: [f64; 2],
     pub joystick_tracking: [bool; 2],
     pub joystick: [f64; 2],
+    /// What full joystick deflection is: the phi and psi references \[rad\] in Reference
+    /// Tracking, the U_R and U_S added to U_FF \[V\] in Manual.
+    pub joystick_range: [f64; 4],
     /// Over Current Error of the main and the rear motor.
     pub tripped: [bool; 2],
     /// When each motor's Over Current Error began \[s since START\] (None while it runs).
@@ -743,6 +746,12 @@ impl Lab {
             reference: self.reference,
             joystick_tracking: self.joystick_tracking,
             joystick: self.joystick,
+            joystick_range: [
+                JOYSTICK_RANGE[0],
+                JOYSTICK_RANGE[1],
+                MANUAL_VOLTS[0],
+                MANUAL_VOLTS[1],
+            ],
             tripped: self.tripped,
             tripped_at: self.tripped_at,
             figures: [0, 1].map(|a| {
