@@ -176,13 +176,18 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.click('#page-run')
     page.click('#manual')
     # The pad's top edge at once: 6 V + 10 V on a rotor that turns slowly trips the main motor.
+    page.locator('#pad').scroll_into_view_if_needed()
     box = page.locator('#pad').bounding_box()
     page.mouse.move(box['x'] + box['width'] / 2, box['y'] + 1)
     page.mouse.down()
     s = wait_until(page, lambda s: s['tripped'][0], 5, 'Over Current Error')
-    page.mouse.up()
     # The error says when it tripped: a time of this flight, kept while the motor is off.
     assert s['tripped_at'][0] is not None and 2.0 < s['tripped_at'][0] <= s['t'] and s['tripped_at'][1] is None, s
+    # The bridge has the motor off: the voltage asked for stays, the applied one is 0.
+    s = wait_until(page, lambda s: s['now']['U_R_applied'] == 0, 2, 'the main motor off')
+    assert s['now']['U_R'] > 15, s['now']
+    page.wait_for_function("document.getElementById('u-r-applied').textContent === '0.000'")
+    page.mouse.up()
     banner = f"Main motor: Over Current Error at t = {s['tripped_at'][0]:.3f} s"
     page.wait_for_function(f"document.getElementById('error-banner').textContent === {banner!r}")
     assert page.is_visible('#error-banner')
@@ -252,6 +257,38 @@ def test_a_phi_step_shows_its_rise_overshoot_settling_and_error(page):
     assert s['tripped'] == [False, False], s
 
 
+def test_the_charts_have_a_time_axis_round_ticks_a_legend_of_line_styles_and_pause(page):
+    # Flying in Automatic since the tests before.
+    legend = page.evaluate("""[...document.querySelectorAll('.u-legend .u-series')].map((r) => [
+        r.querySelector('.u-label').textContent, (r.querySelector('.u-marker') || {style: {}}).style.borderStyle])""")
+    styles = dict(legend)
+    assert styles['Phi desired [deg]'] == 'dashed' and styles['Phi actual [deg]'] == 'solid', legend
+    assert styles['U_R asked [V]'] == 'dashed' and styles['U_R applied [V]'] == 'solid', legend
+    assert styles['\u00b116 V (U_R limit)'] == 'dotted' and styles['\u00b18 V (U_S limit)'] == 'dotted', legend
+    axes = page.evaluate("plots.map((p) => p.axes.map((a) => [a.label, a._splits]))")
+    for chart in axes:
+        (x_label, xs), (_, ys) = chart
+        assert x_label == 't [s]'
+        for ticks in (xs, ys):
+            step = ticks[1] - ticks[0]
+            mantissa = step / 10 ** math.floor(math.log10(step))
+            assert any(abs(mantissa - m) < 1e-9 for m in (1, 2, 2.5, 5)), ticks
+            assert all(abs(t / step - round(t / step)) < 1e-9 for t in ticks), ticks
+    # Pause freezes the charts while the simulation goes on; Resume catches up.
+    page.click('#pause')
+    frozen = page.evaluate('plots[0].data[0].at(-1)')
+    time.sleep(0.5)
+    assert page.evaluate('plots[0].data[0].at(-1)') == frozen and status(page)['t'] > frozen + 0.3
+    page.click('#pause')
+    page.wait_for_function(f'plots[0].data[0].at(-1) > {frozen + 0.3}')
+    # The charts follow the window's width.
+    wide = page.evaluate('plots[0].width')
+    page.set_viewport_size({'width': 1024, 'height': 700})
+    page.wait_for_function(f'plots[0].width < {wide}')
+    assert page.evaluate('document.body.scrollWidth') <= 1024
+    page.set_viewport_size({'width': 1200, 'height': 860})
+
+
 def test_record_gives_heli_record_csv_sampled_at_1_ms(page):
     page.click('#record')
     first = wait_until(page, lambda s: s['recording'], 5, 'recording')
@@ -299,6 +336,7 @@ def test_task_15_a_figure_of_eight_traced_on_the_pad_stays_within_the_stops_and_
     for b in ['#joy-phi', '#joy-psi']:
         page.click(b)
     wait_until(page, lambda s: s['joystick_tracking'] == [True, True] and s['recording'], 5, 'tracking, recording')
+    page.locator('#pad').scroll_into_view_if_needed()
     box = page.locator('#pad').bounding_box()
     cx, cy, r = box['x'] + box['width'] / 2, box['y'] + box['height'] / 2, 0.45 * box['width']
     page.mouse.move(cx, cy)
@@ -567,7 +605,7 @@ def test_heli_lab_static_writes_the_static_lab_or_says_what_is_wrong(tmp_path, p
                        cwd=tmp_path, timeout=60)
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in (tmp_path / 'site').iterdir()) == \
-        ['app.js', 'heli_lab.wasm', 'index.html', 'style.css', 'worker.js']
+        ['app.js', 'heli_lab.wasm', 'index.html', 'style.css', 'uPlot.iife.min.js', 'uPlot.min.css', 'worker.js']
     assert (tmp_path / 'site' / 'heli_lab.wasm').read_bytes() == (ROOT / 'dist' / 'heli_lab.wasm').read_bytes()
     # A folder that is a file, a dist/ without the module, a server option: refused with why.
     (tmp_path / 'file').write_text('x')

@@ -233,12 +233,12 @@ setInterval(readJoystick, 20);
 // --- the event stream ---
 
 lab.listen((data) => {
-  if (data.reset) history = [];
-  history.push(...data.samples);
-  if (history.length) {
-    const t0 = history[history.length - 1].t - 20;
-    while (history.length && history[0].t < t0) history.shift();
-  }
+  // A new array per message: the charts redraw when it changed.
+  const all = data.reset ? data.samples : history.concat(data.samples);
+  const t0 = all.length ? all[all.length - 1].t - WINDOW : 0;
+  let first = 0;
+  while (first < all.length && all[first].t < t0) first++;
+  history = all.slice(first);
   status = data.status;
   if (status) update(status);
 });
@@ -263,6 +263,7 @@ function update(s) {
   const n = s.now;
   if (n) {
     $('u-r').textContent = n.U_R.toFixed(3); $('u-s').textContent = n.U_S.toFixed(3);
+    $('u-r-applied').textContent = n.U_R_applied.toFixed(3); $('u-s-applied').textContent = n.U_S_applied.toFixed(3);
     $('i-r').textContent = n.i_R.toFixed(3); $('i-s').textContent = n.i_S.toFixed(3);
     $('phi').textContent = (n.phi / DEG).toFixed(2); $('psi').textContent = (n.psi / DEG).toFixed(2);
   }
@@ -306,30 +307,97 @@ function fit(canvas) {
   return { g, w, h };
 }
 
-function chart(canvas, series, unit) {
-  const { g, w, h } = fit(canvas);
-  if (!history.length) return;
-  const t1 = history[history.length - 1].t, t0 = t1 - 20;
-  let lo = Infinity, hi = -Infinity;
-  for (const s of series) for (const p of history) { const v = s.get(p); lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  if (hi - lo < 1e-6) { hi += 1; lo -= 1; }
-  const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
-  const X = (t) => ((t - t0) / 20) * (w - 50) + 45, Y = (v) => h - 15 - ((v - lo) / (hi - lo)) * (h - 25);
-  g.strokeStyle = '#ccc'; g.fillStyle = '#444'; g.font = '11px sans-serif';
-  for (let k = 0; k <= 4; k++) {
-    const v = lo + (k / 4) * (hi - lo);
-    g.beginPath(); g.moveTo(45, Y(v)); g.lineTo(w, Y(v)); g.stroke();
-    g.fillText(v.toFixed(1), 2, Y(v) + 4);
+// The charts: uPlot (vendored), the last 20 s against the simulation's time, with a legend
+// that shows each line's style and value under the cursor.
+const WINDOW = 20;
+const LIMITS = { U_R: 16, U_S: 8 };  // the bridge's voltage limits (Table 1.1)
+const dashed = [6, 4], dotted = [2, 3];
+function line(label, stroke, get, dash) { return { label, stroke, get, dash, width: 1.5 }; }
+const CHARTS = [
+  {
+    id: 'chart-angles', height: 200, unit: 'deg',
+    series: [
+      line('Phi desired [deg]', '#2f64c0', (p) => p.phi_desired / DEG, dashed),
+      line('Phi actual [deg]', '#2f64c0', (p) => p.phi / DEG),
+      line('Psi desired [deg]', '#2a8f3a', (p) => p.psi_desired / DEG, dashed),
+      line('Psi actual [deg]', '#2a8f3a', (p) => p.psi / DEG),
+    ],
+  },
+  {
+    id: 'chart-motors', height: 200, unit: 'V, A', range: [-20, 20],
+    series: [
+      line('U_R applied [V]', '#0b2a5b', (p) => p.U_R_applied),
+      line('U_R asked [V]', '#0b2a5b', (p) => p.U_R, dashed),
+      line('U_S applied [V]', '#7a3db8', (p) => p.U_S_applied),
+      line('U_S asked [V]', '#7a3db8', (p) => p.U_S, dashed),
+      line('i_R [A]', '#b3261e', (p) => p.i_R),
+      line('i_S [A]', '#d98a00', (p) => p.i_S),
+    ],
+    // The limits as lines of their own.
+    limits: [['U_R', '#0b2a5b'], ['U_S', '#7a3db8']],
+  },
+];
+let paused = false, drawn = null;
+
+function makeChart(c) {
+  const box = $(c.id);
+  const series = [{ label: 't [s]', value: (u, v) => (v == null ? '' : v.toFixed(3)) }];
+  for (const s of c.series) {
+    series.push({ label: s.label, stroke: s.stroke, width: s.width, dash: s.dash,
+                  value: (u, v) => (v == null ? '' : v.toFixed(2)) });
   }
-  g.fillText(unit + ', last 20 s', 50, 12);
-  let lx = 160;
-  for (const s of series) {
-    g.strokeStyle = s.color; g.setLineDash(s.dash || []); g.beginPath();
-    history.forEach((p, i) => { const x = X(p.t), y = Y(s.get(p)); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
-    g.stroke(); g.setLineDash([]);
-    g.fillStyle = s.color; g.fillText(s.label, lx, 12); lx += 90;
+  // The limits: a legend entry each (no data), their lines drawn across the plot.
+  for (const [name, stroke] of c.limits || []) {
+    series.push({ label: `\u00b1${LIMITS[name]} V (${name} limit)`, stroke, width: 1, dash: dotted,
+                  limit: true, value: () => '' });
   }
+  const limitLines = (u) => {
+    const g = u.ctx, r = window.devicePixelRatio || 1;
+    g.save();
+    g.setLineDash(dotted.map((x) => x * r)); g.lineWidth = r;
+    for (const [name, stroke] of c.limits || []) {
+      for (const v of [LIMITS[name], -LIMITS[name]]) {
+        const y = u.valToPos(v, 'y', true);
+        g.strokeStyle = stroke; g.beginPath(); g.moveTo(u.bbox.left, y); g.lineTo(u.bbox.left + u.bbox.width, y); g.stroke();
+      }
+    }
+    g.restore();
+  };
+  const options = {
+    width: Math.max(200, box.clientWidth), height: c.height,
+    series,
+    scales: { x: { time: false }, y: c.range ? { range: c.range } : { auto: true } },
+    axes: [{ label: 't [s]', size: 40 }, { label: c.unit, size: 50 }],
+    legend: { markers: { dash: (u, i) => (u.series[i].limit ? 'dotted' : u.series[i].dash ? 'dashed' : 'solid') } },
+    cursor: { drag: { x: false, y: false } },
+    hooks: { draw: [limitLines] },
+  };
+  const plot = new uPlot(options, [[], ...series.slice(1).map(() => [])], box);
+  new ResizeObserver(() => plot.setSize({ width: Math.max(200, box.clientWidth), height: c.height })).observe(box);
+  return plot;
 }
+const plots = typeof uPlot === 'undefined' ? [] : CHARTS.map(makeChart);
+
+function drawCharts() {
+  if (paused || drawn === history || !plots.length) return;
+  drawn = history;
+  const t = history.map((p) => p.t);
+  CHARTS.forEach((c, k) => {
+    const columns = [t, ...c.series.map((s) => history.map(s.get))];
+    for (const _ of c.limits || []) columns.push(t.map(() => null));
+    const end = t.length ? t[t.length - 1] : 0;
+    plots[k].batch(() => {
+      plots[k].setData(columns, false);
+      plots[k].setScale('x', { min: Math.max(0, end - WINDOW), max: Math.max(WINDOW, end) });
+    });
+  });
+}
+$('pause').addEventListener('click', () => {
+  paused = !paused;
+  $('pause').textContent = paused ? 'Resume' : 'Pause';
+  $('pause').classList.toggle('active', paused);
+  drawCharts();
+});
 
 // The helicopter as it stands: positive phi_H lowers the main rotor (at 0 V it rests on the
 // +60 deg stop); phi_V is drawn counter-clockwise seen from above.
@@ -411,18 +479,7 @@ function padDrawing() {
 }
 
 function frame() {
-  chart($('chart-angles'), [
-    { label: 'PHI desired', color: '#2f64c0', dash: [5, 4], get: (p) => p.phi_desired / DEG },
-    { label: 'PHI actual', color: '#2f64c0', get: (p) => p.phi / DEG },
-    { label: 'PSI desired', color: '#2a8f3a', dash: [5, 4], get: (p) => p.psi_desired / DEG },
-    { label: 'PSI actual', color: '#2a8f3a', get: (p) => p.psi / DEG },
-  ], 'deg');
-  chart($('chart-motors'), [
-    { label: 'U_R [V]', color: '#0b2a5b', get: (p) => p.U_R },
-    { label: 'U_S [V]', color: '#7a3db8', get: (p) => p.U_S },
-    { label: 'i_R [A]', color: '#b3261e', get: (p) => p.i_R },
-    { label: 'i_S [A]', color: '#d98a00', get: (p) => p.i_S },
-  ], 'V, A');
+  drawCharts();
   drawing();
   padDrawing();
   requestAnimationFrame(frame);

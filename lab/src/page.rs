@@ -4,10 +4,46 @@
 use std::path::{Path, PathBuf};
 
 pub const INDEX: &str = include_str!("../page/index.html");
-pub const SCRIPT: &str = include_str!("../page/app.js");
-pub const STYLE: &str = include_str!("../page/style.css");
-/// The static lab's Web Worker: it steps the WebAssembly module, paced to the clock.
-pub const WORKER: &str = include_str!("../page/worker.js");
+
+/// The page's files besides index.html: name, content type, text. uPlot (the charts) is
+/// vendored from npm by scripts/vendor.sh.
+pub const ASSETS: [(&str, &str, &str); 5] = [
+    (
+        "app.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../page/app.js"),
+    ),
+    (
+        "style.css",
+        "text/css; charset=utf-8",
+        include_str!("../page/style.css"),
+    ),
+    // The static lab's Web Worker: it steps the WebAssembly module, paced to the clock.
+    (
+        "worker.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../page/worker.js"),
+    ),
+    (
+        "uPlot.iife.min.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../page/vendor/uPlot.iife.min.js"),
+    ),
+    (
+        "uPlot.min.css",
+        "text/css; charset=utf-8",
+        include_str!("../page/vendor/uPlot.min.css"),
+    ),
+];
+
+/// The asset called `name`: its content type and text.
+pub fn asset(name: &str) -> Option<(&'static str, &'static str)> {
+    ASSETS
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, t, text)| (*t, *text))
+}
+
 /// The file name of the static lab's WebAssembly module.
 pub const WASM: &str = "heli_lab.wasm";
 
@@ -36,13 +72,9 @@ pub fn write_static(dir: &Path, wasm: &[u8]) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)
         .map_err(|e| anyhow::anyhow!("cannot make {}: {e}", dir.display()))?;
     let index = index(Transport::Worker);
-    let files: [(&str, &[u8]); 5] = [
-        ("index.html", index.as_bytes()),
-        ("app.js", SCRIPT.as_bytes()),
-        ("style.css", STYLE.as_bytes()),
-        ("worker.js", WORKER.as_bytes()),
-        (WASM, wasm),
-    ];
+    let mut files: Vec<(&str, &[u8])> = vec![("index.html", index.as_bytes())];
+    files.extend(ASSETS.iter().map(|(n, _, text)| (*n, text.as_bytes())));
+    files.push((WASM, wasm));
     let mut written = Vec::new();
     for (name, bytes) in files {
         let path = dir.join(name);

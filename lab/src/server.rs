@@ -321,14 +321,9 @@ fn handle(
             let page = page::index(page::Transport::Server { secret });
             respond(request, 200, "text/html; charset=utf-8", page)
         }
-        ("GET", "/app.js") => respond(
-            request,
-            200,
-            "text/javascript; charset=utf-8",
-            page::SCRIPT.into(),
-        ),
-        ("GET", "/style.css") => {
-            respond(request, 200, "text/css; charset=utf-8", page::STYLE.into())
+        ("GET", name) if page::asset(&name[1..]).is_some() => {
+            let (content_type, text) = page::asset(&name[1..]).expect("just found");
+            respond(request, 200, content_type, text.into())
         }
         ("GET", "/events") => stream(request, p),
         ("GET", "/heli_record.csv") => match ask(Job::Download("record")) {

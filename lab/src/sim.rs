@@ -193,8 +193,12 @@ pub struct Sample {
     pub phi: f64,
     pub psi_desired: f64,
     pub psi: f64,
+    /// The voltages asked for (the controller's in Automatic, U_FF and the joystick's in
+    /// Manual) and the ones the motors see (after saturation and the bridge).
     pub U_R: f64,
     pub U_S: f64,
+    pub U_R_applied: f64,
+    pub U_S_applied: f64,
     pub i_R: f64,
     pub i_S: f64,
 }
@@ -256,13 +260,15 @@ const SESSION: f64 = 86400.0;
 
 /// The recorded variables, one row per step: what the live views, Record and the session
 /// take.
-const RECORDED: [&str; 8] = [
+const RECORDED: [&str; 10] = [
     "panel.phi_desired",
     "plant.phi_H",
     "panel.psi_desired",
     "plant.phi_V",
     "panel.U_R",
     "panel.U_S",
+    "plant.U_R_applied",
+    "plant.U_S_applied",
     "plant.i_R",
     "plant.i_S",
 ];
@@ -632,8 +638,8 @@ impl Lab {
         }
         self.system.exchange_at(t)?;
         self.system.read_recorded(&mut self.row)?;
-        let [phi_desired, phi, psi_desired, psi, U_R, U_S, i_R, i_S] =
-            <[f64; 8]>::try_from(&self.row[..]).expect("the recorded row");
+        let [phi_desired, phi, psi_desired, psi, U_R, U_S, U_R_applied, U_S_applied, i_R, i_S] =
+            <[f64; 10]>::try_from(&self.row[..]).expect("the recorded row");
         if self.recording {
             self.record.push(&[phi_desired, phi, psi_desired, psi, t]);
         }
@@ -658,6 +664,8 @@ impl Lab {
             psi,
             U_R,
             U_S,
+            U_R_applied,
+            U_S_applied,
             i_R,
             i_S,
         };

@@ -42,6 +42,8 @@ pub static VARIABLES: &[V] = &[
     V::output("y_V", 67, Access::real(|m| m.p.k_messV * m.state()[PHI_V])).unit("V").text("Vertical angle sensor voltage k_messV*phi_V"),
     V::output("i_R", 68, Access::real(|m| m.currents().0)).unit("A").depends_on(&["U_R"]).text("Main motor current (U~_R - c_GR*omega_R)/R_R, (B.15)"),
     V::output("i_S", 69, Access::real(|m| m.currents().1)).unit("A").depends_on(&["U_S"]).text("Rear motor current (U~_S - c_GS*omega_S)/R_S, (B.16)"),
+    V::output("U_R_applied", 75, Access::real(|m| m.saturated_inputs().0)).unit("V").depends_on(&["U_R"]).text("Main motor voltage applied, U~_R: U_R saturated at +-u_max_phi, 0 while the bridge has it off"),
+    V::output("U_S_applied", 76, Access::real(|m| m.saturated_inputs().1)).unit("V").depends_on(&["U_S"]).text("Rear motor voltage applied, U~_S: U_S saturated at +-u_max_psi, 0 while the bridge has it off"),
     V::output("overcurrent", 70, Access::boolean(|m| m.overcurrent())).depends_on(&["U_R", "U_S"]).text("True while |i_R| or |i_S| exceeds i_max"),
     V::output("tripped_R", 71, Access::boolean(|m| m.tripped()[0])).text("Over Current Error of the main motor: the bridge has switched it off (U~_R = 0) until clear_error rises"),
     V::output("at_stop_H", 73, Access::boolean(|m| m.contacts()[0] != crate::plant::Contact::Free)).text("True while the horizontal axis rests on one of its stops"),
