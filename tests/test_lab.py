@@ -150,6 +150,45 @@ def test_automatic_mode_from_10_degrees_settles_as_in_task_9_2(page, shots):
     shot(shots, page, 'run')
 
 
+def download(page, link, folder):
+    with page.expect_download() as d:
+        page.click(link)
+    path = folder / d.value.suggested_filename
+    d.value.save_as(path)
+    return path
+
+
+def test_record_download_and_replay_with_heli_run_equal_the_session(page, tmp_path):
+    # Flying in Automatic since START (the test before): Record a second, download the record
+    # and the replay, run the replay with heli run where it was downloaded.
+    page.click('#record')
+    wait_until(page, lambda s: s['recorded_rows'] > 1000, 10, 'a second recorded')
+    page.click('#record')
+    wait_until(page, lambda s: not s['recording'], 5, 'the recording stopped')
+    assert page.inner_text('#replay-verdict') == '(the replay reproduces the session)'
+    record = download(page, '#download', tmp_path)
+    replay = download(page, '#download-session-toml', tmp_path)
+    references = download(page, '#download-session-csv', tmp_path)
+    assert (record.name, replay.name, references.name) == \
+        ('heli_record.csv', 'session.toml', 'session_references.csv')
+    text = replay.read_text()
+    assert '# It reproduces the session' in text, text[:400]
+    for fmu in ['HeliPlant.fmu', 'HeliController.fmu']:  # the static lab names them beside it
+        shutil.copy(ROOT / 'dist' / fmu, tmp_path / fmu)
+    downloaded = {p: p.read_bytes() for p in (record, replay, references)}
+    r = subprocess.run([str(HELI), 'run', '--quiet', '--out', '.', 'session.toml'], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    recorded = list(csv.reader(io.StringIO(record.read_text())))[1:]
+    replayed = {row[4]: row for row in csv.reader(io.StringIO((tmp_path / 'session_record.csv').read_text()))}
+    assert len(recorded) > 1000
+    for row in recorded:
+        again = replayed[row[4]]
+        assert all(abs(float(a) - float(b)) <= 1e-12 for a, b in zip(row, again)), (row, again)
+    # Nothing downloaded was written over.
+    assert all(p.read_bytes() == b for p, b in downloaded.items())
+
+
 def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page, shots):
     k = parameter(page, 'K_phi')
     apply_parameter(page, 'K_phi', str(round(1.2 * k, 6)))

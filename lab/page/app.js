@@ -253,6 +253,8 @@ function update(s) {
   $('joy-psi').classList.toggle('active', s.joystick_tracking[1]);
   $('record').classList.toggle('active', s.recording);
   $('recorded').textContent = s.recorded_rows + ' samples' + (s.recording ? ' (recording)' : '');
+  $('replay-verdict').textContent = s.replay_differs
+    ? `(the replay differs in ${s.replay_differs}: session.toml lists them)` : '(the replay reproduces the session)';
   const tripped = s.tripped[0] || s.tripped[1];
   $('error-banner').hidden = !tripped;
   const error = (axis) => `Over Current Error at t = ${(s.tripped_at[axis] ?? s.t).toFixed(3)} s`;

@@ -251,7 +251,7 @@ fn simulate(
                 Job::Download(what) => {
                     let (file, empty) = match what {
                         "record" => (lab.record_file(), LAB_RECORD_HEADER),
-                        "session.csv" => (lab.session_file(), "time,phi_ref,psi_ref\n"),
+                        "session_references.csv" => (lab.session_file(), "time,phi_ref,psi_ref\n"),
                         _ => (Ok(None), ""),
                     };
                     match (what, file) {
@@ -330,8 +330,8 @@ fn handle(
             Ok(csv) => download(request, "heli_record.csv", "text/csv", csv),
             Err(e) => respond(request, 503, "application/json", error_json(&e)),
         },
-        ("GET", "/session.csv") => match ask(Job::Download("session.csv")) {
-            Ok(csv) => download(request, "session.csv", "text/csv", csv),
+        ("GET", "/session_references.csv") => match ask(Job::Download("session_references.csv")) {
+            Ok(csv) => download(request, "session_references.csv", "text/csv", csv),
             Err(e) => respond(request, 503, "application/json", error_json(&e)),
         },
         ("GET", "/session.toml") => match ask(Job::Download("session.toml")) {

@@ -234,6 +234,8 @@ pub struct Status {
     pub figures: [Option<StepFigures>; 2],
     pub recording: bool,
     pub recorded_rows: usize,
+    /// How many things of this session its replay (session.toml) does not reproduce.
+    pub replay_differs: usize,
     pub start_angle: f64,
     /// The last rows' angles and voltages, for the drawing and Control Variables.
     pub now: Option<Sample>,
@@ -376,6 +378,11 @@ pub struct Lab {
     /// The session's references at each step (t, phi_ref, psi_ref), for the replay scenario,
     /// on disk.
     session: Rows,
+    /// The parameters and the start angle of this session's START: the replay's.
+    session_start: (Vec<(String, f64)>, f64),
+    /// What the replay cannot reproduce (it flies Automatic from START with START's
+    /// parameters): mode switches, parameters changed in flight, Clear Error, as they came.
+    replay_differs: Vec<String>,
     samples: VecDeque<(u64, Sample)>,
     next_sample: u64,
     now: Option<Sample>,
@@ -465,6 +472,8 @@ impl Lab {
             recording: false,
             record: Rows::new(harness::results::LAB_RECORD_HEADER),
             session: Rows::new("time,phi_ref,psi_ref\n"),
+            session_start: (Vec::new(), 0.0),
+            replay_differs: Vec::new(),
             samples: VecDeque::new(),
             next_sample: 0,
             now: None,
@@ -495,6 +504,12 @@ impl Lab {
                     self.rtf_window.clear();
                     self.samples.clear();
                     self.session.clear();
+                    self.session_start = (self.parameters.clone(), self.start_angle);
+                    self.replay_differs.clear();
+                    if self.mode != Mode::Automatic {
+                        self.replay_differs
+                            .push(format!("from START: {:?}", self.mode));
+                    }
                     self.tripped = [false; 2];
                     self.tripped_at = [None; 2];
                     self.steps = [None; 2];
@@ -526,6 +541,9 @@ impl Lab {
                         self.reference[1].to_degrees()
                     );
                 }
+                if mode != self.mode {
+                    self.differs(format!("{mode:?}"));
+                }
                 self.mode = mode
             }
             Command::SetParameter { name, value } => self.set_parameter(&name, value)?,
@@ -540,6 +558,7 @@ impl Lab {
             Command::ClearError => {
                 if let Some(f) = &mut self.flight {
                     f.clear_steps = 2; // high for one step, then low: one rising edge
+                    self.differs("Clear Error".into());
                 }
             }
             Command::Record { on } => {
@@ -584,6 +603,9 @@ impl Lab {
             .position(|(n, _, _)| *n == name)
             .expect("checked");
         if self.flight.is_some() {
+            if self.parameters[i].1 != value {
+                self.differs(format!("{name} = {value}"));
+            }
             let refused = |e| format!("{name} = {value} was refused: {e}");
             self.system
                 .set(&self.controls.parameters[i], value)
@@ -596,6 +618,14 @@ impl Lab {
         }
         self.parameters[i].1 = value;
         Ok(())
+    }
+
+    /// Notes, at the flight's time, what the replay will not reproduce.
+    fn differs(&mut self, what: String) {
+        if let Some(f) = &self.flight {
+            self.replay_differs
+                .push(format!("t = {:.3} s: {what}", f.t));
+        }
     }
 
     /// Initializes the system from the start: the plant from the start angle, the controller
@@ -770,6 +800,7 @@ impl Lab {
             }),
             recording: self.recording,
             recorded_rows: self.record.len(),
+            replay_differs: self.replay_differs.len(),
             start_angle: self.start_angle,
             now: self.now,
             real_time_factor: self.real_time_factor(),
@@ -816,35 +847,60 @@ impl Lab {
     }
 
     /// A scenario that replays the session with `heli run`: the automatic closed loop with
-    /// the Controller page's current parameters and the session's references as table inputs
-    /// (session.csv next to it).
+    /// the parameters and the start angle of START and the session's references as table
+    /// inputs (session_references.csv next to it). Its header says whether that is the session
+    /// (to 1e-12) or what the session had that the replay does not.
     pub fn session_scenario(&self) -> String {
         let (plant, controller) = self.fmu_paths();
         let stop = self.session.last_first().map_or(H, |t| t.max(H));
-        let params: Vec<String> = self
-            .parameters
+        let (parameters, start_angle) = &self.session_start;
+        let params: Vec<String> = parameters
             .iter()
             .map(|(n, v)| format!("{n} = {v:?}"))
             .collect();
+        let verdict = if self.replay_differs.is_empty() {
+            "# It reproduces the session: Automatic from START, these parameters throughout.\n"
+                .to_string()
+        } else {
+            const SHOWN: usize = 40;
+            let mut lines: Vec<String> = self
+                .replay_differs
+                .iter()
+                .take(SHOWN)
+                .map(|d| format!("#   {d}\n"))
+                .collect();
+            if self.replay_differs.len() > SHOWN {
+                lines.push(format!(
+                    "#   and {} more\n",
+                    self.replay_differs.len() - SHOWN
+                ));
+            }
+            format!(
+                "# It is NOT the session, which had what the replay does not (it flies Automatic from\n\
+                 # START with START's parameters):\n{}",
+                lines.concat()
+            )
+        };
         format!(
-            "# A session of heli lab, replayed: the automatic closed loop with the Controller page's\n\
-             # parameters, the session's references from session.csv (downloaded with this file).\n\
+            "# A session of heli lab, replayed: the automatic closed loop with the parameters of its\n\
+             # START, the session's references from session_references.csv (downloaded with this file).\n\
+             {verdict}\
              description = \"heli lab session\"\n\
              stop = {stop:?}\nstep = 1e-3\noutput_interval = 1e-3\n\
              record = [\"plant.phi_H\", \"plant.phi_V\", \"controller.phi_ref\", \"controller.psi_ref\"]\n\n\
-             [lab_record]\npath = \"heli_record.csv\"\nphi_desired = \"controller.phi_ref\"\n\
+             [lab_record]\npath = \"session_record.csv\"\nphi_desired = \"controller.phi_ref\"\n\
              phi_actual = \"plant.phi_H\"\npsi_desired = \"controller.psi_ref\"\npsi_actual = \"plant.phi_V\"\n\n\
              [[fmu]]\nname = \"plant\"\npath = {plant:?}\nparameters = {{ phistart_H = {start:?}, motor_bridge = true, t_trip = {T_TRIP:?} }}\n\n\
              [[fmu]]\nname = \"controller\"\npath = {controller:?}\nparameters = {{ {params} }}\n\n\
-             [[input]]\nto = \"controller.phi_ref\"\nsignal = {{ kind = \"table\", path = \"session.csv\", column = \"phi_ref\" }}\n\n\
-             [[input]]\nto = \"controller.psi_ref\"\nsignal = {{ kind = \"table\", path = \"session.csv\", column = \"psi_ref\" }}\n\n\
+             [[input]]\nto = \"controller.phi_ref\"\nsignal = {{ kind = \"table\", path = \"session_references.csv\", column = \"phi_ref\" }}\n\n\
+             [[input]]\nto = \"controller.psi_ref\"\nsignal = {{ kind = \"table\", path = \"session_references.csv\", column = \"psi_ref\" }}\n\n\
              [[connection]]\nfrom = \"plant.y_H\"\nto = \"controller.y_H\"\n\n\
              [[connection]]\nfrom = \"plant.y_V\"\nto = \"controller.y_V\"\n\n\
              [[connection]]\nfrom = \"controller.U_R\"\nto = \"plant.U_R\"\n\n\
              [[connection]]\nfrom = \"controller.U_S\"\nto = \"plant.U_S\"\n",
             plant = plant.display().to_string(),
             controller = controller.display().to_string(),
-            start = self.start_angle,
+            start = start_angle,
             params = params.join(", "),
         )
     }

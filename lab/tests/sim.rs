@@ -29,6 +29,28 @@ fn ok(lab: &mut Lab, c: Command) {
         .unwrap_or_else(|e| panic!("{c:?}: {e}"));
 }
 
+/// The Automatic flight of the shipped design from `start_deg`, `extra` applied before START.
+fn automatic_from(start_deg: f64, extra: Vec<Command>) -> Lab {
+    let mut lab = lab();
+    let mut commands = vec![
+        Command::SetStartAngle {
+            value: start_deg.to_radians(),
+        },
+        Command::LoadDesign,
+    ];
+    commands.extend(extra);
+    commands.extend([
+        Command::SetMode {
+            mode: Mode::Automatic,
+        },
+        Command::Start,
+    ]);
+    for c in commands {
+        ok(&mut lab, c);
+    }
+    lab
+}
+
 #[test]
 fn the_simulation_keeps_to_the_wall_clock_and_drops_a_backlog_as_an_overrun() {
     let mut lab = lab();
@@ -57,29 +79,14 @@ fn the_simulation_keeps_to_the_wall_clock_and_drops_a_backlog_as_an_overrun() {
 
 #[test]
 fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_flight() {
-    let mut lab = lab();
-    ok(
-        &mut lab,
-        Command::SetStartAngle {
-            value: 10f64.to_radians(),
-        },
-    );
-    ok(&mut lab, Command::LoadDesign);
     // Task 9.2 has no reference filter.
-    ok(
-        &mut lab,
-        Command::SetParameter {
+    let mut lab = automatic_from(
+        10.0,
+        vec![Command::SetParameter {
             name: "T_ref".into(),
             value: 0.0,
-        },
+        }],
     );
-    ok(
-        &mut lab,
-        Command::SetMode {
-            mode: Mode::Automatic,
-        },
-    );
-    ok(&mut lab, Command::Start);
     lab.advance_to(5.0, 10.0).unwrap();
     let now = lab.status().now.unwrap();
     // The same signal path as the harness's Task 9.2: the same angles, to the bit.
@@ -271,11 +278,16 @@ fn recording_gives_heli_record_csv_at_1_ms_and_a_replayable_session() {
     let session = lab.session_csv().unwrap();
     assert_eq!(session.lines().count() - 1, 500);
     let scenario = lab.session_scenario();
-    assert!(scenario.contains("path = \"session.csv\", column = \"psi_ref\""));
+    assert!(scenario.contains("path = \"session_references.csv\", column = \"psi_ref\""));
+    // Idle from START: the replay (Automatic throughout) says it is not the session.
+    assert!(
+        scenario.contains("# It is NOT the session") && scenario.contains("#   from START: Idle"),
+        "{scenario}"
+    );
     // The replay is a scenario the harness accepts.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("session.toml"), &scenario).unwrap();
-    std::fs::write(dir.path().join("session.csv"), &session).unwrap();
+    std::fs::write(dir.path().join("session_references.csv"), &session).unwrap();
     let s = harness::scenario::Scenario::load(&dir.path().join("session.toml")).unwrap();
     let run = harness::master::System::build(&s, false)
         .unwrap()
@@ -427,4 +439,80 @@ fn ten_minutes_of_flight_with_record_on_cost_disk_not_memory() {
     assert!(grown < 12_000_000, "{grown} bytes more");
     let csv = lab.record_csv().unwrap();
     assert_eq!(csv.lines().count(), 601_001);
+}
+
+#[test]
+fn a_session_in_automatic_from_start_replays_with_heli_run_to_1e_12_and_says_so() {
+    let mut lab = automatic_from(10.0, vec![]);
+    lab.advance_to(0.1, 10.0).unwrap();
+    ok(&mut lab, Command::Record { on: true });
+    for (t, axis, deg) in [(1.0, 0, 5.0), (2.0, 1, 10.0), (3.0, 0, -3.0)] {
+        lab.advance_to(t, 10.0).unwrap();
+        ok(
+            &mut lab,
+            Command::SetReference {
+                axis,
+                value: f64::to_radians(deg),
+            },
+        );
+    }
+    lab.advance_to(4.0, 10.0).unwrap();
+    let record = lab.record_csv().unwrap();
+    let scenario = lab.session_scenario();
+    assert!(
+        scenario.contains("# It reproduces the session"),
+        "{scenario}"
+    );
+    assert_eq!(lab.status().replay_differs, 0);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("session.toml"), &scenario).unwrap();
+    std::fs::write(
+        dir.path().join("session_references.csv"),
+        lab.session_csv().unwrap(),
+    )
+    .unwrap();
+    let s = harness::scenario::Scenario::load(&dir.path().join("session.toml")).unwrap();
+    let run = harness::master::System::build(&s, false)
+        .unwrap()
+        .run(|_| {})
+        .unwrap();
+    let times = run.times();
+    let (phi, psi) = (
+        run.column("plant.phi_H").unwrap(),
+        run.column("plant.phi_V").unwrap(),
+    );
+    // heli_record.csv's rows (from Record, at 0.1 s) against the replay's at the same times.
+    let mut compared = 0;
+    for line in record.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let k = times
+            .iter()
+            .position(|t| (t - v[4]).abs() < 1e-9)
+            .expect("the replay has every recorded time");
+        for (name, replayed, recorded) in [("phi", phi[k], v[1]), ("psi", psi[k], v[3])] {
+            assert!(
+                (replayed - recorded).abs() <= 1e-12,
+                "{name} at {}: {replayed} {recorded}",
+                v[4]
+            );
+        }
+        compared += 1;
+    }
+    assert!(compared > 3800, "{compared}");
+    // A gain changed in flight and a mode switch: the replay says so, with when.
+    ok(
+        &mut lab,
+        Command::SetParameter {
+            name: "K_phi".into(),
+            value: 4.0,
+        },
+    );
+    ok(&mut lab, Command::SetMode { mode: Mode::Manual });
+    let scenario = lab.session_scenario();
+    assert!(
+        scenario.contains("#   t = 4.000 s: K_phi = 4\n")
+            && scenario.contains("#   t = 4.000 s: Manual\n"),
+        "{scenario}"
+    );
+    assert_eq!(lab.status().replay_differs, 2);
 }

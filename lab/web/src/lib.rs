@@ -21,8 +21,8 @@ pub struct Web {
 const DONE: i32 = 0;
 const REFUSED: i32 = 1;
 
-/// What [`Web::download`] gives, by number: heli_record.csv, session.csv, session.toml.
-pub const DOWNLOADS: [&str; 3] = ["heli_record.csv", "session.csv", "session.toml"];
+/// What [`Web::download`] gives, by number: heli_record.csv, session_references.csv, session.toml.
+pub const DOWNLOADS: [&str; 3] = ["heli_record.csv", "session_references.csv", "session.toml"];
 
 impl Default for Web {
     fn default() -> Self {
@@ -111,7 +111,7 @@ impl Web {
     pub fn download(&mut self, what: usize) -> i32 {
         let result = self.lab().and_then(|lab| match DOWNLOADS.get(what) {
             Some(&"heli_record.csv") => lab.record_csv(),
-            Some(&"session.csv") => lab.session_csv(),
+            Some(&"session_references.csv") => lab.session_csv(),
             Some(&"session.toml") => Ok(lab.session_scenario()),
             _ => Err(format!(
                 "download {what}: there are {}",
