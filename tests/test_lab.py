@@ -242,6 +242,20 @@ def test_an_overcurrent_shows_over_current_error_until_clear_error(page, shots):
     page.click('#page-run')
     # Task 12.2's arrow keys are proportional: a held key deflects further the longer it is
     # held, and springs back when released.
+    # Task 14.2: Control Variables add to the voltages (here Manual's U_FF,Phi = 3 V, the stick
+    # in the middle); beyond the bridge's limit they are refused.
+    page.fill('#cv-r', '1.5')
+    page.press('#cv-r', 'Enter')
+    s = wait_until(page, lambda s: s['control_variables'] == [1.5, 0], 5, 'U_R + 1.5 V')
+    s = wait_until(page, lambda s: s['now']['U_R'] == 4.5, 2, 'U_R = 3 + 1.5 V')
+    page.fill('#cv-s', '9')
+    page.press('#cv-s', 'Enter')
+    page.wait_for_function("document.getElementById('message').textContent.includes('within +-8 V')")
+    assert 'refused' in page.get_attribute('#cv-s', 'class') and status(page)['control_variables'] == [1.5, 0]
+    for field in ['#cv-r', '#cv-s']:
+        page.fill(field, '0')
+        page.press(field, 'Enter')
+    wait_until(page, lambda s: s['control_variables'] == [0, 0], 5, 'Control Variables back at 0')
     page.locator('body').click(position={'x': 5, 'y': 5})  # no field has the keys
     page.keyboard.down('ArrowUp')
     partly = wait_until(page, lambda s: 0 < s['joystick'][1], 2, 'a deflection')['joystick'][1]

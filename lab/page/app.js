@@ -149,6 +149,13 @@ for (const [axis, id, label] of [[0, 'ref-phi', 'Phi'], [1, 'ref-psi', 'Psi']]) 
     if (x !== null) send({ action: 'set_reference', axis, value: x * DEG }, field);
   });
 }
+for (const [axis, id, label] of [[0, 'cv-r', 'U_R +'], [1, 'cv-s', 'U_S +']]) {
+  const field = $(id);
+  field.addEventListener('change', () => {
+    const x = number(field, label);
+    if (x !== null) send({ action: 'set_control_variable', axis, value: x }, field);
+  });
+}
 for (const [axis, id] of [[0, 'joy-phi'], [1, 'joy-psi']]) {
   $(id).addEventListener('click', () => {
     const on = !(status && status.joystick_tracking[axis]);
@@ -285,6 +292,10 @@ function update(s) {
   for (const [axis, id] of [[0, 'ref-phi'], [1, 'ref-psi']]) {
     const f = $(id), text = String(+(s.reference[axis] / DEG).toFixed(2));
     if (document.activeElement !== f && f.value !== text) f.value = text;
+  }
+  for (const [axis, id] of [[0, 'cv-r'], [1, 'cv-s']]) {
+    const f = $(id), text = String(s.control_variables[axis]);
+    if (document.activeElement !== f && f.value !== text && !f.classList.contains('refused')) f.value = text;
   }
   for (const [name, value] of s.parameters) {
     const f = $('p-' + name);

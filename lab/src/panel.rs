@@ -43,6 +43,9 @@ pub struct Panel {
     /// Full joystick deflection in Reference Tracking is this reference \[rad\].
     pub range_phi: f64,
     pub range_psi: f64,
+    /// What Control Variables adds to each voltage in Automatic and Manual (Task 14.2) \[V\].
+    pub U_R_trim: f64,
+    pub U_S_trim: f64,
 }
 
 impl Default for Panel {
@@ -65,6 +68,8 @@ impl Default for Panel {
             manual_S: 8.0,
             range_phi: 45f64.to_radians(),
             range_psi: std::f64::consts::FRAC_PI_2,
+            U_R_trim: 0.0,
+            U_S_trim: 0.0,
         }
     }
 }
@@ -105,16 +110,16 @@ impl Panel {
 
     fn U_R(&self) -> f64 {
         match self.mode {
-            AUTOMATIC => self.U_R_controller,
-            MANUAL => self.U_FF_phi + self.manual_R * self.joystick_y,
+            AUTOMATIC => self.U_R_controller + self.U_R_trim,
+            MANUAL => self.U_FF_phi + self.manual_R * self.joystick_y + self.U_R_trim,
             _ => 0.0,
         }
     }
 
     fn U_S(&self) -> f64 {
         match self.mode {
-            AUTOMATIC => self.U_S_controller,
-            MANUAL => self.U_FF_psi + self.manual_S * self.joystick_x,
+            AUTOMATIC => self.U_S_controller + self.U_S_trim,
+            MANUAL => self.U_FF_psi + self.manual_S * self.joystick_x + self.U_S_trim,
             _ => 0.0,
         }
     }
@@ -149,6 +154,8 @@ static VARIABLES: &[V] = &[
     V::input("phi_V", 17, field!(phi_V)).unit("rad").text("The plant's phi_V: psi_ref outside Automatic"),
     V::input("U_R_controller", 6, field!(U_R_controller)).unit("V").text("The controller's main rotor voltage"),
     V::input("U_S_controller", 7, field!(U_S_controller)).unit("V").text("The controller's rear rotor voltage"),
+    V::input("U_R_trim", 26, field!(U_R_trim)).unit("V").text("Control Variables: added to the main rotor voltage in Automatic and Manual"),
+    V::input("U_S_trim", 27, field!(U_S_trim)).unit("V").text("Control Variables: added to the rear rotor voltage in Automatic and Manual"),
     V::parameter("U_FF_phi", 10, field!(U_FF_phi)).tunable().unit("V").text("The Controller page's U_FF,Phi: manual mode deflects around it"),
     V::parameter("U_FF_psi", 11, field!(U_FF_psi)).tunable().unit("V").text("The Controller page's U_FF,Psi: manual mode deflects around it"),
     V::parameter("manual_R", 12, field!(manual_R)).unit("V").text("Manual mode: full joystick deflection adds this to U_FF,Phi"),
@@ -159,8 +166,8 @@ static VARIABLES: &[V] = &[
     V::output("psi_desired", 25, Access::real(Panel::psi_desired)).unit("rad").depends_on(&["joystick_x", "psi_field", "joystick_psi"]).text("Reference Tracking's psi: the Psi field or the joystick"),
     V::output("phi_ref", 20, Access::real(Panel::phi_ref)).unit("rad").depends_on(&["mode", "joystick_y", "phi_field", "joystick_phi", "phi_H"]).text("The controller's reference of phi_H: phi_desired in Automatic, else phi_H"),
     V::output("psi_ref", 21, Access::real(Panel::psi_ref)).unit("rad").depends_on(&["mode", "joystick_x", "psi_field", "joystick_psi", "phi_V"]).text("The controller's reference of phi_V: psi_desired in Automatic, else phi_V"),
-    V::output("U_R", 22, Access::real(Panel::U_R)).unit("V").depends_on(&["mode", "U_R_controller", "joystick_y"]).text("The main rotor voltage applied"),
-    V::output("U_S", 23, Access::real(Panel::U_S)).unit("V").depends_on(&["mode", "U_S_controller", "joystick_x"]).text("The rear rotor voltage applied"),
+    V::output("U_R", 22, Access::real(Panel::U_R)).unit("V").depends_on(&["mode", "U_R_controller", "joystick_y", "U_R_trim"]).text("The main rotor voltage applied"),
+    V::output("U_S", 23, Access::real(Panel::U_S)).unit("V").depends_on(&["mode", "U_S_controller", "joystick_x", "U_S_trim"]).text("The rear rotor voltage applied"),
 ];
 
 impl Model for Panel {

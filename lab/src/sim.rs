@@ -36,6 +36,8 @@ pub const MANUAL_VOLTS: [f64; 2] = [10.0, 8.0];
 /// The reference filter of the lab's shipped design \[s\]: it keeps the currents of a
 /// reference step below the motor bridge's trip.
 pub const T_REF: f64 = 0.3;
+/// Control Variables add at most this to U_R and U_S \[V\]: the bridge's limits.
+pub const CONTROL_VARIABLE_LIMITS: [f64; 2] = [16.0, 8.0];
 /// Reference tracking: full joystick deflection is this reference (phi, psi) \[rad\].
 pub const JOYSTICK_RANGE: [f64; 2] = [
     45.0 * std::f64::consts::PI / 180.0,
@@ -87,6 +89,12 @@ pub enum Command {
     LoadDesign,
     /// The Phi or Psi field of Reference Tracking \[rad\]; axis 0 is phi, 1 psi.
     SetReference {
+        axis: usize,
+        value: f64,
+    },
+    /// Control Variables: what is added to U_R (axis 0) or U_S (axis 1) in Automatic and
+    /// Manual \[V\] (Task 14.2).
+    SetControlVariable {
         axis: usize,
         value: f64,
     },
@@ -159,6 +167,19 @@ impl Command {
                 }
                 Ok(())
             }
+            Command::SetControlVariable { axis, value } => {
+                let Some(limit) = CONTROL_VARIABLE_LIMITS.get(*axis) else {
+                    return Err(format!("axis {axis}: the axes are 0 (U_R) and 1 (U_S)"));
+                };
+                finite("the Control Variable", *value)?;
+                if value.abs() > *limit {
+                    return Err(format!(
+                        "{} + {value} V: the Control Variable is within +-{limit} V",
+                        ["U_R", "U_S"][*axis]
+                    ));
+                }
+                Ok(())
+            }
             Command::JoystickTracking { axis, .. } if *axis > 1 => {
                 Err(format!("axis {axis}: the axes are 0 (phi) and 1 (psi)"))
             }
@@ -223,6 +244,8 @@ pub struct Status {
     pub reference: [f64; 2],
     pub joystick_tracking: [bool; 2],
     pub joystick: [f64; 2],
+    /// Control Variables: what is added to U_R and U_S \[V\].
+    pub control_variables: [f64; 2],
     /// What full joystick deflection is: the phi and psi references \[rad\] in Reference
     /// Tracking, the U_R and U_S added to U_FF \[V\] in Manual.
     pub joystick_range: [f64; 4],
@@ -281,6 +304,7 @@ struct Controls {
     joystick: [VarRef; 2],
     field: [VarRef; 2],
     tracking: [VarRef; 2],
+    trims: [VarRef; 2],
     clear_error: VarRef,
     tripped: [VarRef; 2],
     /// Each Controller page parameter in the controller (by PARAMETERS' order).
@@ -299,6 +323,7 @@ impl Controls {
             joystick: [v("panel.joystick_x")?, v("panel.joystick_y")?],
             field: [v("panel.phi_field")?, v("panel.psi_field")?],
             tracking: [v("panel.joystick_phi")?, v("panel.joystick_psi")?],
+            trims: [v("panel.U_R_trim")?, v("panel.U_S_trim")?],
             clear_error: v("plant.clear_error")?,
             tripped: [v("plant.tripped_R")?, v("plant.tripped_S")?],
             parameters: PARAMETERS
@@ -371,6 +396,7 @@ pub struct Lab {
     reference: [f64; 2],
     joystick_tracking: [bool; 2],
     joystick: [f64; 2],
+    control_variables: [f64; 2],
     start_angle: f64,
     recording: bool,
     /// Record's rows (heli_record.csv), on disk.
@@ -468,6 +494,7 @@ impl Lab {
             reference: [0.0; 2],
             joystick_tracking: [false; 2],
             joystick: [0.0; 2],
+            control_variables: [0.0; 2],
             start_angle: 0.0,
             recording: false,
             record: Rows::new(harness::results::LAB_RECORD_HEADER),
@@ -509,6 +536,12 @@ impl Lab {
                     if self.mode != Mode::Automatic {
                         self.replay_differs
                             .push(format!("from START: {:?}", self.mode));
+                    }
+                    for (name, v) in ["U_R", "U_S"].iter().zip(self.control_variables) {
+                        if v != 0.0 {
+                            self.replay_differs
+                                .push(format!("from START: Control Variables {name} + {v} V"));
+                        }
                     }
                     self.tripped = [false; 2];
                     self.tripped_at = [None; 2];
@@ -553,6 +586,15 @@ impl Lab {
                 }
             }
             Command::SetReference { axis, value } => self.reference[axis] = value,
+            Command::SetControlVariable { axis, value } => {
+                if value != self.control_variables[axis] {
+                    self.differs(format!(
+                        "Control Variables {} + {value} V",
+                        ["U_R", "U_S"][axis]
+                    ));
+                }
+                self.control_variables[axis] = value;
+            }
             Command::JoystickTracking { axis, on } => self.joystick_tracking[axis] = on,
             Command::Joystick { x, y } => self.joystick = [x, y],
             Command::ClearError => {
@@ -593,6 +635,7 @@ impl Lab {
         for a in 0..2 {
             s.set(&c.field[a], self.reference[a])?;
             s.set(&c.tracking[a], self.joystick_tracking[a] as i32 as f64)?;
+            s.set(&c.trims[a], self.control_variables[a])?;
         }
         Ok(())
     }
@@ -784,6 +827,7 @@ impl Lab {
             reference: self.reference,
             joystick_tracking: self.joystick_tracking,
             joystick: self.joystick,
+            control_variables: self.control_variables,
             joystick_range: [
                 JOYSTICK_RANGE[0],
                 JOYSTICK_RANGE[1],

@@ -408,6 +408,20 @@ fn bad_input_is_refused_and_changes_nothing() {
         ),
         (Command::Joystick { x: 2.0, y: 0.0 }, "outside [-1, 1]"),
         (Command::SetStartAngle { value: 2.0 }, "beyond the stops"),
+        (
+            Command::SetControlVariable {
+                axis: 1,
+                value: -8.5,
+            },
+            "U_S + -8.5 V: the Control Variable is within +-8 V",
+        ),
+        (
+            Command::SetControlVariable {
+                axis: 2,
+                value: 0.0,
+            },
+            "the axes are 0 (U_R) and 1 (U_S)",
+        ),
     ] {
         let e = lab.apply(c.clone(), 0.0).unwrap_err();
         assert!(e.contains(why), "{c:?}: {e}");
@@ -515,4 +529,31 @@ fn a_session_in_automatic_from_start_replays_with_heli_run_to_1e_12_and_says_so(
         "{scenario}"
     );
     assert_eq!(lab.status().replay_differs, 2);
+}
+
+#[test]
+fn control_variables_add_to_the_controller_s_voltages_at_once_and_the_replay_says_so() {
+    let mut lab = automatic_from(0.0, vec![]);
+    lab.advance_to(1.0, 10.0).unwrap();
+    let before = lab.status().now.unwrap();
+    ok(
+        &mut lab,
+        Command::SetControlVariable {
+            axis: 0,
+            value: 2.0,
+        },
+    );
+    lab.advance_to(1.001, 10.0).unwrap();
+    let after = lab.status().now.unwrap();
+    // One step later the controller's own output has hardly moved: the 2 V are the trim's.
+    assert!(
+        (after.U_R - before.U_R - 2.0).abs() < 0.05,
+        "{} -> {}",
+        before.U_R,
+        after.U_R
+    );
+    assert_eq!(lab.status().control_variables, [2.0, 0.0]);
+    assert!(lab
+        .session_scenario()
+        .contains("#   t = 1.000 s: Control Variables U_R + 2 V\n"));
 }
