@@ -187,6 +187,16 @@ def test_record_download_and_replay_with_heli_run_equal_the_session(page, tmp_pa
         assert all(abs(float(a) - float(b)) <= 1e-12 for a, b in zip(row, again)), (row, again)
     # Nothing downloaded was written over.
     assert all(p.read_bytes() == b for p, b in downloaded.items())
+    if page.evaluate("document.querySelector('meta[name=\"heli-transport\"]').content") == 'worker':
+        # The static lab replays in the page, to heli run's files byte for byte.
+        page.set_input_files('#replay-files', [str(replay), str(references)])
+        page.wait_for_function("document.querySelectorAll('#replay-result a').length === 2")
+        for name in ['session.csv', 'session_record.csv']:
+            again = download(page, f'#replay-result a[download="{name}"]', tmp_path / 'page')
+            assert again.read_bytes() == (tmp_path / name).read_bytes(), name
+        assert page.is_hidden('#replay-in-page') is False
+    else:
+        assert page.is_hidden('#replay-in-page')
 
 
 def test_a_gain_changed_while_flying_is_applied_and_a_malformed_one_is_refused(page, shots):
@@ -438,7 +448,7 @@ def test_the_static_lab_runs_task_9_2_in_the_browser_bit_for_bit_as_heli_run(bro
     assert 'error' not in answer, answer
     subprocess.run([str(HELI), 'run', str(scenario), '--out', str(tmp_path), '--quiet'], check=True,
                    capture_output=True, timeout=60)
-    assert answer['text'] == (tmp_path / 'task9_2_nonlinear.csv').read_text()
+    assert answer['csv'] == (tmp_path / 'task9_2_nonlinear.csv').read_text() and answer['lab_record'] is None
     # What the master cannot run here is refused with why, and the lab goes on.
     other = scenario.read_text().replace('../dist/HeliController.fmu', 'Other.fmu')
     refused = page.evaluate('(text) => lab.request({ run: text })', other)

@@ -21,6 +21,9 @@ pub struct Member {
     pub description: Description,
 }
 
+/// Signal tables given as text, by their path as a scenario writes it.
+pub type Tables = std::collections::HashMap<std::path::PathBuf, String>;
+
 /// A system planned from its descriptions and its scenario.
 #[derive(Debug, Clone)]
 pub struct Described {
@@ -71,6 +74,16 @@ impl Described {
     /// `descriptions`: names resolved, connections, inputs and parameters checked, the
     /// exchange planned, the signals made.
     pub fn new(s: Scenario, descriptions: Vec<Description>) -> anyhow::Result<Described> {
+        Described::with_tables(s, descriptions, &Tables::new())
+    }
+
+    /// [`Described::new`], the signal tables whose path (as the scenario writes it) is in
+    /// `tables` read from the text given there instead of from their files.
+    pub fn with_tables(
+        s: Scenario,
+        descriptions: Vec<Description>,
+        tables: &Tables,
+    ) -> anyhow::Result<Described> {
         if descriptions.len() != s.fmus.len() {
             return Err(anyhow!(
                 "{} descriptions for the scenario's {} FMUs",
@@ -118,7 +131,15 @@ impl Described {
         let mut inputs = Vec::new();
         for (i, (inp, to)) in s.inputs.iter().zip(targets).enumerate() {
             let what = format!("input {} (-> {})", i + 1, inp.to);
-            let source = Source::new(&inp.signal, &s.dir).map_err(|e| anyhow!("{what}: {e}"))?;
+            let given = match &inp.signal {
+                crate::scenario::Signal::Table { path, .. } => tables.get(path),
+                _ => None,
+            };
+            let source = match given {
+                Some(text) => Source::from_text(&inp.signal, text),
+                None => Source::new(&inp.signal, &s.dir),
+            }
+            .map_err(|e| anyhow!("{what}: {e}"))?;
             inputs.push((to, source));
         }
         Ok(Described {

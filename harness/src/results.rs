@@ -156,32 +156,43 @@ pub const LAB_RECORD_HEADER: &str = "PHI_desired,PHI_actual,PSI_desired,PSI_actu
 /// Writes the lab's heli_record.csv: [`LAB_RECORD_HEADER`], then PHI_desired, PHI_actual,
 /// PSI_desired, PSI_actual and the time per recorded point.
 pub fn write_lab_record(run: &Run, spec: &LabRecord, path: &Path) -> anyhow::Result<()> {
+    let cols = lab_record_columns(run, spec)?;
+    write_atomically(path, |w| lab_record_of(run, &cols, w))
+}
+
+/// [`write_lab_record`]'s text into `w`.
+pub fn lab_record_to(run: &Run, spec: &LabRecord, w: &mut impl Write) -> anyhow::Result<()> {
+    let cols = lab_record_columns(run, spec)?;
+    Ok(lab_record_of(run, &cols, w)?)
+}
+
+fn lab_record_columns(run: &Run, spec: &LabRecord) -> anyhow::Result<[Vec<f64>; 4]> {
     let col = |name: &str| {
         run.column(name)
             .ok_or_else(|| anyhow!("lab_record: \"{name}\" is not recorded (add it to record)"))
     };
-    let cols = [
+    Ok([
         col(&spec.phi_desired)?,
         col(&spec.phi_actual)?,
         col(&spec.psi_desired)?,
         col(&spec.psi_actual)?,
-    ];
-    let times = run.times();
-    write_atomically(path, |w| {
-        w.write_all(LAB_RECORD_HEADER.as_bytes())?;
-        let mut numbers = crate::number::Numbers::default();
-        let [a, b, c, d] = &cols;
-        for ((((a, b), c), d), t) in a.iter().zip(b).zip(c).zip(d).zip(&times) {
-            for (i, x) in [a, b, c, d, t].into_iter().enumerate() {
-                if i > 0 {
-                    w.write_all(b",")?;
-                }
-                numbers.write(w, *x)?;
+    ])
+}
+
+fn lab_record_of(run: &Run, cols: &[Vec<f64>; 4], w: &mut impl Write) -> std::io::Result<()> {
+    w.write_all(LAB_RECORD_HEADER.as_bytes())?;
+    let mut numbers = crate::number::Numbers::default();
+    let [a, b, c, d] = cols;
+    for ((((a, b), c), d), t) in a.iter().zip(b).zip(c).zip(d).zip(&run.times()) {
+        for (i, x) in [a, b, c, d, t].into_iter().enumerate() {
+            if i > 0 {
+                w.write_all(b",")?;
             }
-            w.write_all(b"\n")?;
+            numbers.write(w, *x)?;
         }
-        Ok(())
-    })
+        w.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 /// A result table read back from CSV.

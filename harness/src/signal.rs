@@ -16,7 +16,15 @@ pub struct Source {
 impl Source {
     /// The signal of a scenario; a table is read from its CSV file (relative to `dir`).
     pub fn new(signal: &Signal, dir: &Path) -> anyhow::Result<Source> {
-        let shape = signal.shape(dir, true).map_err(|e| anyhow!(e))?;
+        Source::of(signal.shape(dir, true).map_err(|e| anyhow!(e))?)
+    }
+
+    /// The signal of a scenario, a table's rows from `text` (its file's contents).
+    pub fn from_text(signal: &Signal, text: &str) -> anyhow::Result<Source> {
+        Source::of(signal.shape_from_text(text).map_err(|e| anyhow!(e))?)
+    }
+
+    fn of(shape: Shape) -> anyhow::Result<Source> {
         if let Some(why) = shape.problem() {
             return Err(anyhow!(why));
         }

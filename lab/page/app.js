@@ -68,6 +68,7 @@ function workerLab() {
     listen(f) { onEvent = f; },
     // The files are made in the worker: each link saves what it answers, as a Blob.
     downloads() {
+      replayInPage(request);
       for (const [id, what] of [['download', 0], ['download-session-csv', 1], ['download-session-toml', 2]]) {
         const a = $(id);
         a.href = '#';
@@ -84,6 +85,32 @@ function workerLab() {
       }
     },
   };
+}
+// The static lab runs a replay (session.toml with its session_references.csv, or any scenario
+// of the linked models with its tables) in the worker, as heli run would: its results are links.
+function replayInPage(request) {
+  $('replay-in-page').hidden = false;
+  const blob = (name, text) => {
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(new Blob([text], { type: 'text/csv' }));
+    a.download = name; a.textContent = name; a.className = 'download';
+    return a;
+  };
+  $('replay-files').addEventListener('change', async (e) => {
+    const files = [...e.target.files];
+    const scenarios = files.filter((f) => f.name.endsWith('.toml'));
+    if (scenarios.length !== 1) { say('replay: choose one .toml and its tables (.csv)', true); return; }
+    const tables = {};
+    for (const f of files) if (f !== scenarios[0]) tables[f.name] = await f.text();
+    const r = await request({ run: await scenarios[0].text(), tables });
+    const out = $('replay-result');
+    out.replaceChildren();
+    if (r.error) { say('replay: ' + r.error, true); return; }
+    const stem = scenarios[0].name.replace(/\.toml$/, '');
+    out.append(blob(stem + '.csv', r.csv));
+    if (r.lab_record) out.append(' + ', blob(r.lab_record[0], r.lab_record[1]));
+    say(`replayed ${scenarios[0].name} in ${r.seconds.toFixed(2)} s`);
+  });
 }
 lab.downloads();
 

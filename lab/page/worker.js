@@ -1,6 +1,7 @@
 // The static lab's simulation: heli_lab.wasm (the lab's Rust, the plant and the controller
 // linked in) stepped at 1 ms in this worker, paced to the clock. The page talks to it as to
-// `heli lab`: commands and downloads as requests ({id, command} / {id, download} / {id, run}),
+// `heli lab`: commands and downloads as requests ({id, command} / {id, download} / {id, run,
+// tables}),
 // the live stream as events ({event}) every 50 ms.
 'use strict';
 
@@ -63,9 +64,11 @@ self.onmessage = async (e) => {
   } else if ('download' in m) {
     reply = call(wasm.heli_lab_download, m.download);
   } else if ('run' in m) {
-    put(m.run);
+    // A scenario and its signal tables by file name: {csv, lab_record} as heli run writes them.
+    put(JSON.stringify({ scenario: m.run, tables: m.tables || {} }));
     const t0 = performance.now();
     reply = call(wasm.heli_lab_run);
+    if (reply.text) reply = JSON.parse(reply.text);
     reply.seconds = (performance.now() - t0) / 1000;
   } else {
     reply = { error: 'the worker does not know this request' };

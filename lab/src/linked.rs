@@ -3,11 +3,10 @@
 //! HeliSignal.fmu is that model, driven by the harness's master through the same FMI
 //! functions as the loaded FMU, so the run is `heli run`'s.
 use anyhow::anyhow;
-use harness::described::Described;
+use harness::described::{Described, Tables};
 use harness::description::Description;
 use harness::in_process::{self, InProcess};
 use harness::master::System;
-use harness::results::Run;
 use harness::scenario::Scenario;
 use harness::unit::Unit;
 
@@ -31,8 +30,8 @@ fn model(stem: &str, name: &str) -> Option<(Description, Box<dyn Unit>)> {
     }
 }
 
-/// The system of `scenario` with every member linked in.
-pub fn system(scenario: Scenario) -> anyhow::Result<System> {
+/// The system of `scenario` with every member linked in, its signal tables from `tables`.
+pub fn system(scenario: Scenario, tables: &Tables) -> anyhow::Result<System> {
     let mut descriptions = Vec::new();
     let mut units = Vec::new();
     for spec in &scenario.fmus {
@@ -48,23 +47,41 @@ pub fn system(scenario: Scenario) -> anyhow::Result<System> {
         descriptions.push(d);
         units.push(u);
     }
-    System::with_units(Described::new(scenario, descriptions)?, units)
+    System::with_units(
+        Described::with_tables(scenario, descriptions, tables)?,
+        units,
+    )
 }
 
-/// Runs the scenario `toml` (as `heli run` does, without its files: no table inputs).
-pub fn run(toml: &str) -> anyhow::Result<Run> {
+/// What a run gives: `heli run`'s CSV, and the lab's record when the scenario asks for one.
+#[derive(Debug, serde::Serialize)]
+pub struct Outcome {
+    pub csv: String,
+    /// The `[lab_record]`'s file name and text.
+    pub lab_record: Option<(String, String)>,
+}
+
+/// Runs the scenario `toml` as `heli run` does, its signal tables given as text by file name
+/// (there are no files here).
+pub fn run(toml: &str, tables: &Tables) -> anyhow::Result<Outcome> {
     let scenario = Scenario::from_toml(toml, std::path::PathBuf::new())?;
-    let run = system(scenario)?.run(|_| {})?;
-    match run.end.message() {
-        Some(m) if !run.end.is_complete() => Err(anyhow!("the run ended early: {m}")),
-        _ => Ok(run),
+    let lab_record = scenario.lab_record.clone();
+    let run = system(scenario, tables)?.run(|_| {})?;
+    if let Some(m) = run.end.message().filter(|_| !run.end.is_complete()) {
+        return Err(anyhow!("the run ended early: {m}"));
     }
-}
-
-/// [`run`]'s result as `heli run`'s CSV.
-pub fn run_csv(toml: &str) -> anyhow::Result<String> {
-    let run = run(toml)?;
-    let mut out = Vec::new();
-    harness::results::csv_to(&run, &mut out)?;
-    Ok(String::from_utf8(out)?)
+    let mut csv = Vec::new();
+    harness::results::csv_to(&run, &mut csv)?;
+    let lab_record = match lab_record {
+        Some(spec) => {
+            let mut text = Vec::new();
+            harness::results::lab_record_to(&run, &spec, &mut text)?;
+            Some((spec.path.display().to_string(), String::from_utf8(text)?))
+        }
+        None => None,
+    };
+    Ok(Outcome {
+        csv: String::from_utf8(csv)?,
+        lab_record,
+    })
 }

@@ -121,9 +121,22 @@ impl Web {
         self.answer(result)
     }
 
-    /// Runs a scenario (TOML) unpaced with the models linked in: `heli run`'s CSV.
-    pub fn run(&mut self, toml: &str) -> i32 {
-        let result = heli_lab::linked::run_csv(toml).map_err(|e| format!("{e:#}"));
+    /// Runs a scenario unpaced with the models linked in, as `heli run` does. The request is
+    /// JSON: `{"scenario": TOML, "tables": {FILE: CSV, ...}}` (the signal tables by the names
+    /// the scenario gives them); the answer `{"csv": ..., "lab_record": [FILE, CSV] | null}`.
+    pub fn run(&mut self, request: &str) -> i32 {
+        #[derive(serde::Deserialize)]
+        struct Request {
+            scenario: String,
+            #[serde(default)]
+            tables: harness::described::Tables,
+        }
+        let result = serde_json::from_str::<Request>(request)
+            .map_err(|e| format!("not a run request: {e}"))
+            .and_then(|r| {
+                heli_lab::linked::run(&r.scenario, &r.tables).map_err(|e| format!("{e:#}"))
+            })
+            .map(|outcome| serde_json::to_string(&outcome).unwrap_or_default());
         self.answer(result)
     }
 

@@ -97,8 +97,9 @@ fn a_scenario_runs_with_the_models_linked_in_and_others_are_refused() {
         "/../../scenarios/task9_2_nonlinear.toml"
     ))
     .unwrap();
-    assert_eq!(web.run(&scenario), 0, "{}", web.output());
-    let csv = web.output().to_string();
+    let request = |toml: &str| serde_json::json!({ "scenario": toml }).to_string();
+    assert_eq!(web.run(&request(&scenario)), 0, "{}", web.output());
+    let csv = json(&web)["csv"].as_str().unwrap().to_string();
     assert!(
         csv.starts_with("\"time\",\"plant.phi_H\""),
         "{}",
@@ -106,10 +107,38 @@ fn a_scenario_runs_with_the_models_linked_in_and_others_are_refused() {
     );
     assert_eq!(csv.lines().count(), 1 + 1001);
     let other = scenario.replace("../dist/HeliController.fmu", "Other.fmu");
-    assert_eq!(web.run(&other), 1);
+    assert_eq!(web.run(&request(&other)), 1);
     let e = json(&web)["error"].as_str().unwrap().to_string();
     assert!(
         e.contains("[[fmu]] \"controller\": path = \"Other.fmu\": this lab links in HeliPlant.fmu"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_scenario_s_tables_come_with_the_request_and_a_missing_one_is_named() {
+    let mut web = Web::new();
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/");
+    let scenario = std::fs::read_to_string(format!("{dir}joystick.toml")).unwrap();
+    let table = std::fs::read_to_string(format!("{dir}joystick.csv")).unwrap();
+    let request = serde_json::json!({ "scenario": scenario, "tables": { "joystick.csv": table } });
+    assert_eq!(web.run(&request.to_string()), 0, "{}", web.output());
+    let answer = json(&web);
+    let (name, record) = (
+        answer["lab_record"][0].as_str().unwrap(),
+        answer["lab_record"][1].as_str().unwrap(),
+    );
+    assert_eq!(name, "heli_record.csv");
+    assert!(record.starts_with("PHI_desired,PHI_actual,PSI_desired,PSI_actual,time\n"));
+    assert_eq!(
+        record.lines().count(),
+        answer["csv"].as_str().unwrap().lines().count()
+    );
+    let request = serde_json::json!({ "scenario": scenario });
+    assert_eq!(web.run(&request.to_string()), 1);
+    let e = json(&web)["error"].as_str().unwrap().to_string();
+    assert!(
+        e.contains("input 1 (-> controller.phi_ref): joystick.csv"),
         "{e}"
     );
 }

@@ -171,10 +171,20 @@ pub fn read_table(
         }
         _ => {}
     }
+    let f = std::fs::File::open(file).map_err(|e| format!("{where_}: {e}"))?;
+    read_table_from(f, &where_.to_string(), time, value)
+}
+
+/// [`read_table`] of a CSV text from `reader` (its errors name the table `where_`).
+pub fn read_table_from(
+    reader: impl std::io::Read,
+    where_: &str,
+    time: Column,
+    value: Column,
+) -> Result<(Vec<f64>, Vec<f64>), String> {
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(file)
-        .map_err(|e| format!("{where_}: {e}"))?;
+        .from_reader(reader);
     let headers = r.headers().map_err(|e| format!("{where_}: {e}"))?.clone();
     let find = |c: &Column| match c {
         Column::Name(name) => headers.iter().position(|h| h == *name).ok_or_else(|| {

@@ -2,7 +2,7 @@
 //! one definition the harness's scenario format, its evaluation ([`Spec::shape`]) and the SSP
 //! export (through [`crate::parameters`] of the shape) share.
 
-use crate::shape::{read_table, Column, Shape};
+use crate::shape::{read_table, read_table_from, Column, Shape};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -60,9 +60,31 @@ fn time_column() -> String {
 }
 
 impl Spec {
+    /// As [`Spec::shape`], a table's rows read from `text`, its file's contents (where there
+    /// are no files: the static lab in a browser).
+    pub fn shape_from_text(&self, text: &str) -> Result<Shape, String> {
+        self.shape_with(|path, time, value| {
+            read_table_from(text.as_bytes(), &path.display().to_string(), time, value)
+        })
+    }
+
     /// The shape of the signal; a table's rows are read from its CSV file (relative to `dir`)
     /// when `read_rows`, else left empty (for the SSP export, which copies the file).
     pub fn shape(&self, dir: &Path, read_rows: bool) -> Result<Shape, String> {
+        self.shape_with(|path, time, value| {
+            if read_rows {
+                read_table(&dir.join(path), time, value)
+            } else {
+                Ok((vec![], vec![]))
+            }
+        })
+    }
+
+    /// The shape, a table's rows from `rows` (of its path, time and value columns).
+    fn shape_with(
+        &self,
+        rows: impl FnOnce(&Path, Column, Column) -> Result<(Vec<f64>, Vec<f64>), String>,
+    ) -> Result<Shape, String> {
         Ok(match self.clone() {
             Spec::Constant { value } => Shape::Constant { value },
             Spec::Step {
@@ -102,11 +124,7 @@ impl Spec {
                 column,
                 interpolation,
             } => {
-                let (times, values) = if read_rows {
-                    read_table(&dir.join(path), Column::Name(&time), Column::Name(&column))?
-                } else {
-                    (vec![], vec![])
-                };
+                let (times, values) = rows(&path, Column::Name(&time), Column::Name(&column))?;
                 Shape::Table {
                     times,
                     values,
