@@ -41,14 +41,16 @@ rust_target() {
 }
 for p in "${platforms[@]}"; do rust_target "$p" >/dev/null; done
 
-# macOS without Xcode: LLVM's ld64 (rust-lld) against heli dist's stubs of the system libraries,
-# as the FMUs are linked; unused libraries are dropped from the program.
+# heli dist's stubs of macOS's system libraries (an SDK without Xcode's).
+DARWIN_SDK="$ROOT/target/darwin-sdk/MacOSX.sdk"
+# macOS without Xcode: LLVM's ld64 (rust-lld) against the stubs, as the FMUs are linked; unused
+# libraries are dropped from the program.
 darwin_env() {
     local variable
     variable=$(echo "$1" | tr '[:lower:]-' '[:upper:]_')
     export "CARGO_TARGET_${variable}_LINKER=rust-lld"
     export "CARGO_TARGET_${variable}_RUSTFLAGS=-C linker-flavor=ld64.lld -C link-arg=-dead_strip_dylibs"
-    export SDKROOT="$ROOT/target/darwin-sdk/MacOSX.sdk"
+    export SDKROOT="$DARWIN_SDK"
     darwin_deployment "$1"
 }
 # The C of fmi-sys for the same macOS as Rust's code (zig's default is newer).
@@ -111,7 +113,7 @@ for p in "${platforms[@]}"; do
     (
         # maturin links with zig cc (it passes cc's -Wl, arguments), given the libiconv stub.
         case $p in *-darwin) darwin_deployment "$triple" && export \
-            "CARGO_TARGET_$(echo "$triple" | tr '[:lower:]-' '[:upper:]_')_RUSTFLAGS=-C link-arg=-L$ROOT/target/darwin-sdk/MacOSX.sdk/usr/lib" ;;
+            "CARGO_TARGET_$(echo "$triple" | tr '[:lower:]-' '[:upper:]_')_RUSTFLAGS=-C link-arg=-L$DARWIN_SDK/usr/lib" ;;
         esac
         # maturin's zig is found as cargo-zigbuild's is: the venv's python3 has no ziglang.
         export CARGO_ZIGBUILD_ZIG_PATH="$zig"

@@ -2,6 +2,7 @@
 driver around fmpy's FMU2Slave that records the FMU's log lines."""
 
 import ctypes
+import os
 import pathlib
 import shutil
 import tempfile
@@ -15,6 +16,14 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANT_FMU = ROOT / 'dist' / 'HeliPlant.fmu'
 CONTROLLER_FMU = ROOT / 'dist' / 'HeliController.fmu'
 HELI = ROOT / 'target' / 'release' / 'heli'
+
+
+def arm64_sysroot():
+    """Debian's arm64 glibc, for qemu-aarch64 -L (scripts/setup.sh installs it)."""
+    sysroot = '/usr/aarch64-linux-gnu'
+    assert os.path.exists(f'{sysroot}/lib/ld-linux-aarch64.so.1'), \
+        'libc6-arm64-cross is missing (scripts/setup.sh installs it)'
+    return sysroot
 
 
 def _built(path):

@@ -19,6 +19,8 @@ import fmpy.validation
 import numpy as np
 import pytest
 
+from conftest import arm64_sysroot
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DIST = os.path.join(ROOT, 'dist')
 
@@ -114,10 +116,7 @@ def aarch64_loader(tmp_path):
 
 
 def qemu(loader, *args, cwd):
-    sysroot = '/usr/aarch64-linux-gnu'
-    assert os.path.exists(f'{sysroot}/lib/ld-linux-aarch64.so.1'), \
-        'libc6-arm64-cross is missing (scripts/setup.sh installs it)'
-    run = subprocess.run(['qemu-aarch64', '-L', sysroot, str(loader), *map(str, args)], cwd=cwd,
+    run = subprocess.run(['qemu-aarch64', '-L', arm64_sysroot(), str(loader), *map(str, args)], cwd=cwd,
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     return np.array([[float(x) for x in line.split()] for line in run.stdout.splitlines()])

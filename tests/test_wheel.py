@@ -18,7 +18,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import HELI, ROOT
+from conftest import HELI, ROOT, arm64_sysroot
 
 RELEASE = ROOT / 'release'
 WHEELHOUSE = os.environ.get('WHEELHOUSE', os.path.expanduser('~/.cache/heli-fmu/wheelhouse'))
@@ -211,10 +211,7 @@ def test_the_windows_archive_holds_heli_exe_the_fmus_and_the_scenarios_and_runs_
 
 
 def _qemu(args, cwd, tmp):
-    sysroot = '/usr/aarch64-linux-gnu'
-    assert os.path.exists(f'{sysroot}/lib/ld-linux-aarch64.so.1'), \
-        'libc6-arm64-cross is missing (scripts/setup.sh installs it)'
-    return subprocess.run(['qemu-aarch64', '-L', sysroot, './heli', *args], capture_output=True, text=True,
+    return subprocess.run(['qemu-aarch64', '-L', arm64_sysroot(), './heli', *args], capture_output=True, text=True,
                           cwd=cwd, env={**_without_rust(), 'TMPDIR': str(tmp)}, timeout=600)
 
 
@@ -284,7 +281,7 @@ def test_the_aarch64_wheel_s_extension_runs_task9_2_under_qemu_to_the_reference_
             '"heli/_data/scenarios/task9_2_nonlinear.toml", None, False)\n'
             'print(platform.machine(), end, ",".join(columns), file=sys.stderr)\n'
             'sys.stdout.buffer.write(bytes(data))\n')
-    r = subprocess.run(['qemu-aarch64', '-L', '/usr/aarch64-linux-gnu', '-E', f'LD_LIBRARY_PATH={libraries}',
+    r = subprocess.run(['qemu-aarch64', '-L', arm64_sysroot(), '-E', f'LD_LIBRARY_PATH={libraries}',
                         '-E', f'PYTHONHOME={root}/usr', python, '-c', code],
                        capture_output=True, cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr.decode()

@@ -10,6 +10,9 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
+/// The files of a run's results, `<name>.<extension>`.
+const RESULTS: [&str; 3] = ["csv", "svg", "summary.txt"];
+
 /// Runs `path` and writes its results under `out`. Err when the run failed or ended early
 /// (the results up to there are written).
 pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
@@ -26,7 +29,7 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
         .unwrap_or_else(|| "run".into());
     let mut outputs = Vec::new();
     for stem in [name.clone(), format!("{name}.partial")] {
-        for ext in ["csv", "svg", "summary.txt"] {
+        for ext in RESULTS {
             outputs.push(out.join(format!("{stem}.{ext}")));
         }
     }
@@ -52,7 +55,7 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
     let written = write_results(&s, &system, &r, out, &stem);
     if r.end.is_complete() && written.is_ok() {
         // A complete run supersedes the partial results of an earlier one.
-        for ext in ["csv", "svg", "summary.txt"] {
+        for ext in RESULTS {
             let _ = std::fs::remove_file(out.join(format!("{name}.partial.{ext}")));
         }
     }

@@ -76,9 +76,7 @@ pub fn run_supervised(out: &Path, timeout: Option<f64>) -> Result<ExitCode> {
                 harness::child::ended(Some(status))
             ))
         }
-        // What a process that could not execute the program exits with (posix_spawn's child,
-        // and a shell's "cannot execute"); heli itself never does.
-        Ended::Exited(status) if status.code() == Some(127) => Err(anyhow!(
+        Ended::Exited(status) if harness::child::could_not_execute(Some(status)) => Err(anyhow!(
             "the child process of the run exited with 127: heli could not start itself again \
              ({}); where it cannot (under qemu-user without binfmt_misc, say), \
              `heli run --in-process` runs in this process",

@@ -17,6 +17,12 @@ pub const TAIL: usize = 8;
 /// How long a child has to end after SIGTERM (or its input closed) before SIGKILL.
 pub const GRACE: Duration = Duration::from_secs(1);
 
+/// Whether a child ended as a process that could not execute its program does: with 127
+/// (posix_spawn's child, a shell's "cannot execute"), which heli itself never exits with.
+pub fn could_not_execute(status: Option<ExitStatus>) -> bool {
+    status.and_then(|s| s.code()) == Some(127)
+}
+
 /// A supervised child process: its pipes, the last lines of its stderr (which go on to this
 /// process's stderr as they come), and its private temporary folder, removed when it ends.
 pub struct Process {

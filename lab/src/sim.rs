@@ -412,7 +412,7 @@ pub struct Lab {
     samples: VecDeque<(u64, Sample)>,
     next_sample: u64,
     now: Option<Sample>,
-    tripped: [bool; 2],
+    /// When each motor's Over Current Error began (None while it runs).
     tripped_at: [Option<f64>; 2],
     /// Each axis's step response since its reference changed (Automatic only), and when.
     steps: [Option<(f64, StepResponse)>; 2],
@@ -504,7 +504,6 @@ impl Lab {
             samples: VecDeque::new(),
             next_sample: 0,
             now: None,
-            tripped: [false; 2],
             tripped_at: [None; 2],
             steps: [None; 2],
             message: String::new(),
@@ -543,7 +542,6 @@ impl Lab {
                                 .push(format!("from START: Control Variables {name} + {v} V"));
                         }
                     }
-                    self.tripped = [false; 2];
                     self.tripped_at = [None; 2];
                     self.steps = [None; 2];
                     self.message = "START".into();
@@ -763,13 +761,13 @@ impl Lab {
         f.steps += 1;
         f.t = f.steps as f64 * H;
         let c = &self.controls;
-        self.tripped = [
-            self.system.get(&c.tripped[0])? != 0.0,
-            self.system.get(&c.tripped[1])? != 0.0,
-        ];
         let now = f.t;
-        for (at, tripped) in self.tripped_at.iter_mut().zip(self.tripped) {
-            *at = if tripped { at.or(Some(now)) } else { None };
+        for (at, tripped) in self.tripped_at.iter_mut().zip(&c.tripped) {
+            *at = if self.system.get(tripped)? != 0.0 {
+                at.or(Some(now))
+            } else {
+                None
+            };
         }
         Ok(())
     }
@@ -834,7 +832,7 @@ impl Lab {
                 MANUAL_VOLTS[0],
                 MANUAL_VOLTS[1],
             ],
-            tripped: self.tripped,
+            tripped: self.tripped_at.map(|at| at.is_some()),
             tripped_at: self.tripped_at,
             figures: [0, 1].map(|a| {
                 self.steps[a].map(|(since, s)| StepFigures {

@@ -259,10 +259,10 @@ const NOT_STARTED: &str = "a worker process exited with status 127 before its fi
      its program could not be started (as under qemu-user without binfmt_misc); run the sweep \
      in threads of this process instead (`heli sweep --threads`, or supervised=False in Python)";
 
-/// A new worker that ended with 127 and said nothing: what a process that could not execute
-/// the program exits with (posix_spawn's child), which costs the sweep, not one run.
+/// A new worker that could not execute its program and said nothing, which costs the sweep,
+/// not one run.
 fn could_not_start(status: Option<ExitStatus>, tail: &[String]) -> bool {
-    status.and_then(|s| s.code()) == Some(127) && tail.is_empty()
+    crate::child::could_not_execute(status) && tail.is_empty()
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
