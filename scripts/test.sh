@@ -15,11 +15,9 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 # The declared minimum supported Rust version builds everything (its own target folder: the
 # two compilers' artifacts do not mix).
 CARGO_TARGET_DIR="$ROOT/target/msrv" cargo "+$MSRV" check --workspace --all-targets --quiet
-# The model crates, the export layer's safe core and the master without its FMU loader know
-# no C: they build for WebAssembly (the browser lab runs them there).
-cargo check --target wasm32-unknown-unknown -p fmi-model -p heli-plant -p heli-controller -p heli-signal --quiet
-cargo check --target wasm32-unknown-unknown -p fmi2-export -p harness --no-default-features --quiet
-# The static lab's module (heli dist builds it): the lab without its server, linted as built.
+# The model crates, the export layer's safe core, the master without its FMU loader and the lab
+# without its server know no C: the static lab's module (heli dist builds it) has them all in
+# WebAssembly, linted here as built.
 cargo clippy --release --target wasm32-unknown-unknown -p heli-lab-web --quiet -- -D warnings
 cargo test --workspace --release
 # Debug assertions run in the model and export crates.

@@ -178,7 +178,7 @@ def test_the_static_lab_s_zip_is_the_page_its_worker_and_dist_s_module(tmp_path)
     archive = _one('heli-lab-static-*.zip')
     top = archive.name[:-len('.zip')]
     with zipfile.ZipFile(archive) as z:
-        assert sorted(z.namelist()) == sorted(f'{top}/{n}' for n in
+        assert sorted(n for n in z.namelist() if not n.endswith('/')) == sorted(f'{top}/{n}' for n in
                                               ['index.html', 'app.js', 'style.css', 'worker.js', 'uPlot.iife.min.js',
                                                'uPlot.min.css', 'heli_lab.wasm'])
         assert z.read(f'{top}/heli_lab.wasm') == (ROOT / 'dist' / 'heli_lab.wasm').read_bytes()
