@@ -30,6 +30,25 @@ def results(tmp_path_factory, plant_fmu, controller_fmu):
     return done
 
 
+def test_a_reference_or_start_angle_beyond_the_stops_is_refused_once_with_units_and_the_fix(tmp_path):
+    step = (ROOT / 'scenarios' / 'step_phi.toml').read_text()
+    task = (ROOT / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
+    for edit, needle in [
+        (step.replace('after = 0.08726646259971647', 'after = 5.0'),
+         'bad.toml: input 1 (-> controller.phi_ref): the signal reaches 5.000000 rad (286.48 deg), '
+         "beyond phi_ref's range from -1.570796 rad (-90.00 deg) to 1.570796 rad (90.00 deg); "
+         'if 5 was meant in degrees, give 0.087266 rad'),
+        (task.replace('phistart_H = 0.17453292519943295', 'phistart_H = 10.0'),
+         'phistart_H = 10 rad (573.0 deg) is outside the stops [phi_minH, phi_maxH] = '
+         '[-1.047198, 1.047198] rad ([-60.0, 60.0] deg): give a start angle in rad between them'),
+    ]:
+        f = tmp_path / 'bad.toml'
+        f.write_text(edit.replace('../dist/', f'{ROOT}/dist/'))
+        r = heli('run', '--quiet', '--out', tmp_path, f)
+        assert r.returncode == 1 and r.stderr.count(needle) == 1, (needle, r.stderr)
+        assert not list(tmp_path.glob('bad.*.csv')) and not (tmp_path / 'bad.csv').exists()
+
+
 @pytest.mark.parametrize('name', SCENARIOS)
 def test_scenario_matches_its_reference(results, name):
     csv, _, _ = results[name]

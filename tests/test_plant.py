@@ -284,7 +284,7 @@ def test_negative_inertia(plant):
     p = plant()
     with pytest.raises(FMICallException):
         p.set(theta_H=-0.027)
-    assert any('theta_H = -0.027 is not allowed; allowed values are finite numbers in (0, inf)' in m for m in error_messages(p))
+    assert any('theta_H = -0.027 kg.m2 is not allowed; allowed values are finite numbers in (0, inf) kg.m2' in m for m in error_messages(p))
 
 
 @pytest.mark.parametrize('h', [0.0, -1e-3])

@@ -3,6 +3,7 @@ figure for figure, and the shipped Task 7 robustness sweep runs."""
 
 import csv
 import json
+import math
 import re
 import subprocess
 
@@ -41,18 +42,69 @@ def test_a_sweep_s_rows_are_the_runs_of_its_variations(tmp_path, plant_fmu, cont
                 value = axis[figure]
                 cell = row[f'{axis["name"]}.{figure}']
                 assert (cell == '' and value is None) or float(cell) == value, (row['run'], axis['name'], figure)
-    for name in ['small.envelope.svg', 'small.phi.settling.svg', 'small.psi.settling.svg']:
+    for name in ['small.envelope.svg', 'small.phi.settling.svg', 'small.psi.settling.svg',
+                 'small.phi.error.svg', 'small.psi.error.svg']:
         assert (tmp_path / name).stat().st_size > 1000
 
 
-def test_the_task7_robustness_sweep_runs_and_most_of_its_runs_settle(tmp_path, plant_fmu, controller_fmu):
+def _meets(row, axis, settling=5.0, overshoot=30.0, error=math.radians(1.0)):
+    """The specification applied to a row's figures, independently of heli."""
+    t, o, e = (row[f'{axis}.{f}'] for f in ['settling_time', 'overshoot_percent', 'steady_state_error'])
+    return (row['status'] == 'complete' and t != '' and float(t) <= settling
+            and (o == '' or float(o) <= overshoot) and abs(float(e)) <= error)
+
+
+def test_the_task7_sweep_says_how_many_runs_meet_the_specification_and_apart_how_many_came_to_rest(
+        tmp_path, plant_fmu, controller_fmu):
     r = subprocess.run([str(HELI), 'sweep', '--quiet', '--out', str(tmp_path),
                         str(ROOT / 'scenarios' / 'sweeps' / 'task7_robustness.toml')], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     rows = list(csv.DictReader(open(tmp_path / 'task7_robustness.csv')))
     assert len(rows) == 1000
-    settled = sum(row['converged'] == 'true' for row in rows)
-    assert settled >= 950, settled  # 990 of 1000 on the development machine
+    meet = {axis: sum(_meets(row, axis) for row in rows) for axis in ['phi', 'psi']}
+    for axis in meet:
+        assert [row[f'{axis}.meets_spec'] == 'true' for row in rows] == [_meets(row, axis) for row in rows]
+    both = sum(_meets(row, 'phi') and _meets(row, 'psi') for row in rows)
+    rest = sum(row['converged'] == 'true' for row in rows)
+    # On the development machine: phi 33, psi 22, both 1; 990 came to rest. Most runs come to
+    # rest with a steady-state error (the shipped design has no integrator): resting is not meeting.
+    assert rest >= 950 and max(meet.values()) < 100, (meet, rest)
+    out = r.stdout
+    assert f'{both} of 1000 runs ({both / 10:.1f} %) meet the specification on every axis' in out, out
+    for axis, m in meet.items():
+        assert (f'  {axis}: {m} of 1000 ({m / 10:.1f} %) meet settling (2 %) <= 5 s, overshoot <= 30 %, '
+                '|steady-state error| <= 1.00 deg') in out, out
+    assert f'{rest} of 1000 ({rest / 10:.1f} %) came to rest' in out, out
+    for axis in ['phi', 'psi']:
+        settled = sum(row[f'{axis}.settling_time'] != '' for row in rows)
+        svg = (tmp_path / f'task7_robustness.{axis}.settling.svg').read_text()
+        assert f'{axis}, {settled} of 1000 runs settled' in svg
+        errors = sorted(abs(math.degrees(float(row[f'{axis}.steady_state_error']))) for row in rows)
+        median = 0.5 * (errors[499] + errors[500])
+        svg = (tmp_path / f'task7_robustness.{axis}.error.svg').read_text()
+        assert f'{axis}, 1000 of 1000 runs, median |error| {median:.3f} deg' in svg, svg[:2000]
+        assert '[deg]' in svg
+    assert '[deg]' in (tmp_path / 'task7_robustness.envelope.svg').read_text()
+
+
+def test_a_sweep_file_states_its_own_bounds_and_a_misspelled_axis_is_named(tmp_path, plant_fmu, controller_fmu):
+    sweep = (ROOT / 'scenarios' / 'sweeps' / 'task7_robustness.toml').read_text()
+    sweep = sweep.replace('scenario = "../task9_2_nonlinear.toml"', f'scenario = "{BASE}"')
+    sweep = sweep.replace('samples = 1000', 'samples = 40')
+    path = tmp_path / 'loose.toml'
+    path.write_text(sweep + '\n[[specification]]\naxis = "psi"\nsteady_state_error = 0.2\nsettling_time = 10.0\n')
+    r = subprocess.run([str(HELI), 'sweep', '--quiet', '--out', str(tmp_path), str(path)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(tmp_path / 'loose.csv')))
+    assert [row['psi.meets_spec'] == 'true' for row in rows] == [_meets(row, 'psi', settling=10.0, error=0.2) for row in rows]
+    assert [row['phi.meets_spec'] == 'true' for row in rows] == [_meets(row, 'phi') for row in rows]
+    assert '|steady-state error| <= 11.46 deg' in r.stdout, r.stdout
+    path.write_text(sweep + '\n[[specification]]\naxis = "psy"\nsettling_time = 10.0\n')
+    r = subprocess.run([str(HELI), 'sweep', '--quiet', '--out', str(tmp_path), str(path)], capture_output=True, text=True)
+    assert r.returncode == 1 and 'no axis "psy" (did you mean "psi"?)' in r.stderr, r.stderr
+    path.write_text(sweep + '\n[[specification]]\naxis = "psi"\nsettling_time = -1.0\n')
+    r = subprocess.run([str(HELI), 'sweep', '--quiet', '--out', str(tmp_path), str(path)], capture_output=True, text=True)
+    assert r.returncode == 1 and 'settling_time = -1 must be a number of at least 0' in r.stderr, r.stderr
 
 
 def test_a_supervised_sweep_s_memory_does_not_grow_with_its_runs(tmp_path, plant_fmu, controller_fmu):

@@ -271,43 +271,28 @@ pub fn sweep(
         }
         collector
     };
-    let base = &sweep.base;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
     let runs_done = collector.written;
-    let envelope = collector.envelope.run();
-    let units = vec!["rad".to_string(); envelope.columns.len()];
-    let envelope_svg = out.join(format!("{stem}.envelope.svg"));
-    harness::plot::write_svg(
-        &envelope,
-        &units,
-        &format!("{stem}: the angles' envelope over {runs_done} runs"),
-        &envelope_svg,
-    )?;
-    for (axis, settling) in base.summary.axis.iter().zip(&collector.settling) {
-        sweep::write_histogram(
-            settling,
-            &format!("settling time of {} (2 %) [s]", axis.name),
-            &format!("{stem}: settling time of {}", axis.name),
-            &out.join(format!("{stem}.{}.settling.svg", axis.name)),
-        )?;
-    }
-    let (converged, failed, lost) = (collector.converged, collector.failed, collector.lost);
+    let figures = collector.write_figures(out, &stem)?;
+    let headline = collector.headline();
     collector.finish()?;
     // SIGPIPE is ignored here (see main): a closed stdout loses the report, not the results.
     let mut stdout = std::io::stdout().lock();
     let _ = writeln!(
         stdout,
-        "{runs_done} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s): {converged} converged ({:.1} %), {failed} failed or discarded{}",
+        "{runs_done} runs on {workers} workers in {seconds:.2} s ({:.0} runs/s)\n{headline}",
         runs_done as f64 / seconds,
-        100.0 * converged as f64 / runs_done.max(1) as f64,
-        if lost > 0 { format!(", {lost} crashed or timed out (each cost its worker process)") } else { String::new() }
     );
     let _ = writeln!(
         stdout,
         "wrote {} and {}",
         table.display(),
-        envelope_svg.display()
+        figures
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `heli run`: a scenario or an SSP package through the harness, with a progress bar, then its
 //! CSV, plot, lab record and summary.
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use harness::master::End;
 use harness::{master, plot, results, scenario, ssp, summary};
 use model_description::VariableType;
@@ -38,7 +38,9 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
         outputs.push(out.join(lab.path.with_extension("partial.csv")));
     }
     s.refuse_overwriting_inputs(path, &outputs)?;
-    let mut system = master::System::build(&s, harness::fmu_log::verbose())?;
+    let described =
+        harness::described::Described::read(&s).with_context(|| path.display().to_string())?;
+    let mut system = master::System::instantiate(described, harness::fmu_log::verbose())?;
     let started = Instant::now();
     let mut progress = Progress::new(!quiet && std::io::stderr().is_terminal(), started);
     let result = system.run(|fraction| progress.show(fraction));
@@ -112,7 +114,16 @@ fn write_results(
     // The plot is drawn while the CSV is written; the files are written in the same order
     // as ever (a failed CSV leaves the earlier plot).
     let title = format!("{stem}: {}", s.description);
-    let draw = || plot::svg(r, &units, &title);
+    let limits: Vec<plot::Limit> = s
+        .summary
+        .limit
+        .iter()
+        .map(|l| plot::Limit {
+            signal: l.signal.clone(),
+            limit: l.limit,
+        })
+        .collect();
+    let draw = || plot::svg(r, &units, &limits, &title);
     let (csv, plot) = std::thread::scope(|scope| {
         let drawing = std::thread::Builder::new().spawn_scoped(scope, draw);
         let csv = results::write_csv(r, &out.join(format!("{stem}.csv")));

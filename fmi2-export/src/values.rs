@@ -52,11 +52,22 @@ fn not_allowed<M>(v: &Variable<M>, x: impl std::fmt::Display, allowed: &str) -> 
 fn check_number<M>(v: &Variable<M>, x: f64, shown: impl std::fmt::Display) -> Result<(), String> {
     if v.admits(x) {
         Ok(())
-    } else {
+    } else if v.unit.is_empty() || v.unit == "1" {
         Err(not_allowed(
             v,
             shown,
             &format!("finite numbers in {}", v.range_text()),
+        ))
+    } else {
+        let shown = if x.is_finite() {
+            format!("{shown} {}", v.unit)
+        } else {
+            shown.to_string()
+        };
+        Err(not_allowed(
+            v,
+            shown,
+            &format!("finite numbers in {} {}", v.range_text(), v.unit),
         ))
     }
 }

@@ -446,7 +446,8 @@ fn bad_values_are_refused_whole_and_named() {
     let i = lag("bad");
     assert_eq!(i.set_real(&[TAU], &[0.0]), ERROR);
     assert!(
-        i.last_line().contains("tau = 0 is not allowed"),
+        i.last_line()
+            .contains("tau = 0 s is not allowed; allowed values are finite numbers in (0, 100] s"),
         "{}",
         i.last_line()
     );

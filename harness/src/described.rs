@@ -140,6 +140,8 @@ impl Described {
                 None => Source::new(&inp.signal, &s.dir),
             }
             .map_err(|e| anyhow!("{what}: {e}"))?;
+            check_within_range(&source, &to.var, s.start, s.stop)
+                .map_err(|e| anyhow!("{what}: {e}"))?;
             inputs.push((to, source));
         }
         Ok(Described {
@@ -224,5 +226,40 @@ fn check_step_size(s: &Scenario, name: &str, md: &ModelDescription) -> anyhow::R
          multiple of step = {}: the last step would be {last}; make it a multiple",
         s.stop - s.start,
         s.step
+    ))
+}
+
+/// Refuses a signal that would give its input a value beyond the input's declared min or max
+/// (the FMU would refuse it there, mid-run), naming the value and the range with their unit.
+fn check_within_range(
+    source: &Source,
+    var: &ScalarVariable,
+    start: f64,
+    stop: f64,
+) -> anyhow::Result<()> {
+    let (lo, hi) = source.extent(start, stop);
+    let unit = var.unit.as_deref().unwrap_or("");
+    let beyond = match (var.min, var.max) {
+        (Some(min), _) if lo < min => lo,
+        (_, Some(max)) if hi > max => hi,
+        _ => return Ok(()),
+    };
+    let bound = |b: Option<f64>, none: &str| {
+        b.map_or(none.to_string(), |x| crate::summary::with_unit(x, 6, unit))
+    };
+    let hint = if unit == "rad" && beyond.abs() > std::f64::consts::PI / 2.0 {
+        format!(
+            "; if {beyond} was meant in degrees, give {:.6} rad",
+            beyond.to_radians()
+        )
+    } else {
+        String::new()
+    };
+    Err(anyhow!(
+        "the signal reaches {}, beyond {}'s range from {} to {}{hint}",
+        crate::summary::with_unit(beyond, 6, unit),
+        var.name,
+        bound(var.min, "-inf"),
+        bound(var.max, "inf"),
     ))
 }

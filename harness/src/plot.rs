@@ -1,4 +1,5 @@
-//! An SVG of the recorded signals: one panel per unit, time on the x axis.
+//! An SVG of the recorded signals: one panel per unit (angles in degrees), time on the x
+//! axis, the limits drawn, the legend beside the curves.
 
 use crate::results::Run;
 use anyhow::anyhow;
@@ -78,37 +79,73 @@ pub fn visible(
     kept
 }
 
-/// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i).
+/// How a unit is shown: angles in degrees (the lab speaks degrees), the rest as they are; the
+/// factor from the unit to the one shown.
+pub fn shown_unit(unit: &str) -> (f64, String) {
+    match unit {
+        "rad" => (180.0 / std::f64::consts::PI, "deg".into()),
+        u => (1.0, u.into()),
+    }
+}
+
+/// `x` with at most three decimals and no trailing zeros.
+pub fn short(x: f64) -> String {
+    let text = format!("{x:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}
+
+/// A limit a signal should stay within (|signal| <= limit): drawn as dashed lines at +-limit,
+/// and the signal's panel shows the limits' span, not a peak far beyond them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limit {
+    pub signal: String,
+    pub limit: f64,
+}
+
+/// Plots every column of `run`, grouped into panels by `units[i]` (the unit of column i;
+/// angles in degrees), with the `limits`.
 pub fn write_svg(run: &Run, units: &[String], title: &str, path: &Path) -> anyhow::Result<()> {
-    let svg = svg(run, units, title)?;
+    let svg = svg(run, units, &[], title)?;
     crate::results::write_atomically(path, |w| w.write_all(svg.as_bytes()))
 }
 
-/// The SVG text of [`write_svg`].
-pub fn svg(run: &Run, units: &[String], title: &str) -> anyhow::Result<String> {
+/// The SVG text of [`write_svg`], with `limits`.
+pub fn svg(run: &Run, units: &[String], limits: &[Limit], title: &str) -> anyhow::Result<String> {
     let mut panels: Vec<(String, Vec<usize>)> = Vec::new();
     // String columns ("text") have no curve.
     for (i, u) in units.iter().enumerate().filter(|(_, u)| *u != "text") {
-        match panels.iter_mut().find(|(pu, _)| pu == u) {
+        let shown = shown_unit(u).1;
+        match panels.iter_mut().find(|(pu, _)| *pu == shown) {
             Some((_, cols)) => cols.push(i),
-            None => panels.push((u.clone(), vec![i])),
+            None => panels.push((shown, vec![i])),
         }
     }
     let mut svg = String::new();
-    draw(run, &panels, title, &mut svg)?;
+    draw(run, units, &panels, limits, title, &mut svg)?;
     Ok(svg)
 }
+
+/// The width of the legend beside each panel, in pixels.
+const LEGEND_WIDTH: u32 = 260;
 
 /// Draws the panels into `svg`.
 fn draw(
     run: &Run,
+    units: &[String],
     panels: &[(String, Vec<usize>)],
+    limits: &[Limit],
     title: &str,
     svg: &mut String,
 ) -> anyhow::Result<()> {
     let t = run.times();
     let root =
-        SVGBackend::with_string(svg, (1000, 300 * panels.len().max(1) as u32)).into_drawing_area();
+        SVGBackend::with_string(svg, (1000 + LEGEND_WIDTH, 300 * panels.len().max(1) as u32))
+            .into_drawing_area();
     root.fill(&WHITE).map_err(anyhow::Error::from)?;
     let root = root
         .titled(title, ("sans-serif", 20))
@@ -118,19 +155,40 @@ fn draw(
     for ((unit, cols), area) in panels.iter().zip(areas) {
         let series: Vec<Vec<f64>> = cols
             .iter()
-            .map(|&c| run.column(&run.columns[c]).expect("own column"))
+            .map(|&c| {
+                let scale = shown_unit(&units[c]).0;
+                let y = run.column(&run.columns[c]).expect("own column");
+                if scale == 1.0 {
+                    y
+                } else {
+                    y.into_iter().map(|v| v * scale).collect()
+                }
+            })
+            .collect();
+        let panel_limits: Vec<&Limit> = limits
+            .iter()
+            .filter(|l| cols.iter().any(|&c| run.columns[c] == l.signal))
             .collect();
         let (mut lo, mut hi) = (f64::MAX, f64::MIN);
         for y in series.iter().flatten().filter(|v| v.is_finite()) {
             lo = lo.min(*y);
             hi = hi.max(*y);
         }
+        // A panel with limits spans them and a quarter beyond: a peak far past them would
+        // squash every other curve.
+        if let Some(widest) = panel_limits.iter().map(|l| l.limit).reduce(f64::max) {
+            let reach = 1.25 * widest;
+            lo = lo.max(-reach).min(-widest);
+            hi = hi.min(reach).max(widest);
+        }
         let pad = 0.05 * (hi - lo).max(1e-9);
+        let (lo, hi) = (lo - pad, hi + pad);
         let mut chart = ChartBuilder::on(&area)
             .margin(10)
+            .margin_right(LEGEND_WIDTH as i32)
             .x_label_area_size(30)
             .y_label_area_size(70)
-            .build_cartesian_2d(t[0]..*t.last().expect("rows"), (lo - pad)..(hi + pad))
+            .build_cartesian_2d(t[0]..*t.last().expect("rows"), lo..hi)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -142,24 +200,60 @@ fn draw(
             })
             .draw()
             .map_err(err)?;
+        let mut legend: Vec<(String, ShapeStyle, bool)> = Vec::new();
         for (k, (&c, y)) in cols.iter().zip(&series).enumerate() {
             let color = COLORS[k % COLORS.len()];
-            let points = decimated(&t, y, PIXEL_COLUMNS);
+            let clipped: Vec<f64> = y.iter().map(|v| v.clamp(lo, hi)).collect();
+            let points = decimated(&t, &clipped, PIXEL_COLUMNS);
             let points = visible(&points, |p| chart.backend_coord(p));
+            let peak = y
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let label = if y.iter().any(|v| *v < lo || *v > hi) {
+                format!("{} (peak {} {unit}, cut)", run.columns[c], short(peak))
+            } else {
+                run.columns[c].clone()
+            };
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(2)))
-                .map_err(err)?
-                .label(run.columns[c].clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .map_err(err)?;
+            legend.push((label, color.stroke_width(2), false));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        for &&Limit { ref signal, limit } in &panel_limits {
+            let (t0, t1) = (t[0], *t.last().expect("rows"));
+            for (i, y) in [limit, -limit].into_iter().enumerate() {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(t0, y), (t1, y)],
+                        8,
+                        5,
+                        BLACK.mix(0.6).stroke_width(1),
+                    ))
+                    .map_err(err)?;
+                if i == 0 {
+                    let text = format!("{signal}'s limits +-{} {unit}", short(limit));
+                    legend.push((text, BLACK.mix(0.6).stroke_width(1), true));
+                }
+            }
+        }
+        // The legend beside the chart, where it hides no curve.
+        let x = area.dim_in_pixel().0 as i32 - LEGEND_WIDTH as i32 + 10;
+        for (i, (text, style, dashed)) in legend.into_iter().enumerate() {
+            let y = 20 + 18 * i as i32;
+            if dashed {
+                for dx in [0, 12] {
+                    area.draw(&PathElement::new(vec![(x + dx, y), (x + dx + 7, y)], style))
+                        .map_err(err)?;
+                }
+            } else {
+                area.draw(&PathElement::new(vec![(x, y), (x + 20, y)], style))
+                    .map_err(err)?;
+            }
+            area.draw(&Text::new(text, (x + 26, y - 6), ("sans-serif", 13)))
+                .map_err(err)?;
+        }
     }
     root.present().map_err(anyhow::Error::from)
 }
@@ -167,6 +261,49 @@ fn draw(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn angles_are_drawn_in_degrees_and_a_voltage_far_past_its_limit_is_cut_at_the_limits_span() {
+        let t: Vec<f64> = (0..=100).map(|k| k as f64 * 0.01).collect();
+        let mut rows = Vec::new();
+        for &x in &t {
+            let asked = if x < 0.05 { 146.8 } else { 5.0 };
+            rows.extend([x, 0.1745, asked, asked.min(16.0)]);
+        }
+        let run = Run {
+            columns: vec![
+                "plant.phi_H".into(),
+                "controller.U_R".into(),
+                "plant.U_R_applied".into(),
+            ],
+            units: vec![],
+            rows,
+            text_columns: vec![],
+            texts: vec![],
+            end: crate::master::End::Complete,
+        };
+        let units = ["rad", "V", "V"].map(String::from);
+        let limit = Limit {
+            signal: "controller.U_R".into(),
+            limit: 16.0,
+        };
+        let svg = svg(&run, &units, &[limit], "t").unwrap();
+        assert!(
+            svg.contains("[deg]") && !svg.contains("[rad]"),
+            "angles in degrees"
+        );
+        assert!(
+            svg.contains("controller.U_R (peak 146.8 V, cut)"),
+            "the cut peak is named"
+        );
+        assert!(svg.contains("\ncontroller.U_R&apos;s limits +-16 V\n"));
+        assert!(svg.contains("\nplant.U_R_applied\n"));
+        // The voltage axis ends a quarter beyond the limit (20 V, padded), not at 146.8 V.
+        assert!(
+            svg.contains("\n20.0\n") && !svg.contains("\n140.0\n"),
+            "{svg}"
+        );
+    }
 
     #[test]
     fn a_long_curve_keeps_its_peaks_in_a_few_points_per_pixel_column() {

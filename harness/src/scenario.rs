@@ -125,6 +125,10 @@ pub struct AxisSummary {
     pub reference: Option<String>,
     #[serde(default)]
     pub reference_value: Option<f64>,
+    /// What its step response must do to meet the specification (a sweep's table says, per
+    /// run, whether it does).
+    #[serde(default)]
+    pub spec: crate::summary::Specification,
 }
 
 /// A signal with a limit for the summary: its peak and the time it spends beyond the limit.
@@ -234,6 +238,11 @@ impl Scenario {
             return Err(anyhow!(
                 "record names \"{twice}\" twice: each variable is recorded once"
             ));
+        }
+        for a in &self.summary.axis {
+            if let Some(why) = a.spec.problem() {
+                return Err(anyhow!("[summary] axis \"{}\": spec: {why}", a.name));
+            }
         }
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(anyhow!("step = {} must be a finite number > 0", self.step));

@@ -34,6 +34,11 @@ impl Source {
         })
     }
 
+    /// The least and the greatest value from `t0` to `t1`.
+    pub fn extent(&self, t0: f64, t1: f64) -> (f64, f64) {
+        self.shape.extent(t0, t1)
+    }
+
     /// The value at `t` (a step is right-continuous: `after` from `time` on).
     pub fn at(&self, t: f64) -> f64 {
         let mut row = self.row.get();

@@ -24,6 +24,75 @@ pub struct AxisFigures {
     pub unit: String,
 }
 
+/// The bounds a step response must keep to meet the specification. The manual states its
+/// specifications in the frequency domain (Tasks 6 and 8: crossover 2-15 rad/s, phase margin
+/// 20-40 deg on phi, at most 5 rad/s and at least 40 deg on psi); the defaults are their
+/// counterparts for a step: a phase margin of 40 deg is a damping of about 0.4, i.e. 25-30 %
+/// overshoot, and a crossover of 2 rad/s at that damping settles within 2 % in 4/(0.4 * 2) =
+/// 5 s; the steady-state error is held to 1 deg.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Specification {
+    /// The settling time (2 % band) at most \[s\].
+    pub settling_time: f64,
+    /// The overshoot at most \[%\].
+    pub overshoot_percent: f64,
+    /// |target - output| at the end at most, in the output's unit.
+    pub steady_state_error: f64,
+}
+
+impl Default for Specification {
+    fn default() -> Self {
+        Specification {
+            settling_time: 5.0,
+            overshoot_percent: 30.0,
+            steady_state_error: 1.0f64.to_radians(),
+        }
+    }
+}
+
+impl Specification {
+    /// Whether an axis with these figures meets it: settled within the time, overshoot (where
+    /// the axis steps) and steady-state error within their bounds.
+    pub fn met_by(&self, a: &AxisFigures) -> bool {
+        a.settling_time.is_some_and(|t| t <= self.settling_time)
+            && a.overshoot_percent
+                .is_none_or(|o| o <= self.overshoot_percent)
+            && a.steady_state_error.abs() <= self.steady_state_error
+    }
+
+    /// The bounds in words, the error in `unit` (and in degrees where it is rad).
+    pub fn text(&self, unit: &str) -> String {
+        format!(
+            "settling (2 %) <= {} s, overshoot <= {} %, |steady-state error| <= {}",
+            self.settling_time,
+            self.overshoot_percent,
+            with_unit_short(self.steady_state_error, unit)
+        )
+    }
+
+    /// Why it is not a specification (a bound negative or not a number), if it is not.
+    pub fn problem(&self) -> Option<String> {
+        [
+            ("settling_time", self.settling_time),
+            ("overshoot_percent", self.overshoot_percent),
+            ("steady_state_error", self.steady_state_error),
+        ]
+        .into_iter()
+        .find(|(_, x)| x.is_nan() || *x < 0.0)
+        .map(|(name, x)| format!("{name} = {x} must be a number of at least 0"))
+    }
+}
+
+/// `x` in `unit`, shortly; in degrees where the unit is rad.
+fn with_unit_short(x: f64, unit: &str) -> String {
+    match unit {
+        "" => format!("{x}"),
+        "rad" => format!("{} deg", rounded(x.to_degrees(), 2)),
+        u => format!("{x} {u}"),
+    }
+}
+
 /// The figures of one limited signal.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct LimitFigures {
@@ -203,7 +272,7 @@ fn opt(x: Option<f64>, unit: &str) -> String {
 }
 
 /// `x` with its unit, and in degrees too where the unit is rad (the lab speaks degrees).
-fn with_unit(x: f64, digits: usize, unit: &str) -> String {
+pub fn with_unit(x: f64, digits: usize, unit: &str) -> String {
     match unit {
         "" => format!("{x:.digits$}"),
         "rad" => format!("{x:.digits$} rad ({} deg)", rounded(x.to_degrees(), 2)),
@@ -317,6 +386,57 @@ mod text_tests {
             plain.text().starts_with("phi: 0.174533 -> 0.000000: rise"),
             "{}",
             plain.text()
+        );
+    }
+}
+
+#[cfg(test)]
+mod specification_tests {
+    use super::*;
+
+    fn axis(settling: Option<f64>, overshoot: Option<f64>, error: f64) -> AxisFigures {
+        AxisFigures {
+            name: "phi".into(),
+            initial: 0.17,
+            target: 0.0,
+            rise_time: None,
+            overshoot_percent: overshoot,
+            settling_time: settling,
+            steady_state_error: error,
+            unit: "rad".into(),
+        }
+    }
+
+    #[test]
+    fn an_axis_meets_the_specification_only_settled_in_time_within_its_overshoot_and_error() {
+        let spec = Specification::default();
+        assert!(spec.met_by(&axis(Some(2.0), Some(10.0), 1e-3)));
+        assert!(
+            spec.met_by(&axis(Some(5.0), None, -0.017)),
+            "no step, no overshoot"
+        );
+        assert!(!spec.met_by(&axis(None, Some(0.0), 0.0)), "never settled");
+        assert!(!spec.met_by(&axis(Some(5.1), Some(0.0), 0.0)), "too slow");
+        assert!(
+            !spec.met_by(&axis(Some(2.0), Some(30.5), 0.0)),
+            "overshoots"
+        );
+        assert!(
+            !spec.met_by(&axis(Some(2.0), Some(0.0), -0.0175)),
+            "the error beyond 1 deg"
+        );
+        assert!(!spec.met_by(&axis(Some(2.0), Some(0.0), f64::NAN)));
+        assert_eq!(
+            spec.text("rad"),
+            "settling (2 %) <= 5 s, overshoot <= 30 %, |steady-state error| <= 1.00 deg"
+        );
+        let bad = Specification {
+            overshoot_percent: f64::NAN,
+            ..spec
+        };
+        assert_eq!(
+            bad.problem().as_deref(),
+            Some("overshoot_percent = NaN must be a number of at least 0")
         );
     }
 }

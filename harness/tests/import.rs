@@ -1265,7 +1265,7 @@ fn a_failing_run_is_a_row_with_its_message_and_the_sweep_goes_on() {
     assert_eq!(
         lines[0],
         "run,a.error_at,status,x.rise_time,x.overshoot_percent,x.settling_time,\
-         x.steady_state_error,a.y.peak,a.y.time_beyond,converged,message"
+         x.steady_state_error,a.y.peak,a.y.time_beyond,x.meets_spec,converged,message"
     );
     assert!(lines[2].starts_with("1,100.0,complete,"), "{}", lines[2]);
 }

@@ -179,7 +179,7 @@ def _frame(names: list[str], columns: list[list]) -> pd.DataFrame:
             data[name] = np.array(values, dtype=np.int64)
         elif name in ("status", "message"):
             data[name] = pd.array(values, dtype=object)
-        elif name == "converged":
+        elif name == "converged" or name.endswith(".meets_spec"):
             data[name] = np.array(values, dtype=bool)
         else:
             data[name] = np.array([np.nan if v is None else v for v in values], dtype=np.float64)

@@ -427,7 +427,7 @@ impl Sweep {
                     Cell::Run(i) => list.append(*i)?,
                     Cell::Number(x) => list.append(*x)?,
                     Cell::Status(s) => list.append(*s)?,
-                    Cell::Converged(b) => list.append(*b)?,
+                    Cell::Bool(b) => list.append(*b)?,
                     Cell::Message(m) => list.append(sweep::one_line(m))?,
                 }
             }

@@ -26,7 +26,16 @@ pub struct Collector {
     pub envelope: Envelope,
     /// Per summary axis, each run's settling time (where it has one).
     pub settling: Vec<Vec<f64>>,
+    /// Per summary axis, each run's steady-state error (where it has a summary).
+    pub errors: Vec<Vec<f64>>,
+    /// Per summary axis, its output's unit (from the first run with a summary).
+    pub units: Vec<String>,
+    /// Per summary axis, the runs that meet its specification.
+    pub meet: Vec<usize>,
+    /// The runs that meet the specification on every axis.
+    pub meet_all: usize,
     pub written: usize,
+    /// The runs that came to rest (see [`Outcome::converged`]).
     pub converged: usize,
     /// Failed or discarded.
     pub failed: usize,
@@ -46,6 +55,10 @@ impl Collector {
             waiting: BTreeMap::new(),
             envelope: Envelope::new(base),
             settling: vec![Vec::new(); base.summary.axis.len()],
+            errors: vec![Vec::new(); base.summary.axis.len()],
+            meet: vec![0; base.summary.axis.len()],
+            units: vec![String::new(); base.summary.axis.len()],
+            meet_all: 0,
             written: 0,
             converged: 0,
             failed: 0,
@@ -80,8 +93,19 @@ impl Collector {
                 if let (Some(t), Some(list)) = (fig.settling_time, self.settling.get_mut(a)) {
                     list.push(t);
                 }
+                if let Some(list) = self.errors.get_mut(a) {
+                    list.push(fig.steady_state_error);
+                }
+                if let Some(unit) = self.units.get_mut(a).filter(|u| u.is_empty()) {
+                    unit.clone_from(&fig.unit);
+                }
             }
         }
+        let meets = o.meets(&self.base);
+        for (count, m) in self.meet.iter_mut().zip(&meets) {
+            *count += *m as usize;
+        }
+        self.meet_all += meets.iter().all(|m| *m) as usize;
         self.written += 1;
         self.converged += o.converged as usize;
         self.failed += matches!(o.status, "failed" | "discarded") as usize;
@@ -119,5 +143,119 @@ impl Collector {
         let file = self.file.into_inner().map_err(|e| err(e.into_error()))?;
         file.persist(path).map_err(|e| err(e.error))?;
         Ok(())
+    }
+}
+
+impl Collector {
+    /// The figures of the runs so far into `out`, named after `stem`: the envelope of the
+    /// summary axes' outputs, and per axis the histograms of the settling time and of the
+    /// steady-state error, each titled with how many runs it holds and marked with the
+    /// specification's bounds. Their paths.
+    pub fn write_figures(&self, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
+        let n = self.written;
+        let envelope = self.envelope.run();
+        let units: Vec<String> = self
+            .units
+            .iter()
+            .flat_map(|u| [u.clone(), u.clone()])
+            .collect();
+        let envelope_svg = out.join(format!("{stem}.envelope.svg"));
+        crate::plot::write_svg(
+            &envelope,
+            &units,
+            &format!("{stem}: the outputs' envelope over {n} runs"),
+            &envelope_svg,
+        )?;
+        let mut written = vec![envelope_svg];
+        for (a, axis) in self.base.summary.axis.iter().enumerate() {
+            let spec = &axis.spec;
+            let path = out.join(format!("{stem}.{}.settling.svg", axis.name));
+            let settled = self.settling[a].len();
+            super::write_histogram(
+                &self.settling[a],
+                &[spec.settling_time],
+                &format!("settling time of {} (2 %) [s]", axis.name),
+                &format!(
+                    "{stem}: {}, {settled} of {n} runs settled (at most {} s meets the specification)",
+                    axis.name, spec.settling_time
+                ),
+                &path,
+            )?;
+            written.push(path);
+            let (scale, unit) = crate::plot::shown_unit(&self.units[a]);
+            let errors: Vec<f64> = self.errors[a].iter().map(|e| e * scale).collect();
+            let bound = spec.steady_state_error * scale;
+            let path = out.join(format!("{stem}.{}.error.svg", axis.name));
+            super::write_histogram(
+                &errors,
+                &[-bound, bound],
+                &format!("steady-state error of {} (target - output at the end) [{unit}]", axis.name),
+                &format!(
+                    "{stem}: {}, {} of {n} runs, median |error| {} {unit} (within +-{} {unit} meets the specification)",
+                    axis.name,
+                    errors.len(),
+                    median_abs(&errors).map_or("-".into(), |m| format!("{m:.3}")),
+                    crate::plot::short(bound)
+                ),
+                &path,
+            )?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+
+    /// The sweep's result in lines: how many runs meet the specification (on every axis, per
+    /// axis with its bounds), came to rest, failed or were lost.
+    pub fn headline(&self) -> String {
+        let n = self.written;
+        let share = |k: usize| 100.0 * k as f64 / n.max(1) as f64;
+        let mut text = format!(
+            "{} of {n} runs ({:.1} %) meet the specification on every axis\n",
+            self.meet_all,
+            share(self.meet_all)
+        );
+        for ((a, m), u) in self
+            .base
+            .summary
+            .axis
+            .iter()
+            .zip(&self.meet)
+            .zip(&self.units)
+        {
+            text.push_str(&format!(
+                "  {}: {m} of {n} ({:.1} %) meet {}\n",
+                a.name,
+                share(*m),
+                a.spec.text(u)
+            ));
+        }
+        text.push_str(&format!(
+            "{} of {n} ({:.1} %) came to rest (moved by at most 2 % over the last tenth), {} failed or discarded",
+            self.converged,
+            share(self.converged),
+            self.failed,
+        ));
+        if self.lost > 0 {
+            text.push_str(&format!(
+                ", {} crashed or timed out (each cost its worker process)",
+                self.lost
+            ));
+        }
+        text
+    }
+}
+
+/// The median of |x| over `values`, if there are any.
+fn median_abs(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values
+        .iter()
+        .map(|x| x.abs())
+        .filter(|x| x.is_finite())
+        .collect();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(v[n / 2]),
+        n => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
     }
 }

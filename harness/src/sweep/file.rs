@@ -20,6 +20,10 @@ pub struct SweepFile {
     /// record and summary for the sweep), e.g. "plant.at_stop_H".
     #[serde(default)]
     pub flag: Vec<String>,
+    /// Bounds of the specification per summary axis, over the scenario's (whose defaults are
+    /// [`crate::summary::Specification`]'s).
+    #[serde(default)]
+    pub specification: Vec<AxisSpecification>,
     /// The folder of the sweep file.
     #[serde(skip)]
     pub dir: PathBuf,
@@ -27,6 +31,17 @@ pub struct SweepFile {
 
 fn one() -> usize {
     1
+}
+
+/// The bounds of one axis' specification that the sweep states.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpecification {
+    /// The summary axis, by its name ("phi").
+    pub axis: String,
+    pub settling_time: Option<f64>,
+    pub overshoot_percent: Option<f64>,
+    pub steady_state_error: Option<f64>,
 }
 
 /// One varied parameter.
@@ -86,9 +101,40 @@ pub(super) enum Kind {
 }
 
 impl SweepFile {
-    /// The base scenario with the sweep's flags recorded and summarized.
-    pub fn with_flags(&self, base: &Scenario) -> Scenario {
+    /// The base scenario with the sweep's flags recorded and summarized and its
+    /// specification's bounds on the summary axes.
+    pub fn base_of(&self, base: &Scenario) -> anyhow::Result<Scenario> {
         let mut s = base.clone();
+        for (i, given) in self.specification.iter().enumerate() {
+            let Some(axis) = s.summary.axis.iter_mut().find(|a| a.name == given.axis) else {
+                return Err(anyhow!(
+                    "[[specification]] {}: the scenario's summary has no axis \"{}\"{}",
+                    i + 1,
+                    given.axis,
+                    crate::names::did_you_mean(
+                        &given.axis,
+                        base.summary.axis.iter().map(|a| a.name.as_str())
+                    )
+                ));
+            };
+            let spec = &mut axis.spec;
+            for (bound, value) in [
+                (&mut spec.settling_time, given.settling_time),
+                (&mut spec.overshoot_percent, given.overshoot_percent),
+                (&mut spec.steady_state_error, given.steady_state_error),
+            ] {
+                if let Some(v) = value {
+                    *bound = v;
+                }
+            }
+            if let Some(why) = spec.problem() {
+                return Err(anyhow!(
+                    "[[specification]] {} (axis {}): {why}",
+                    i + 1,
+                    given.axis
+                ));
+            }
+        }
         for f in &self.flag {
             if !s.summary.flag.contains(f) {
                 s.summary.flag.push(f.clone());
@@ -97,7 +143,7 @@ impl SweepFile {
                 s.record.push(f.clone());
             }
         }
-        s
+        Ok(s)
     }
 
     pub fn load(path: &Path) -> anyhow::Result<SweepFile> {

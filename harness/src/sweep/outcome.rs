@@ -83,6 +83,26 @@ pub(super) fn outcome(
     }
 }
 
+impl Outcome {
+    /// Per summary axis of `base`, whether the run completed and the axis meets its
+    /// specification.
+    pub fn meets(&self, base: &Scenario) -> Vec<bool> {
+        base.summary
+            .axis
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                self.status == "complete"
+                    && self
+                        .summary
+                        .as_ref()
+                        .and_then(|s| s.axes.get(i))
+                        .is_some_and(|f| a.spec.met_by(f))
+            })
+            .collect()
+    }
+}
+
 /// Whether every axis settled (see [`Outcome::converged`]).
 fn settled(times: &[f64], traces: &[Vec<f64>], summary: &Summary) -> bool {
     let (Some(&t0), Some(&t1)) = (times.first(), times.last()) else {

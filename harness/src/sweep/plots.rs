@@ -83,9 +83,11 @@ impl Envelope {
     }
 }
 
-/// An SVG histogram of `values` (the finite ones) in 30 bins.
+/// An SVG histogram of `values` (the finite ones) in 30 bins, with a dashed vertical line at
+/// each of `marks` (the bounds of a specification).
 pub fn write_histogram(
     values: &[f64],
+    marks: &[f64],
     label: &str,
     title: &str,
     path: &Path,
@@ -94,8 +96,9 @@ pub fn write_histogram(
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     let (lo, hi) = v
         .iter()
+        .chain(marks)
         .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
-    let (lo, hi) = if v.is_empty() {
+    let (lo, hi) = if v.is_empty() && marks.is_empty() {
         (0.0, 1.0)
     } else if hi - lo < 1e-12 {
         (lo - 0.5, hi + 0.5)
@@ -133,6 +136,16 @@ pub fn write_histogram(
                 Rectangle::new([(x0, 0), (x0 + width, *c)], BLUE.mix(0.6).filled())
             }))
             .map_err(err)?;
+        for &m in marks {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(m, 0), (m, top + 1)],
+                    6,
+                    4,
+                    RED.stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
         root.present().map_err(err)?;
     }
     crate::results::write_atomically(path, |w| {

@@ -21,9 +21,9 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// The sweep of `file`: its scenario with the file's flags, and its runs.
+    /// The sweep of `file`: its scenario with the file's flags and specification, and its runs.
     pub fn load(file: &SweepFile, workers: usize) -> anyhow::Result<Sweep> {
-        let base = file.with_flags(&Scenario::load(&file.dir.join(&file.scenario))?);
+        let base = file.base_of(&Scenario::load(&file.dir.join(&file.scenario))?)?;
         let runs = runs_for(file, &base)?;
         Ok(Sweep::new(base, runs, workers))
     }

@@ -6,7 +6,8 @@ use crate::scenario::Scenario;
 
 /// The table of a sweep as CSV: the run, the varied values, the status, then per axis rise
 /// time, overshoot, settling time and steady-state error, per limit peak and time beyond, per
-/// flag the time it is true, whether it converged, and the message.
+/// flag the time it is true, per axis whether it meets its specification, whether the run
+/// came to rest (converged), and the message.
 pub fn table(runs: &Runs, outcomes: &[Outcome], base: &Scenario) -> String {
     header(runs, base) + &rows(outcomes, base)
 }
@@ -38,6 +39,9 @@ pub fn columns(runs: &Runs, base: &Scenario) -> Vec<String> {
     for f in &base.summary.flag {
         header.push(format!("{f}.time"));
     }
+    for a in &base.summary.axis {
+        header.push(format!("{}.meets_spec", a.name));
+    }
     header.push("converged".into());
     header.push("message".into());
     header
@@ -63,7 +67,8 @@ pub enum Cell {
     /// undefined (never risen, never settled).
     Number(Option<f64>),
     Status(&'static str),
-    Converged(bool),
+    /// Whether an axis meets its specification, whether the run came to rest.
+    Bool(bool),
     Message(String),
 }
 
@@ -76,7 +81,7 @@ impl std::fmt::Display for Cell {
             Cell::Number(Some(x)) => write!(f, "{x:?}"),
             Cell::Number(None) => Ok(()),
             Cell::Status(s) => f.write_str(s),
-            Cell::Converged(c) => write!(f, "{c}"),
+            Cell::Bool(c) => write!(f, "{c}"),
             Cell::Message(m) => write!(f, "\"{}\"", one_line(m).replace('"', "\"\"")),
         }
     }
@@ -116,7 +121,8 @@ pub fn cells(o: &Outcome, base: &Scenario) -> Vec<Cell> {
         }
         None => row.extend(std::iter::repeat_n(Cell::Number(None), figures)),
     }
-    row.push(Cell::Converged(o.converged));
+    row.extend(o.meets(base).into_iter().map(Cell::Bool));
+    row.push(Cell::Bool(o.converged));
     row.push(Cell::Message(o.message.clone()));
     row
 }

@@ -2,6 +2,7 @@
 
 use crate::controller::HeliController;
 use fmi_model::{field, Access, DefaultExperiment, ModelInfo, Variable};
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Who the controller is.
 pub const INFO: ModelInfo = ModelInfo {
@@ -19,8 +20,8 @@ type V = Variable<HeliController>;
 pub static VARIABLES: &[V] = &[
     V::input("y_H", 1, field!(y_H)).unit("V").text("Measured horizontal angle sensor voltage (the plant's y_H)"),
     V::input("y_V", 2, field!(y_V)).unit("V").text("Measured vertical angle sensor voltage (the plant's y_V)"),
-    V::input("phi_ref", 3, field!(phi_ref)).unit("rad").text("Reference of the horizontal angle phi_H"),
-    V::input("psi_ref", 4, field!(psi_ref)).unit("rad").text("Reference of the vertical angle phi_V"),
+    V::input("phi_ref", 3, field!(phi_ref)).unit("rad").range(-FRAC_PI_2, FRAC_PI_2).text("Reference of the horizontal angle phi_H, within a quarter turn (the plant's stops lie within it; the lab's are +-60 deg)"),
+    V::input("psi_ref", 4, field!(psi_ref)).unit("rad").range(-PI, PI).text("Reference of the vertical angle phi_V, within a half turn (the lab's stops are +-170 deg)"),
     V::output("U_R", 10, Access::real(|m| m.output(0))).unit("V").depends_on(&["y_H", "phi_ref"]).text("Main rotor voltage U_FF_phi + sign_phi*Gr_phi{e_phi}"),
     V::output("U_S", 11, Access::real(|m| m.output(1))).unit("V").depends_on(&["y_V", "psi_ref"]).text("Rear rotor voltage U_FF_psi + sign_psi*Gr_psi{e_psi}"),
     V::output("e_phi", 12, Access::real(|m| m.output(2))).unit("V").depends_on(&["y_H", "phi_ref"]).text("Error of the horizontal axis k_messH*phi_ref - y_H"),

@@ -156,10 +156,10 @@ fn the_table_is_valid_fmi_with_direct_feedthrough() {
 #[test]
 fn bad_parameters_are_refused() {
     for (vr, value, needle) in [
-        (OMEGA_E_PHI, 0.0, "omega_E_phi = 0 is not allowed"),
+        (OMEGA_E_PHI, 0.0, "omega_E_phi = 0 rad/s is not allowed; allowed values are finite numbers in (0, inf) rad/s"),
         (ALPHA_PSI, -0.1, "alpha_psi = -0.1 is not allowed"),
         (K_PHI, f64::INFINITY, "K_phi = inf is not allowed"),
-        (T_REF, -1.0, "T_ref = -1 is not allowed"),
+        (T_REF, -1.0, "T_ref = -1 s is not allowed"),
     ] {
         let i = Instance::<HeliController>::new("bad");
         assert_eq!(i.set_real(&[vr], &[value]), ERROR);

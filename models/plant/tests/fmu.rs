@@ -272,7 +272,8 @@ fn bad_parameters_are_refused_with_their_range() {
     let i = Instance::<HeliPlant>::new("neg");
     assert_eq!(i.set_real(&[THETA_R], &[-1.0]), ERROR);
     assert!(
-        i.last_line().contains("theta_R = -1 is not allowed") && i.last_line().contains("(0, inf)"),
+        i.last_line().contains("theta_R = -1 kg.m2 is not allowed")
+            && i.last_line().contains("(0, inf) kg.m2"),
         "{}",
         i.last_line()
     );
@@ -281,8 +282,10 @@ fn bad_parameters_are_refused_with_their_range() {
     assert_eq!(i.setup(None, 0.0, None), OK);
     assert_eq!(i.enter_init(), ERROR);
     assert!(
-        i.last_line()
-            .contains("phistart_H = 1.2 is outside the stops"),
+        i.last_line().contains(
+            "phistart_H = 1.2 rad (68.8 deg) is outside the stops [phi_minH, phi_maxH] = \
+             [-1.047198, 1.047198] rad ([-60.0, 60.0] deg): give a start angle in rad"
+        ),
         "{}",
         i.last_line()
     );

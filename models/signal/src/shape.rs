@@ -100,6 +100,65 @@ impl Shape {
         }
     }
 
+    /// The least and the greatest value the signal takes from `t0` to `t1`: exact for
+    /// constants, steps, ramps and tables, and for a sine over a period or more; a shorter
+    /// sine's is found from its ends and the crests between them.
+    pub fn extent(&self, t0: f64, t1: f64) -> (f64, f64) {
+        let ends = [self.at(t0), self.at(t1)];
+        let both = |xs: &mut dyn Iterator<Item = f64>| {
+            xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            })
+        };
+        match self {
+            Shape::Constant { .. } | Shape::Step { .. } | Shape::Ramp { .. } => {
+                both(&mut ends.into_iter())
+            }
+            Shape::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => {
+                if *frequency * (t1 - t0) >= 1.0 {
+                    return (offset - amplitude.abs(), offset + amplitude.abs());
+                }
+                // Crests where 2 pi f t + phase = pi/2 + k pi.
+                let w = 2.0 * std::f64::consts::PI * frequency;
+                let crests = if *frequency > 0.0 {
+                    let first = ((w * t0 + phase - std::f64::consts::FRAC_PI_2)
+                        / std::f64::consts::PI)
+                        .ceil();
+                    (0..3)
+                        .map(|k| {
+                            ((first + k as f64) * std::f64::consts::PI
+                                + std::f64::consts::FRAC_PI_2
+                                - phase)
+                                / w
+                        })
+                        .filter(|t| (t0..=t1).contains(t))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                both(
+                    &mut ends
+                        .into_iter()
+                        .chain(crests.into_iter().map(|t| self.at(t))),
+                )
+            }
+            Shape::Table { times, values, .. } => both(
+                &mut ends.into_iter().chain(
+                    times
+                        .iter()
+                        .zip(values)
+                        .filter(|(t, _)| (t0..=t1).contains(*t))
+                        .map(|(_, v)| *v),
+                ),
+            ),
+        }
+    }
+
     /// Why the signal cannot be evaluated (a ramp that ends before it starts), if it cannot.
     pub fn problem(&self) -> Option<String> {
         match self {
@@ -235,6 +294,70 @@ pub fn read_table_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The extent by sampling every microsecond, as a run at a 1 us step would see it.
+    fn sampled(shape: &Shape, t0: f64, t1: f64) -> (f64, f64) {
+        let n = ((t1 - t0) * 1e6).round() as usize;
+        (0..=n)
+            .map(|k| shape.at(t0 + (t1 - t0) * k as f64 / n as f64))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            })
+    }
+
+    #[test]
+    fn the_extent_of_each_shape_is_what_its_samples_reach_within_the_span() {
+        let shapes = [
+            Shape::Constant { value: 0.3 },
+            Shape::Step {
+                time: 1.0,
+                before: 0.0,
+                after: 5.0,
+            },
+            Shape::Step {
+                time: 3.0,
+                before: 0.0,
+                after: 5.0,
+            },
+            Shape::Ramp {
+                start: 0.5,
+                end: 4.0,
+                from: -1.0,
+                to: 2.0,
+            },
+            Shape::Sine {
+                amplitude: 2.0,
+                frequency: 0.1,
+                phase: 0.3,
+                offset: 1.0,
+            },
+            Shape::Sine {
+                amplitude: -0.5,
+                frequency: 0.3,
+                phase: -2.0,
+                offset: 0.0,
+            },
+            Shape::Sine {
+                amplitude: 1.0,
+                frequency: 5.0,
+                phase: 0.0,
+                offset: 0.0,
+            },
+            Shape::Table {
+                times: vec![0.0, 0.5, 1.5, 2.5],
+                values: vec![0.0, 9.0, -3.0, 1.0],
+                hold: false,
+            },
+        ];
+        for shape in &shapes {
+            let (lo, hi) = shape.extent(0.2, 2.0);
+            let (slo, shi) = sampled(shape, 0.2, 2.0);
+            assert!(
+                (lo - slo).abs() < 1e-9 && (hi - shi).abs() < 1e-9,
+                "{shape:?}: {lo}..{hi} against sampled {slo}..{shi}"
+            );
+        }
+    }
 
     #[test]
     fn a_table_gives_the_same_value_from_any_row_it_starts_looking_at() {

@@ -290,17 +290,23 @@ impl HeliPlant {
                 p.phi_minV, p.phi_maxV
             ));
         }
-        if !(p.phi_minH..=p.phi_maxH).contains(&self.phistart_H) {
-            return err(format!(
-                "phistart_H = {} is outside the stops [phi_minH, phi_maxH] = [{}, {}]",
-                self.phistart_H, p.phi_minH, p.phi_maxH
-            ));
-        }
-        if !(p.phi_minV..=p.phi_maxV).contains(&self.phistart_V) {
-            return err(format!(
-                "phistart_V = {} is outside the stops [phi_minV, phi_maxV] = [{}, {}]",
-                self.phistart_V, p.phi_minV, p.phi_maxV
-            ));
+        for (name, start, stops, (min, max)) in [
+            (
+                "phistart_H",
+                self.phistart_H,
+                "phi_minH, phi_maxH",
+                (p.phi_minH, p.phi_maxH),
+            ),
+            (
+                "phistart_V",
+                self.phistart_V,
+                "phi_minV, phi_maxV",
+                (p.phi_minV, p.phi_maxV),
+            ),
+        ] {
+            if !(min..=max).contains(&start) {
+                return err(start_outside_stops(name, start, stops, min, max));
+            }
         }
         if p.phi_maxH.abs() >= std::f64::consts::FRAC_PI_2
             || p.phi_minH.abs() >= std::f64::consts::FRAC_PI_2
@@ -309,4 +315,15 @@ impl HeliPlant {
         }
         Ok(())
     }
+}
+
+/// Why a start angle is refused: in rad and deg, with the stops, and what to give instead.
+fn start_outside_stops(name: &str, start: f64, stops: &str, min: f64, max: f64) -> String {
+    format!(
+        "{name} = {start} rad ({:.1} deg) is outside the stops [{stops}] = [{min:.6}, {max:.6}] rad \
+         ([{:.1}, {:.1}] deg): give a start angle in rad between them",
+        start.to_degrees(),
+        min.to_degrees(),
+        max.to_degrees()
+    )
 }
