@@ -143,7 +143,7 @@ def test_the_error_is_heli_heli_error_the_result_s_repr_is_short_and_the_summary
     assert type(e.value).__module__ + '.' + type(e.value).__name__ == 'heli.HeliError'
     r = heli.run(BASE)
     text = repr(r)
-    assert text.startswith('<heli.Result complete: 1001 rows, t = 0 to 10, 9 columns (plant.phi_H,') and len(text) < 200, text
+    assert text.startswith('<heli.Result complete: 1001 rows, t = 0 to 10, 11 columns (plant.phi_H,') and len(text) < 200, text
     # Every figure of the summary is a dict with names, flags as the axes and limits are.
     s = r.summary
     assert all(isinstance(x, dict) for k in ('axes', 'limits', 'flags') for x in s[k]), s
