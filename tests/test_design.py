@@ -111,3 +111,69 @@ def test_some_siso_feasible_pairs_are_unstable_when_coupled(design_report):
     assert design_report['pairs_coupled_unstable'] > 0
     assert design_report['g11_nyquist']['stable'] is False
     assert design_report['g11_nyquist']['open_loop_unstable_poles'] == 1
+
+
+def test_each_loop_says_where_a_reference_step_settles_and_the_prefilter_that_removes_its_error(design_report):
+    """T(0), the error and the overshoot over the reference against python-control's dcgain and step."""
+    d = design_report['chosen']
+    for L, r in zip(loops(design_report, d), (d['phi'], d['psi'])):
+        T = ct.feedback(L, 1)
+        t0 = ct.dcgain(T)
+        s = r['reference_step']
+        assert s['dc_gain'] == pytest.approx(t0, rel=1e-9)
+        assert s['steady_state_error'] == pytest.approx(1 - t0, rel=1e-9, abs=1e-12)
+        assert s['prefilter'] == pytest.approx(1 / t0, rel=1e-9)
+        _, y = ct.step_response(T, T=np.arange(0, 20, 2e-3))
+        assert s['overshoot_over_reference_percent'] == pytest.approx(max(0.0, (y.max() - 1) * 100), abs=0.1)
+        # The prefilter puts the step's end on the reference.
+        _, y = ct.step_response(s['prefilter'] * T, T=np.arange(0, 20, 2e-3))
+        assert y[-1] == pytest.approx(1.0, abs=1e-6)
+    # The shipped phi loop settles 70 % beyond the reference: the report says so, and what removes it.
+    assert d['phi']['reference_step']['dc_gain'] == pytest.approx(1.70, abs=0.01)
+
+
+def test_the_text_report_says_what_met_covers_and_each_loop_s_error_and_the_plots_mark_their_figures(tmp_path):
+    import subprocess
+    from conftest import HELI
+    r = subprocess.run([str(HELI), 'design', '--plots', str(tmp_path)], capture_output=True, text=True, check=True)
+    out = r.stdout
+    assert ('the SISO specifications of Tasks 6 and 8 (crossover, phase margin, alpha, K; '
+            'not the steady-state error) met') in out
+    assert ('reference step: T(0) = 1.7014, so a unit reference settles at 1.7014 (steady-state error -70.1 %') in out
+    assert 'a prefilter of 1/T(0) = 0.5878 on the reference removes the error' in out
+    assert r.stderr == ''  # no progress line off a terminal
+    for axis in ['phi', 'psi']:
+        magnitude = (tmp_path / f'bode_{axis}_magnitude.svg').read_text()
+        phase = (tmp_path / f'bode_{axis}_phase.svg').read_text()
+        assert 'crossover ' in magnitude and 'gain margin ' in magnitude, axis
+        assert 'phase margin ' in phase and '-180 deg' in phase, axis
+    nyquist = (tmp_path / 'nyquist_phi.svg').read_text()
+    assert 'the critical point -1' in nyquist and 'arrows: omega rising' in nyquist
+    assert nyquist.count('<polygon') >= 5
+    steps = (tmp_path / 'steps.svg').read_text()
+    assert 'the reference' in steps and '2 % band around the reference' in steps and 'prefilter 1/T(0)' in steps
+
+
+def test_on_a_terminal_heli_design_shows_what_it_is_doing(tmp_path):
+    import os
+    import pty
+    import subprocess
+    from conftest import HELI
+    main, child = pty.openpty()
+    p = subprocess.Popen([str(HELI), 'design', '--plots', str(tmp_path)],
+                         stdout=subprocess.DEVNULL, stderr=child)
+    os.close(child)
+    seen = b''
+    while True:
+        try:
+            chunk = os.read(main, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    assert p.wait() == 0
+    text = seen.decode()
+    assert 'heli design: Task 6: searching the lead on psi ...' in text, text
+    assert 'heli design: the most stable pairs on the nonlinear loop ...' in text, text
+    assert text.endswith('\r\x1b[K'), repr(text[-40:])

@@ -17,8 +17,20 @@ pub fn dist(out: &Path, host_only: bool) -> Result<()> {
 }
 
 pub fn design(json: bool, plots: &Path) -> Result<()> {
+    use std::io::IsTerminal;
+    // On a terminal, one line that says what the design is doing, cleared when it is done.
+    let terminal = std::io::stderr().is_terminal();
+    let mut progress = |stage: &str| {
+        if terminal {
+            eprint!("\r\x1b[Kheli design: {stage} ...");
+        }
+    };
     let report =
-        heli_design::design(&heli_plant::physics::Params::default()).map_err(anyhow::Error::msg)?;
+        heli_design::design_with_progress(&heli_plant::physics::Params::default(), &mut progress);
+    if terminal {
+        eprint!("\r\x1b[K");
+    }
+    let report = report.map_err(anyhow::Error::msg)?;
     let written = heli_design::plot::write_plots(&report, plots).map_err(anyhow::Error::msg)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);

@@ -13,4 +13,4 @@ pub mod report;
 pub mod search;
 pub mod tf;
 
-pub use report::{design, Report};
+pub use report::{design, design_with_progress, Report};

@@ -61,8 +61,38 @@ pub struct LoopReport {
     pub nyquist: Nyquist,
     pub closed_loop_poles: Vec<[f64; 2]>,
     pub step: StepFigures,
+    /// A unit reference step through the closed loop, against the reference.
+    pub reference_step: ReferenceStep,
     /// Task 7: the gain factors around 1 that keep the loop stable.
     pub stable_gain_range: Option<(f64, f64)>,
+}
+
+/// A unit reference step through a closed SISO loop T = L/(1 + L): where it settles and what
+/// would remove its error. The manual's specifications (crossover, phase margin) say nothing
+/// of it, and a loop without an integrator settles at T(0), not at the reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReferenceStep {
+    /// T(0): where a unit reference step settles.
+    pub dc_gain: f64,
+    /// 1 - T(0): the steady-state error of a unit reference step.
+    pub steady_state_error: f64,
+    /// The peak over the reference, (peak - 1) [%] (0 when the response stays below it).
+    pub overshoot_over_reference_percent: f64,
+    /// 1/T(0): the reference prefilter (a gain on the reference before the controller) that
+    /// makes the loop settle at the reference.
+    pub prefilter: f64,
+}
+
+impl ReferenceStep {
+    fn of(response: &[(f64, f64)], dc_gain: f64) -> ReferenceStep {
+        let peak = response.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        ReferenceStep {
+            dc_gain,
+            steady_state_error: 1.0 - dc_gain,
+            overshoot_over_reference_percent: ((peak - 1.0) * 100.0).max(0.0),
+            prefilter: 1.0 / dc_gain,
+        }
+    }
 }
 
 /// A pair of designs and the three verdicts.
@@ -176,6 +206,7 @@ pub fn loop_report(plant: &Zpk, sign: f64, lead: Lead) -> LoopReport {
         nyquist: c.nyquist,
         closed_loop_poles: pairs(&freq::closed_loop_poles(&l)),
         step: freq::step_figures(&response, final_value),
+        reference_step: ReferenceStep::of(&response, final_value),
         stable_gain_range: freq::stable_gain_range(&l),
     }
 }
@@ -210,6 +241,12 @@ fn pair_report(
 
 /// Runs the whole workflow for the parameters `p` (Helipar.m's by default).
 pub fn design(p: &Params) -> anyhow::Result<Report> {
+    design_with_progress(p, &mut |_| {})
+}
+
+/// [`design`], telling `progress` each stage as it begins (a few seconds in all).
+pub fn design_with_progress(p: &Params, progress: &mut dyn FnMut(&str)) -> anyhow::Result<Report> {
+    progress("Tasks 4-5: the linear model, G(s) reduced to third order");
     let a = linear::analyse(p)?;
     let reduced = |i: usize| {
         a.reduced[i][i]
@@ -218,7 +255,9 @@ pub fn design(p: &Params) -> anyhow::Result<Report> {
             .ok_or_else(|| anyhow!("G{0}{0} cannot be reduced to third order", i + 1))
     };
     let (g11, g22) = (reduced(0)?, reduced(1)?);
+    progress("Task 6: searching the lead on psi");
     let (psi_tried, psi_ok) = search::search(&g22, SIGN_PSI, 1, &search::psi_grid(), &PSI_SPEC);
+    progress("Task 8: searching the double lead on phi");
     let (phi_tried, phi_ok) = search::search(&g11, SIGN_PHI, 2, &search::phi_grid(), &PHI_SPEC);
     if psi_ok.is_empty() || phi_ok.is_empty() {
         return Err(anyhow!(
@@ -242,6 +281,7 @@ pub fn design(p: &Params) -> anyhow::Result<Report> {
     let wc = |c: &Candidate| c.margins.crossover.unwrap_or(0.0);
     let psis = search::spread(psi_ok.clone(), 30, wc);
     let phis = search::spread(phi_ok.clone(), 30, pm);
+    progress("the pairs on the coupled 6-state loop");
     let mut ranked: Vec<(f64, Lead, Lead)> = Vec::new();
     for f in &phis {
         for s in &psis {
@@ -253,6 +293,7 @@ pub fn design(p: &Params) -> anyhow::Result<Report> {
     let pairs_checked = ranked.len();
     let pairs_coupled_unstable = ranked.iter().filter(|r| r.0 >= 0.0).count();
     ranked.sort_by(|x, y| x.0.total_cmp(&y.0));
+    progress("the most stable pairs on the nonlinear loop");
     let mut chosen = None;
     for (abscissa, f, s) in ranked.iter().take(40) {
         if *abscissa >= 0.0 {
@@ -268,6 +309,7 @@ pub fn design(p: &Params) -> anyhow::Result<Report> {
     let (f, s) = chosen.ok_or_else(|| {
         anyhow!("no SISO-feasible pair is stable on both the coupled and the nonlinear loop")
     })?;
+    progress("the report of the chosen design and of the best SISO margins");
     Ok(Report {
         linear: linear_report(&a),
         g11_nyquist: freq::nyquist(&g11.scaled(SIGN_PHI)),
@@ -334,6 +376,28 @@ fn loop_text(out: &mut String, name: &str, l: &LoopReport) {
         s.overshoot_percent,
         opt(s.settling_time, "s")
     );
+    let r = &l.reference_step;
+    let _ = writeln!(
+        out,
+        "    reference step: T(0) = {:.4}, so a unit reference settles at {:.4} (steady-state error {:.1} %{}){}",
+        r.dc_gain,
+        r.dc_gain,
+        100.0 * r.steady_state_error,
+        if r.overshoot_over_reference_percent > 0.0 {
+            format!(", peak {:.1} % over the reference", r.overshoot_over_reference_percent)
+        } else {
+            String::new()
+        },
+        if r.steady_state_error.abs() > 0.02 {
+            format!(
+                "; a prefilter of 1/T(0) = {:.4} on the reference removes the error (HeliController has none: a 10 deg reference settles at {:.1} deg on the linear loop)",
+                r.prefilter,
+                10.0 * r.dc_gain
+            )
+        } else {
+            String::new()
+        }
+    );
     if let Some((lo, hi)) = l.stable_gain_range {
         let _ = writeln!(
             out,
@@ -349,7 +413,7 @@ fn pair_text(out: &mut String, title: &str, p: &PairReport) {
     let n = &p.nonlinear;
     let _ = writeln!(
         out,
-        "  verdicts: SISO specifications {}; coupled 6-state loop {} (largest real part {:.4}); nonlinear loop from phi_H(0) = 10 deg {}",
+        "  verdicts: the SISO specifications of Tasks 6 and 8 (crossover, phase margin, alpha, K; not the steady-state error) {}; coupled 6-state loop {} (largest real part {:.4}); nonlinear loop from phi_H(0) = 10 deg to a reference of 0 {}",
         if p.siso_specs_met { "met" } else { "NOT met" },
         if p.coupled_stable { "stable" } else { "UNSTABLE" },
         p.coupled_abscissa,
