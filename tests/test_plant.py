@@ -246,6 +246,22 @@ def test_the_motor_bridge_trips_on_overcurrent_and_clear_error_rearms_it_in_fmpy
     assert not r['tripped_R'][t > 0.502].any()  # cleared, and 7 V is no overcurrent
 
 
+def test_a_master_that_sets_every_input_as_real_runs_both_fmus(plant, controller):
+    """As cofmupy does: every input of each FMU set with fmi2SetReal before each step. Every input
+    is a Real (the lab's Clear Error is a tunable parameter), so nothing is refused."""
+    for make, values in [(plant, {'U_R': 7.0331, 'U_S': 4.3432}), (controller, {'y_H': 0.0, 'y_V': 0.0})]:
+        p = make()
+        inputs = [v for v in p.md.modelVariables if v.causality == 'input']
+        assert inputs and all(v.type == 'Real' for v in inputs), [(v.name, v.type) for v in inputs]
+        p.initialize()
+        for _ in range(100):
+            p.fmu.setReal([v.valueReference for v in inputs], [values.get(v.name, 0.0) for v in inputs])
+            p.step(1e-3)
+        assert not error_messages(p)
+    clear = next(v for v in plant().md.modelVariables if v.name == 'clear_error')
+    assert (clear.causality, clear.variability, clear.type) == ('parameter', 'tunable', 'Boolean')
+
+
 # --- bad input: the prescribed status and a message naming the function and the variable ---
 
 def error_messages(p):

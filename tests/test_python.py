@@ -150,7 +150,7 @@ def test_the_error_is_heli_heli_error_the_result_s_repr_is_short_and_the_summary
     assert s['flags'][0]['signal'] == 'plant.overcurrent' and s['flags'][0]['time_true'] >= 0.0
 
 
-def test_every_python_snippet_of_the_readme_runs_verbatim(tmp_path, plant_fmu, controller_fmu):
+def test_every_python_snippet_of_the_readme_runs_verbatim_and_without_warnings(tmp_path, plant_fmu, controller_fmu):
     import re
     import sys
     readme = (ROOT / 'README.md').read_text()
@@ -162,3 +162,6 @@ def test_every_python_snippet_of_the_readme_runs_verbatim(tmp_path, plant_fmu, c
         script.write_text('if __name__ == "__main__":\n' + ''.join('    ' + line + '\n' for line in code.splitlines()))
         r = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, (code, r.stderr[-3000:])
+        # Without hand-holding: fmpy warns of no input left without a signal (clear_error is a
+        # tunable parameter, not an input).
+        assert 'Warning' not in r.stdout + r.stderr, (code, r.stdout, r.stderr)

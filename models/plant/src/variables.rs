@@ -30,7 +30,8 @@ pub static VARIABLES: &[V] = &[
     // Inputs
     V::input("U_R", 50, field!(U_R)).unit("V").text("Main rotor voltage U_R (saturated to +-u_max_phi, (1.9))"),
     V::input("U_S", 51, field!(U_S)).unit("V").text("Rear rotor voltage U_S (saturated to +-u_max_psi, (1.8))"),
-    V::input("clear_error", 52, field!(bool: clear_error)).text("The lab's Clear Error: a rising edge switches the motors that the bridge switched off on again (with motor_bridge)"),
+    // The lab's Clear Error, a tunable parameter among the inputs
+    V::parameter("clear_error", 52, field!(bool: clear_error)).tunable().text("The lab's Clear Error: a rising edge switches the motors that the bridge switched off on again (with motor_bridge); a tunable parameter, so that masters that give every input a signal, or set every input as Real, need not know it"),
     // Outputs
     V::output("phi_H", 60, Access::real(|m| m.state()[PHI_H])).unit("rad").text("Horizontal angle phi_H (pitch, the lab's phi)"),
     V::output("phi_V", 61, Access::real(|m| m.state()[PHI_V])).unit("rad").text("Vertical angle phi_V (yaw, the lab's psi)"),
