@@ -73,15 +73,9 @@ def jacobi(plant_dir, controller_dir, n, h, zero_start, refs=None, plant_start=N
 
 def test_fmpy_ssp_runs_it_and_differs_only_by_its_convention(ssp, plant_unzipped, controller_unzipped):
     path, harness, _ = ssp
-    # fmpy.ssp applies only the parameter set it is given, with instance.variable names: build
-    # it from the components' own parameter sets in the SSD.
-    system = read_ssd(str(path)).system
-    params = SimpleNamespace(parameters=[
-        SimpleNamespace(name=f'{e.name}.{p.name}', value=p.value)
-        for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
-    ])
-    assert [p.name for p in params.parameters] == ['plant.phistart_H']
-    r = simulate_ssp(str(path), stop_time=10.0, step_size=1e-3, parameter_set=params)
+    # No parameter set: fmpy.ssp sets none, and the plant's copy in the package starts at
+    # phistart_H = 10 deg by itself (resources/start_values.txt, and its description says so).
+    r = simulate_ssp(str(path), stop_time=10.0, step_size=1e-3)
     # fmpy.ssp is exactly a Jacobi master whose connectors start at 0 ...
     emulated = jacobi(plant_unzipped, controller_unzipped, len(r), 1e-3, zero_start=True)
     # (to rounding: fmpy accumulates its time, the emulation takes k*h)
@@ -98,7 +92,7 @@ def test_ecospy_runs_it_and_agrees_within_its_convention(ssp, plant_unzipped, co
     ecospy = pytest.importorskip('ecospy')
     path, harness, _ = ssp
     sim = ecospy.EcosSimulation(step_size=1e-3, ssp_path=str(path))
-    sim.init(parameter_set='initialValues')  # the components' parameter sets in the SSD
+    sim.init()  # no parameter set: the components carry their start values
     assert sim.get_real('plant::phi_H') == np.radians(10)
     rows = []
     for _ in range(10000):
@@ -138,17 +132,56 @@ def signal_packages(tmp_path_factory, plant_fmu, controller_fmu):
     return made
 
 
-def test_the_package_carries_its_signals_as_heli_signal_components(signal_packages):
+def test_the_package_carries_its_signals_as_heli_signal_components_that_carry_their_start_values(signal_packages):
     import zipfile
     step = read_ssd(str(signal_packages['step_phi'][0])).system
     source = {e.name: e.source for e in step.elements}
-    assert source['signal_controller_phi_ref'] == 'resources/HeliSignal.fmu'
+    assert source['signal_controller_phi_ref'] == 'resources/signal_controller_phi_ref/HeliSignal.fmu'
     assert [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in step.connections][0] == \
         ('signal_controller_phi_ref', 'y', 'controller', 'phi_ref')
+    with zipfile.ZipFile(signal_packages['step_phi'][0]) as z:
+        with zipfile.ZipFile(z.open(source['signal_controller_phi_ref'])) as fmu:
+            starts = fmu.read('resources/start_values.txt').decode()
+            assert 'after = 0.08726646259971647\n' in starts and 'time = 1.0\n' in starts, starts
+            import xml.etree.ElementTree as ET
+            md = ET.fromstring(fmu.read('modelDescription.xml'))
+            after = next(v for v in md.iter('ScalarVariable') if v.get('name') == 'after')
+            assert after.find('Real').get('start') == '0.08726646259971647'
+        # The plant has no parameters in step_phi: the FMU as shipped, shared.
+        assert source['plant'] == 'resources/HeliPlant.fmu'
+        assert z.read('resources/HeliPlant.fmu') == (ROOT / 'dist' / 'HeliPlant.fmu').read_bytes()
     with zipfile.ZipFile(signal_packages['joystick'][0]) as z:
-        with zipfile.ZipFile(z.open('resources/HeliSignal_table1.fmu')) as fmu:
+        with zipfile.ZipFile(z.open('resources/signal_controller_phi_ref/HeliSignal.fmu')) as fmu:
             assert fmu.read('resources/table.csv') == (ROOT / 'scenarios' / 'joystick.csv').read_bytes()
+        with zipfile.ZipFile(z.open('resources/controller/HeliController.fmu')) as fmu:
+            assert fmu.read('resources/start_values.txt').decode().endswith('T_ref = 0.3\n')
         assert 'joystick.csv' not in z.namelist()  # the table travels inside the FMU only
+
+
+def test_a_bad_start_value_file_is_refused_at_instantiation_naming_file_line_and_variable(tmp_path, plant_unzipped):
+    import shutil
+    from conftest import Driven
+    copy = tmp_path / 'plant'
+    shutil.copytree(plant_unzipped, copy)
+    (copy / 'resources').mkdir(exist_ok=True)
+    for text, needle in [('', None),
+                         ('m_G = -1\n', 'start_values.txt line 1: m_G = -1 kg is not allowed; allowed values are finite numbers in (0, inf) kg'),
+                         ('# a comment\nnope = 1\n', 'start_values.txt line 2: there is no variable "nope"'),
+                         ('motor_bridge = maybe\n', 'motor_bridge = maybe is not true or false')]:
+        (copy / 'resources' / 'start_values.txt').write_text(text)
+        if needle is None:
+            (copy / 'resources' / 'start_values.txt').write_text('phistart_H = 0.5\n')
+            d = Driven(copy, name='starts').initialize()
+            assert d.get('phi_H') == [0.5]
+            d.fmu.reset()  # fmi2Reset sets them again
+            assert d.initialize().get('phi_H') == [0.5]
+            d.fmu.freeInstance()
+            continue
+        d = Driven.__new__(Driven)
+        with pytest.raises(Exception, match='Failed to instantiate'):
+            d.__init__(copy, name='bad-starts')
+        messages = [m for _, _, m in d.log]
+        assert any(needle in m and m.startswith('fmi2Instantiate: ') for m in messages), messages
 
 
 @pytest.mark.parametrize('scenario', sorted(p.stem for p in (ROOT / 'scenarios').glob('*.toml')))
@@ -169,14 +202,10 @@ def test_fmpy_ssp_and_ecospy_run_the_signals_exactly_as_their_master_convention_
     path, harness = signal_packages[name]
     stop, params, refs = SIGNALS[name]
     n = int(round(stop / 1e-3))
-    system = read_ssd(str(path)).system
-    given = SimpleNamespace(parameters=[
-        SimpleNamespace(name=f'{e.name}.{p.name}', value=p.value)
-        for e in system.elements for b in e.parameterBindings for ps in b.parameterValues for p in ps.parameters
-    ])
-    r = simulate_ssp(str(path), stop_time=stop, step_size=1e-3, parameter_set=given)
+    # No parameter set in either: the signals' and the controller's copies carry their own.
+    r = simulate_ssp(str(path), stop_time=stop, step_size=1e-3)
     sim = ecospy.EcosSimulation(step_size=1e-3, ssp_path=str(path))
-    sim.init(parameter_set='initialValues')
+    sim.init()
     rows = []
     for _ in range(n):
         sim.step()

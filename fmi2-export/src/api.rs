@@ -238,7 +238,14 @@ pub unsafe fn instantiate<M: Model>(
             .as_deref()
             .and_then(crate::resources::folder_of)
         {
-            inst.set_resources(folder);
+            if let Err(why) = inst.set_resources(folder) {
+                inst.log(
+                    crate::logging::ERROR,
+                    Status::Error,
+                    &format!("fmi2Instantiate: {why}"),
+                );
+                return ptr::null_mut();
+            }
         }
         Box::into_raw(Box::new(inst)) as fmi2Component
     });

@@ -165,7 +165,7 @@ impl<M: Model> Instance<M> {
         self.tolerance = None;
         self.last_successful_time = 0.0;
         self.terminated = false;
-        Ok(())
+        self.apply_start_values()
     }
 
     /// fmi2Get{Real, Integer, Boolean, String}: the values of `vrs` into `out`.

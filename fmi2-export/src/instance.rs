@@ -112,10 +112,14 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Gives the model the FMU's resources folder (fmi2Instantiate's fmuResourceLocation).
-    pub fn set_resources(&mut self, folder: std::path::PathBuf) {
+    /// Gives the model the FMU's resources folder (fmi2Instantiate's fmuResourceLocation), and
+    /// sets the start values it carries ([`crate::start_values`]); why they cannot be set.
+    pub fn set_resources(&mut self, folder: std::path::PathBuf) -> Result<(), String> {
         self.model.resources(&folder);
         self.resources = Some(folder);
+        self.apply_start_values().map_err(|r| match r {
+            crate::calls::Refusal::Error(m) | crate::calls::Refusal::Discard(m) => m,
+        })
     }
 
     /// The instance name given to fmi2Instantiate.

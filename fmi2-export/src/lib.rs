@@ -23,6 +23,7 @@ pub mod fuzz;
 pub mod instance;
 pub mod resources;
 pub mod snapshot;
+pub mod start_values;
 pub mod state;
 pub mod status;
 #[cfg(feature = "testing")]

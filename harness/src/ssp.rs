@@ -91,6 +91,26 @@ struct SignalComponent {
     source: String,
     parameters: Vec<(&'static str, Given)>,
     to: (String, String),
+    /// A table signal's CSV file, which its copy of the FMU carries as resources/table.csv.
+    table: Option<PathBuf>,
+}
+
+impl SignalComponent {
+    /// Its parameters as (name, value as text, SSV element).
+    fn values(&self) -> Vec<(String, String, String)> {
+        self.parameters
+            .iter()
+            .map(|(name, value)| {
+                let kind = match value {
+                    Given::Integer(_) => VariableType::Integer,
+                    Given::Boolean(_) => VariableType::Boolean,
+                    _ => VariableType::Real,
+                };
+                let (text, element) = parameter_value(value, kind);
+                (name.to_string(), text, element)
+            })
+            .collect()
+    }
 }
 
 /// The position of column `name` in the header of CSV `file`.
@@ -109,19 +129,22 @@ fn column_index(file: &Path, name: &str) -> anyhow::Result<i64> {
         .ok_or_else(|| anyhow!("{}: no column \"{name}\"", file.display()))
 }
 
-/// A copy of the signal source FMU for a table: its path in the package, and the CSV file to
-/// put in it as resources/table.csv.
-type TableCopy = (String, PathBuf);
+/// An FMU file as the package carries it: the file, and for a component's own copy the table
+/// and the start values it carries (resources/table.csv, resources/start_values.txt and the
+/// start attributes of its modelDescription.xml).
+#[derive(Debug, Clone, Default)]
+struct Packed {
+    from: PathBuf,
+    table: Option<PathBuf>,
+    starts: Vec<(String, String)>,
+}
 
-/// The signal sources of scenario `s`, and the tables they need.
-fn signal_components(
-    s: &Scenario,
-    system: &Described,
-) -> anyhow::Result<(Vec<SignalComponent>, Vec<TableCopy>)> {
+/// The signal sources of scenario `s`, each with its own copy of HeliSignal.fmu.
+fn signal_components(s: &Scenario, system: &Described) -> anyhow::Result<Vec<SignalComponent>> {
     use crate::scenario::Signal;
     let mut taken: std::collections::BTreeSet<String> =
         system.members.iter().map(|m| m.name.clone()).collect();
-    let (mut components, mut tables) = (Vec::new(), Vec::<TableCopy>::new());
+    let mut components = Vec::new();
     for (i, (inp, to)) in s
         .inputs
         .iter()
@@ -143,24 +166,16 @@ fn signal_components(
         while !taken.insert(name.clone()) {
             name.push('_');
         }
-        let mut source = format!("resources/{SIGNAL_FMU}.fmu");
+        // Each signal its own copy, which carries its shape (and table) itself.
+        let source = format!("resources/{name}/{SIGNAL_FMU}.fmu");
         let mut columns = (0, 0);
+        let mut table = None;
         if let Signal::Table {
             path, time, column, ..
         } = &inp.signal
         {
             let file = s.resolve(path);
-            let n = match tables.iter().position(|(_, f)| *f == file) {
-                Some(n) => n,
-                None => {
-                    tables.push((
-                        format!("resources/{SIGNAL_FMU}_table{}.fmu", tables.len() + 1),
-                        file.clone(),
-                    ));
-                    tables.len() - 1
-                }
-            };
-            source = tables[n].0.clone();
+            table = Some(file.clone());
             let index = |c: &str| {
                 column_index(&file, c).map_err(|e| anyhow!("input {} (-> {}): {e}", i + 1, inp.to))
             };
@@ -183,9 +198,10 @@ fn signal_components(
             source,
             parameters,
             to: (member.clone(), to.var.name.clone()),
+            table,
         });
     }
-    Ok((components, tables))
+    Ok(components)
 }
 
 /// A parameter's value as SSV writes it, and its element.
@@ -232,7 +248,7 @@ pub fn export(
     signal_fmu: &Path,
     to: &Path,
 ) -> anyhow::Result<()> {
-    let (signals, tables) = signal_components(&system.scenario, system)?;
+    let signals = signal_components(&system.scenario, system)?;
     if !signals.is_empty() && !signal_fmu.is_file() {
         return Err(anyhow!(
             "the scenario's signals become instances of {SIGNAL_FMU}.fmu, and {} is not a file \
@@ -240,17 +256,32 @@ pub fn export(
             signal_fmu.display()
         ));
     }
-    let (ssd, sources) = system_structure(system, scenario_file, &signals)?;
-    write_package(to, &ssd, &sources, &signals, &tables, signal_fmu)
+    let (ssd, mut sources) = system_structure(system, scenario_file, &signals)?;
+    for g in &signals {
+        let starts = g
+            .values()
+            .into_iter()
+            .map(|(name, text, _)| (name, text))
+            .collect();
+        sources.insert(
+            g.source.clone(),
+            Packed {
+                from: signal_fmu.to_path_buf(),
+                table: g.table.clone(),
+                starts,
+            },
+        );
+    }
+    write_package(to, &ssd, &sources)
 }
 
-/// SystemStructure.ssd of the system, and the FMU files its components name (by their names
-/// under resources/).
+/// SystemStructure.ssd of the system, and the FMU files its members' components name (by
+/// their paths in the package).
 fn system_structure(
     system: &Described,
     scenario_file: &Path,
     signals: &[SignalComponent],
-) -> anyhow::Result<(Vec<u8>, BTreeMap<String, PathBuf>)> {
+) -> anyhow::Result<(Vec<u8>, BTreeMap<String, Packed>)> {
     let s = &*system.scenario;
     let name = scenario_file
         .file_stem()
@@ -273,10 +304,10 @@ fn system_structure(
     );
     start(&mut w, "ssd:System", &[("name", &name)], false);
     start(&mut w, "ssd:Elements", &[], false);
-    let mut sources: BTreeMap<String, PathBuf> = BTreeMap::new();
+    let mut sources: BTreeMap<String, Packed> = BTreeMap::new();
     for (spec, m) in s.fmus.iter().zip(&system.members) {
-        let (file, path) = fmu_component(&mut w, spec, m, system, signals)?;
-        sources.insert(file, path);
+        let (source, packed) = fmu_component(&mut w, spec, m, system, signals)?;
+        sources.insert(source, packed);
     }
     for g in signals {
         signal_component(&mut w, g);
@@ -311,28 +342,46 @@ fn system_structure(
     Ok((w.into_inner(), sources))
 }
 
-/// The component of member `m` (its FMU file's name under resources/ and the file): its
-/// connectors and its parameter set.
+/// The component of member `m` (its FMU's path in the package, and what goes there): its
+/// connectors and its parameter set. A member with parameters whose FMU reads
+/// resources/start_values.txt (made by fmi2-export) gets its own copy that carries them.
 fn fmu_component(
     w: &mut W,
     spec: &crate::scenario::FmuSpec,
     m: &crate::described::Member,
     system: &Described,
     signals: &[SignalComponent],
-) -> anyhow::Result<(String, PathBuf)> {
+) -> anyhow::Result<(String, Packed)> {
     let file = m
         .description
         .path
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let mut starts = Vec::new();
+    for (pname, value) in &spec.parameters {
+        let v = m
+            .description
+            .variable(pname)
+            .expect("checked when the system was described");
+        starts.push((
+            pname.clone(),
+            parameter_value(&value.for_type(v.kind)?, v.kind).0,
+        ));
+    }
+    let carries = !starts.is_empty() && reads_start_values(&m.description.md);
+    let source = if carries {
+        format!("resources/{}/{file}", m.name)
+    } else {
+        format!("resources/{file}")
+    };
     start(
         w,
         "ssd:Component",
         &[
             ("name", &m.name),
             ("type", "application/x-fmu-sharedlibrary"),
-            ("source", &format!("resources/{file}")),
+            ("source", &source),
         ],
         false,
     );
@@ -379,7 +428,20 @@ fn fmu_component(
         parameter_set(w, &values);
     }
     end(w, "ssd:Component");
-    Ok((file, m.description.path.clone()))
+    let packed = Packed {
+        from: m.description.path.clone(),
+        table: None,
+        starts: if carries { starts } else { Vec::new() },
+    };
+    Ok((source, packed))
+}
+
+/// Whether an FMU sets the start values of its resources/start_values.txt itself: those that
+/// fmi2-export made.
+fn reads_start_values(md: &model_description::ModelDescription) -> bool {
+    md.generation_tool
+        .as_deref()
+        .is_some_and(|t| t.starts_with("fmi2-export "))
 }
 
 /// The component of signal `g`: an instance of HeliSignal.fmu with the signal's parameters.
@@ -404,20 +466,7 @@ fn signal_component(w: &mut W, g: &SignalComponent) {
     start(w, "ssc:Real", &[], true);
     end(w, "ssd:Connector");
     end(w, "ssd:Connectors");
-    let values: Vec<_> = g
-        .parameters
-        .iter()
-        .map(|(name, value)| {
-            let kind = match value {
-                Given::Integer(_) => VariableType::Integer,
-                Given::Boolean(_) => VariableType::Boolean,
-                _ => VariableType::Real,
-            };
-            let (text, element) = parameter_value(value, kind);
-            (name.to_string(), text, element)
-        })
-        .collect();
-    parameter_set(w, &values);
+    parameter_set(w, &g.values());
     end(w, "ssd:Component");
 }
 
@@ -460,16 +509,8 @@ fn connections(w: &mut W, system: &Described, signals: &[SignalComponent]) {
     end(w, "ssd:Connections");
 }
 
-/// Writes the package: the SSD, the FMUs, HeliSignal.fmu and its copies with tables.
-fn write_package(
-    to: &Path,
-    ssd: &[u8],
-    sources: &BTreeMap<String, PathBuf>,
-    signals: &[SignalComponent],
-    tables: &[TableCopy],
-    signal_fmu: &Path,
-) -> anyhow::Result<()> {
-    // Tables of external signals go along, next to the SSD, as the scenario refers to them.
+/// Writes the package: the SSD and the FMUs, each component's own copy with what it carries.
+fn write_package(to: &Path, ssd: &[u8], sources: &BTreeMap<String, Packed>) -> anyhow::Result<()> {
     // Written next to `to` and renamed when complete: a failed export leaves no partial
     // package and keeps an older one.
     // As `heli run --out`: the package's folder is made if it is missing.
@@ -482,22 +523,16 @@ fn write_package(
         zip.write_all(bytes).map_err(anyhow::Error::from)
     };
     put("SystemStructure.ssd", ssd)?;
-    for (file, path) in sources {
-        put(
-            &format!("resources/{file}"),
-            &std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?,
-        )?;
-    }
-    if !signals.is_empty() {
+    for (name, packed) in sources {
         let bytes =
-            std::fs::read(signal_fmu).map_err(|e| anyhow!("{}: {e}", signal_fmu.display()))?;
-        let plain = format!("resources/{SIGNAL_FMU}.fmu");
-        if signals.iter().any(|g| g.source == plain) {
-            put(&plain, &bytes)?;
-        }
-        // A table signal's FMU is a copy with the table: the FMU reads its own resources.
-        for (name, table) in tables {
-            put(name, &with_table(&bytes, table)?)?;
+            std::fs::read(&packed.from).map_err(|e| anyhow!("{}: {e}", packed.from.display()))?;
+        if packed.table.is_none() && packed.starts.is_empty() {
+            put(name, &bytes)?;
+        } else {
+            put(
+                name,
+                &carrying(&bytes, packed).map_err(|e| anyhow!("{name}: {e}"))?,
+            )?;
         }
     }
     let file = zip.finish().map_err(anyhow::Error::from)?;
@@ -506,23 +541,65 @@ fn write_package(
     Ok(())
 }
 
-/// The FMU archive `fmu` with `table` added as resources/table.csv.
-fn with_table(fmu: &[u8], table: &Path) -> anyhow::Result<Vec<u8>> {
-    let csv = std::fs::read(table).map_err(|e| anyhow!("{}: {e}", table.display()))?;
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(fmu))
-        .map_err(|e| anyhow!("{SIGNAL_FMU}.fmu: {e}"))?;
+/// The FMU archive `fmu` carrying `packed`'s table as resources/table.csv and its start values
+/// as resources/start_values.txt and as the start attributes of its modelDescription.xml (so
+/// that the description says what the copy starts with).
+fn carrying(fmu: &[u8], packed: &Packed) -> anyhow::Result<Vec<u8>> {
+    let table = match &packed.table {
+        Some(t) => Some(std::fs::read(t).map_err(|e| anyhow!("{}: {e}", t.display()))?),
+        None => None,
+    };
+    let mut archive =
+        zip::ZipArchive::new(std::io::Cursor::new(fmu)).map_err(anyhow::Error::from)?;
     let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let start_values = format!("resources/{}", fmi2_export::start_values::FILE);
     for i in 0..archive.len() {
-        let entry = archive.by_index(i).map_err(anyhow::Error::from)?;
-        if entry.name() != "resources/table.csv" {
+        let mut entry = archive.by_index(i).map_err(anyhow::Error::from)?;
+        let name = entry.name().to_string();
+        if name == "modelDescription.xml" && !packed.starts.is_empty() {
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut entry, &mut text)
+                .map_err(|e| anyhow!("modelDescription.xml: {e}"))?;
+            let mut md = model_description::from_xml(&text)
+                .map_err(|e| anyhow!("modelDescription.xml: {e}"))?;
+            for (vname, value) in &packed.starts {
+                if let Some(v) = md.model_variables.iter_mut().find(|v| v.name == *vname) {
+                    if v.initial != Some(model_description::Initial::Calculated) {
+                        v.start = Some(value.clone());
+                    }
+                }
+            }
+            out.start_file("modelDescription.xml", opts)
+                .map_err(anyhow::Error::from)?;
+            out.write_all(model_description::to_xml(&md).as_bytes())
+                .map_err(anyhow::Error::from)?;
+        } else if (name == "resources/table.csv" && table.is_some())
+            || (name == start_values && !packed.starts.is_empty())
+        {
+            // Replaced below.
+        } else {
             out.raw_copy_file(entry).map_err(anyhow::Error::from)?;
         }
     }
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    out.start_file("resources/table.csv", opts)
-        .map_err(anyhow::Error::from)?;
-    out.write_all(&csv).map_err(anyhow::Error::from)?;
+    if let Some(csv) = &table {
+        out.start_file("resources/table.csv", opts)
+            .map_err(anyhow::Error::from)?;
+        out.write_all(csv).map_err(anyhow::Error::from)?;
+    }
+    if !packed.starts.is_empty() {
+        let mut text = String::from(
+            "# Start values of this component of the package, set by the FMU at fmi2Instantiate\n",
+        );
+        for (name, value) in &packed.starts {
+            text.push_str(&format!("{name} = {value}\n"));
+        }
+        out.start_file(start_values, opts)
+            .map_err(anyhow::Error::from)?;
+        out.write_all(text.as_bytes())
+            .map_err(anyhow::Error::from)?;
+    }
     Ok(out.finish().map_err(anyhow::Error::from)?.into_inner())
 }
 

@@ -126,7 +126,8 @@ fn values_read_in_one_call_into_slots_apart_land_each_in_its_own() {
 }
 
 #[test]
-fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shared_table_once() {
+fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_each_carrying_what_it_starts_with(
+) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("u.csv"), "time,u\n0,1\n0.5,2\n1,4\n").unwrap();
     let body = format!(
@@ -152,9 +153,41 @@ fn an_ssp_package_runs_as_its_scenario_with_its_signals_as_components_and_a_shar
         [
             "SystemStructure.ssd",
             "resources/Gain.fmu",
-            "resources/HeliSignal_table1.fmu"
+            "resources/a/Gain.fmu",
+            "resources/signal_a_u/HeliSignal.fmu",
+            "resources/signal_b_u/HeliSignal.fmu"
         ]
     );
+    // a's copy carries k = 2 (b has no parameters: the FMU as it is); each signal its table.
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&package).unwrap()).unwrap();
+    let inner = |archive: &mut zip::ZipArchive<std::fs::File>, name: &str, entry: &str| {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut archive.by_name(name).unwrap(), &mut bytes).unwrap();
+        let mut fmu = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut fmu.by_name(entry).unwrap(), &mut text).unwrap();
+        text
+    };
+    assert!(inner(
+        &mut archive,
+        "resources/a/Gain.fmu",
+        "resources/start_values.txt"
+    )
+    .ends_with("\nk = 2.0\n"));
+    assert!(
+        inner(&mut archive, "resources/a/Gain.fmu", "modelDescription.xml")
+            .contains("start=\"2.0\"")
+    );
+    for signal in ["signal_a_u", "signal_b_u"] {
+        assert_eq!(
+            inner(
+                &mut archive,
+                &format!("resources/{signal}/HeliSignal.fmu"),
+                "resources/table.csv"
+            ),
+            "time,u\n0,1\n0.5,2\n1,4\n"
+        );
+    }
     let loaded = harness::ssp::load(&package).unwrap();
     assert_eq!(loaded.scenario.fmus.len(), 4);
     assert!(loaded.scenario.inputs.is_empty());
