@@ -80,3 +80,28 @@ def test_defaults_are_the_chosen_design_and_the_plants_equilibrium(controller_fm
     assert (p['sign_phi'], p['sign_psi']) == (-1.0, 1.0)
     plant = start_values(plant_fmu)
     assert (p['k_messH'], p['k_messV']) == (plant['k_messH'], plant['k_messV'])
+
+
+def test_the_prefilters_scale_the_references_and_one_of_1_over_t0_puts_a_step_on_its_reference(
+        controller_fmu, plant_fmu, design_report, tmp_path):
+    import subprocess
+    from conftest import HELI, ROOT
+    # In the controller: e = k_mess V r - y.
+    signals = np.array([(0.0, 0.1, -0.2), (1.0, 0.1, -0.2)], dtype=[('time', float), ('phi_ref', float),
+                                                                     ('psi_ref', float)])
+    r = simulate_fmu(controller_fmu, stop_time=1.0, step_size=1e-3, input=signals,
+                     start_values={'V_phi': 0.5, 'V_psi': 2.0}, output=['e_phi', 'e_psi'])
+    assert np.allclose(r['e_phi'], 3.29 * 0.5 * 0.1, rtol=1e-15) and np.allclose(r['e_psi'], 3.36 * 2.0 * -0.2, rtol=1e-15)
+    # On the nonlinear loop: a 5 deg step on phi ends far beyond 5 deg without the prefilter,
+    # and near it with 1/T(0) of the linear phi loop.
+    prefilter = design_report['chosen']['phi']['reference_step']['prefilter']
+    scenario = (ROOT / 'scenarios' / 'step_phi.toml').read_text().replace('../dist/', f'{ROOT}/dist/')
+    ends = {}
+    for v in [1.0, prefilter]:
+        f = tmp_path / 'pre.toml'
+        f.write_text(scenario.replace(f'path = "{ROOT}/dist/HeliController.fmu"',
+                                      f'path = "{ROOT}/dist/HeliController.fmu"\nparameters = {{ V_phi = {v!r} }}'))
+        subprocess.run([str(HELI), 'run', '--quiet', '--out', str(tmp_path), str(f)], check=True, capture_output=True)
+        rows = np.genfromtxt(tmp_path / 'pre.csv', delimiter=',', names=True)
+        ends[v] = np.degrees(rows['plantphi_H'][-1])
+    assert ends[1.0] > 7.5 and abs(ends[prefilter] - 5.0) < 0.5, ends

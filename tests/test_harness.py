@@ -30,6 +30,21 @@ def results(tmp_path_factory, plant_fmu, controller_fmu):
     return done
 
 
+def test_a_span_that_is_no_multiple_of_the_step_ends_with_one_shorter_step_and_heli_says_so(tmp_path):
+    s = (ROOT / 'scenarios' / 'step_phi.toml').read_text().replace('../dist/', f'{ROOT}/dist/')
+    f = tmp_path / 'short.toml'
+    f.write_text(s.replace('stop = 10.0', 'stop = 1.0').replace('step = 1e-3', 'step = 0.3')
+                 .replace('output_interval = 1e-2', 'output_interval = 0.3'))
+    r = heli('run', '--quiet', '--out', tmp_path, f)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count('stop - start = 1 s is no multiple of step = 0.3 s: the run ends with one '
+                          'shorter step of 0.1 s, to the stop time') == 1, r.stderr
+    times = [line.split(',')[0] for line in (tmp_path / 'short.csv').read_text().splitlines()[1:]]
+    assert times == ['0.0', '0.3', '0.6', '0.8999999999999999', '1.0']
+    f.write_text(s.replace('stop = 10.0', 'stop = 1.0'))
+    assert 'note' not in heli('run', '--quiet', '--out', tmp_path, f).stderr
+
+
 def test_a_reference_or_start_angle_beyond_the_stops_is_refused_once_with_units_and_the_fix(tmp_path):
     step = (ROOT / 'scenarios' / 'step_phi.toml').read_text()
     task = (ROOT / 'scenarios' / 'task9_2_nonlinear.toml').read_text()

@@ -38,6 +38,9 @@ pub fn run(path: &Path, out: &Path, quiet: bool, json: bool) -> Result<()> {
         outputs.push(out.join(lab.path.with_extension("partial.csv")));
     }
     s.refuse_overwriting_inputs(path, &outputs)?;
+    if let Some(note) = s.shorter_last_step() {
+        eprintln!("heli: note: {}: {note}", path.display());
+    }
     let described =
         harness::described::Described::read(&s).with_context(|| path.display().to_string())?;
     let mut system = master::System::instantiate(described, harness::fmu_log::verbose())?;

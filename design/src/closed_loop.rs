@@ -37,6 +37,8 @@ pub fn controller_design(p: &Params, phi: &Lead, psi: &Lead) -> anyhow::Result<D
         k_messH: p.k_messH,
         k_messV: p.k_messV,
         T_ref: 0.0,
+        V_phi: 1.0,
+        V_psi: 1.0,
     })
 }
 

@@ -390,7 +390,7 @@ fn loop_text(out: &mut String, name: &str, l: &LoopReport) {
         },
         if r.steady_state_error.abs() > 0.02 {
             format!(
-                "; a prefilter of 1/T(0) = {:.4} on the reference removes the error (HeliController has none: a 10 deg reference settles at {:.1} deg on the linear loop)",
+                "; a prefilter of 1/T(0) = {:.4} on the reference removes the error (HeliController's V_phi or V_psi, 1 by default as in the lab: without it a 10 deg reference settles at {:.1} deg on the linear loop)",
                 r.prefilter,
                 10.0 * r.dc_gain
             )

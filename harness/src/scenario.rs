@@ -313,6 +313,21 @@ impl Scenario {
         ((self.stop - self.start) / self.step - 1e-9).ceil() as usize
     }
 
+    /// What a run does with a span that is no multiple of the step, if it is none: the last
+    /// step is shorter and ends at the stop time.
+    pub fn shorter_last_step(&self) -> Option<String> {
+        let last = self.step_size(self.steps() - 1);
+        (last < self.step * (1.0 - 1e-9)).then(|| {
+            format!(
+                "stop - start = {} s is no multiple of step = {} s: the run ends with one \
+                 shorter step of {} s, to the stop time",
+                self.stop - self.start,
+                self.step,
+                (last * 1e9).round() / 1e9
+            )
+        })
+    }
+
     /// The size of step `k` of `0..steps()`: the step, but the last one ends at the stop time.
     pub fn step_size(&self, k: usize) -> f64 {
         self.step_size_of(k, self.steps())

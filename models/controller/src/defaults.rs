@@ -14,6 +14,8 @@ pub const DESIGN: Design = Design {
     k_messH: 3.29,
     k_messV: 3.36,
     T_ref: 0.0,
+    V_phi: 1.0,
+    V_psi: 1.0,
 };
 
 /// The signs of the two loops: the manual's factor -1 on phi (G11 has a negative gain), +1 on psi.

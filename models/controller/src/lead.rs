@@ -53,6 +53,10 @@ pub struct Design {
     pub k_messV: f64,
     /// Time constant of the reference low-pass filters; 0 = no filter.
     pub T_ref: f64,
+    /// The prefilters (Vorfilter) on the references: e = k_mess V r - y. 1 = none; 1/T(0) of
+    /// a loop puts the end of its reference step on the reference.
+    pub V_phi: f64,
+    pub V_psi: f64,
 }
 
 const RF_PHI: usize = 0;
@@ -67,7 +71,7 @@ pub const SENSOR_INPUTS: std::ops::Range<usize> = 2..4;
 /// The compensator outputs u_phi, u_psi in y.
 pub const COMPENSATOR_OUTPUTS: std::ops::Range<usize> = 0..2;
 
-/// The controller without sign and feed-forward: e_phi = k_messH r_phi - y_H,
+/// The controller without sign and feed-forward: e_phi = k_messH V_phi r_phi - y_H,
 /// u_phi = Gr_phi{e_phi} (2.9), e_psi = k_messV r_psi - y_V, u_psi = Gr_psi{e_psi} (2.8), the
 /// references r first low-pass filtered with time constant T_ref when T_ref > 0.
 pub fn controller(d: &Design) -> Lti {
@@ -83,11 +87,11 @@ pub fn controller(d: &Design) -> Lti {
         A[(RF_PSI, RF_PSI)] = -1.0 / d.T_ref;
         B[(RF_PHI, 0)] = 1.0 / d.T_ref;
         B[(RF_PSI, 1)] = 1.0 / d.T_ref;
-        e_x[(0, RF_PHI)] = d.k_messH;
-        e_x[(1, RF_PSI)] = d.k_messV;
+        e_x[(0, RF_PHI)] = d.k_messH * d.V_phi;
+        e_x[(1, RF_PSI)] = d.k_messV * d.V_psi;
     } else {
-        e_w[(0, 0)] = d.k_messH;
-        e_w[(1, 1)] = d.k_messV;
+        e_w[(0, 0)] = d.k_messH * d.V_phi;
+        e_w[(1, 1)] = d.k_messV * d.V_psi;
     }
     e_w[(0, 2)] = -1.0;
     e_w[(1, 3)] = -1.0;

@@ -24,8 +24,8 @@ pub static VARIABLES: &[V] = &[
     V::input("psi_ref", 4, field!(psi_ref)).unit("rad").range(-PI, PI).text("Reference of the vertical angle phi_V, within a half turn (the lab's stops are +-170 deg)"),
     V::output("U_R", 10, Access::real(|m| m.output(0))).unit("V").depends_on(&["y_H", "phi_ref"]).text("Main rotor voltage U_FF_phi + sign_phi*Gr_phi{e_phi}"),
     V::output("U_S", 11, Access::real(|m| m.output(1))).unit("V").depends_on(&["y_V", "psi_ref"]).text("Rear rotor voltage U_FF_psi + sign_psi*Gr_psi{e_psi}"),
-    V::output("e_phi", 12, Access::real(|m| m.output(2))).unit("V").depends_on(&["y_H", "phi_ref"]).text("Error of the horizontal axis k_messH*phi_ref - y_H"),
-    V::output("e_psi", 13, Access::real(|m| m.output(3))).unit("V").depends_on(&["y_V", "psi_ref"]).text("Error of the vertical axis k_messV*psi_ref - y_V"),
+    V::output("e_phi", 12, Access::real(|m| m.output(2))).unit("V").depends_on(&["y_H", "phi_ref"]).text("Error of the horizontal axis k_messH*V_phi*phi_ref - y_H"),
+    V::output("e_psi", 13, Access::real(|m| m.output(3))).unit("V").depends_on(&["y_V", "psi_ref"]).text("Error of the vertical axis k_messV*V_psi*psi_ref - y_V"),
     // The continuous states (model exchange) and their derivatives: x' = A x + B w of (2.8),
     // (2.9) and the reference filters.
     V::state("phi_ref_filtered", 40, Access::real(|m| m.states()[0])).unit("rad").text("phi_ref after the low-pass 1/(T_ref s + 1) (constant when T_ref = 0)"),
@@ -50,5 +50,7 @@ pub static VARIABLES: &[V] = &[
     V::parameter("sign_psi", 29, field!(sign_psi)).unit("1").range(-1.0, 1.0).text("Sign on the psi loop; -1 or +1"),
     V::parameter("k_messH", 30, field!(design.k_messH)).unit("V/rad").above(0.0).text("Horizontal angle sensor gain, to turn phi_ref into volts"),
     V::parameter("k_messV", 31, field!(design.k_messV)).unit("V/rad").above(0.0).text("Vertical angle sensor gain, to turn psi_ref into volts"),
+    V::parameter("V_phi", 33, field!(design.V_phi)).tunable().unit("1").text("Prefilter (Vorfilter) on phi_ref: e_phi = k_messH V_phi phi_ref - y_H; 1 = none, as in the lab; 1/T(0) of the phi loop (heli design: 0.5878 for the shipped design) puts the end of a reference step on the reference"),
+    V::parameter("V_psi", 34, field!(design.V_psi)).tunable().unit("1").text("Prefilter (Vorfilter) on psi_ref: e_psi = k_messV V_psi psi_ref - y_V; 1 = none"),
     V::parameter("T_ref", 32, field!(design.T_ref)).tunable().unit("s").at_least(0.0).text("Time constant of the first-order low-pass on both references (the joystick filter); 0 = off"),
 ];
