@@ -2,10 +2,11 @@
 
 use anyhow::anyhow;
 
+use super::collect::Collector;
 use super::outcome::Outcome;
 use crate::master::End;
 use crate::scenario::Scenario;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The envelope of the summary axes' outputs over all runs: per recorded time of the longest
 /// run, the smallest and the largest value, as a run with columns `<output> min` and `max`.
@@ -152,4 +153,78 @@ pub fn write_histogram(
         use std::io::Write;
         w.write_all(svg.as_bytes())
     })
+}
+
+impl Collector {
+    /// The figures of the runs so far into `out`, named after `stem`: the envelope of the
+    /// summary axes' outputs, and per axis the histograms of the settling time and of the
+    /// steady-state error, each titled with how many runs it holds and marked with the
+    /// specification's bounds. Their paths.
+    pub fn write_figures(&self, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
+        let n = self.written;
+        let envelope = self.envelope.run();
+        let units: Vec<String> = self
+            .units
+            .iter()
+            .flat_map(|u| [u.clone(), u.clone()])
+            .collect();
+        let envelope_svg = out.join(format!("{stem}.envelope.svg"));
+        crate::plot::write_svg(
+            &envelope,
+            &units,
+            &format!("{stem}: the outputs' envelope over {n} runs"),
+            &envelope_svg,
+        )?;
+        let mut written = vec![envelope_svg];
+        for (a, axis) in self.base.summary.axis.iter().enumerate() {
+            let spec = &axis.spec;
+            let path = out.join(format!("{stem}.{}.settling.svg", axis.name));
+            let settled = self.settling[a].len();
+            write_histogram(
+                &self.settling[a],
+                &[spec.settling_time],
+                &format!("settling time of {} (2 %) [s]", axis.name),
+                &format!(
+                    "{stem}: {}, {settled} of {n} runs settled (at most {} s meets the specification)",
+                    axis.name, spec.settling_time
+                ),
+                &path,
+            )?;
+            written.push(path);
+            let (scale, unit) = crate::plot::shown_unit(&self.units[a]);
+            let errors: Vec<f64> = self.errors[a].iter().map(|e| e * scale).collect();
+            let bound = spec.steady_state_error * scale;
+            let path = out.join(format!("{stem}.{}.error.svg", axis.name));
+            write_histogram(
+                &errors,
+                &[-bound, bound],
+                &format!("steady-state error of {} (target - output at the end) [{unit}]", axis.name),
+                &format!(
+                    "{stem}: {}, {} of {n} runs, median |error| {} {unit} (within +-{} {unit} meets the specification)",
+                    axis.name,
+                    errors.len(),
+                    median_abs(&errors).map_or("-".into(), |m| format!("{m:.3}")),
+                    crate::plot::short(bound)
+                ),
+                &path,
+            )?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+/// The median of |x| over `values`, if there are any.
+fn median_abs(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values
+        .iter()
+        .map(|x| x.abs())
+        .filter(|x| x.is_finite())
+        .collect();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(v[n / 2]),
+        n => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
 }
