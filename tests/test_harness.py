@@ -228,7 +228,9 @@ def test_bad_scenarios_exit_with_a_message(tmp_path):
     s = (ROOT / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
     for edit, needle in [
         (s.replace('to = "controller.y_H"', 'to = "controller.y_Q"'), 'has no variable "y_Q"'),
-        (s.replace('stop = 10.0', 'stop = -1.0'), 'must be after start'),
+        (s.replace('stop = 10.0', 'stop = -1.0'), 'stop = -1 s must be after start = 0 s'),
+        (s.replace('step = 1e-3', 'step = 3e-3'),
+         'output_interval = 0.01 s must be a whole multiple of step = 0.003 s: give a multiple'),
         (s.replace('../dist/HeliPlant.fmu', '../dist/Nope.fmu'), 'Nope.fmu: cannot open'),
         (s + '\nnonsense = 1\n', 'nonsense'),
     ]:

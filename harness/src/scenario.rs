@@ -245,18 +245,21 @@ impl Scenario {
             }
         }
         if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(anyhow!("step = {} must be a finite number > 0", self.step));
+            return Err(anyhow!(
+                "step = {} s must be a finite number > 0",
+                self.step
+            ));
         }
         if !(self.stop.is_finite() && self.stop > self.start) {
             return Err(anyhow!(
-                "stop = {} must be after start = {}",
+                "stop = {} s must be after start = {} s",
                 self.stop,
                 self.start
             ));
         }
         if self.step > self.stop - self.start {
             return Err(anyhow!(
-                "step = {} is longer than the run, stop - start = {}: make the step shorter \
+                "step = {} s is longer than the run, stop - start = {} s: make the step shorter \
                  (a span that is no multiple of the step ends with one shorter step)",
                 self.step,
                 self.stop - self.start
@@ -264,10 +267,18 @@ impl Scenario {
         }
         let ratio = self.output_interval.unwrap_or(self.step) / self.step;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 0.5 {
+            let k = ratio.round().max(1.0);
             return Err(anyhow!(
-                "output_interval = {} must be a whole multiple of step = {}",
+                "output_interval = {} s must be a whole multiple of step = {} s: give a multiple \
+                 (output_interval = {} s records {})",
                 self.output_interval.unwrap_or(0.0),
-                self.step
+                self.step,
+                self.step * k,
+                if k == 1.0 {
+                    "every step".to_string()
+                } else {
+                    format!("every {k} steps")
+                }
             ));
         }
         let mut names = std::collections::HashSet::new();

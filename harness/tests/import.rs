@@ -1489,7 +1489,7 @@ fn a_misspelled_name_is_answered_with_the_name_meant_and_a_step_longer_than_the_
     )
     .unwrap_err();
     assert!(
-        e.contains("step = 20 is longer than the run, stop - start = 10"),
+        e.contains("step = 20 s is longer than the run, stop - start = 10 s"),
         "{e}"
     );
 }
