@@ -82,20 +82,119 @@ fn bad(fmu: &Path, why: String) -> anyhow::Error {
 
 pub use crate::input::safe_relative;
 
-/// The number of entries the end-of-central-directory record of the archive declares (None if
-/// it cannot be read, or for ZIP64, whose count is elsewhere).
-fn directory_entries(fmu: &Path) -> Option<u64> {
+/// One record of an archive's central directory, as far as telling entries of one name apart
+/// needs it.
+struct Listed {
+    name: Vec<u8>,
+    method: u16,
+    crc32: u32,
+    compressed: u64,
+    size: u64,
+    offset: u64,
+}
+
+/// The records of the archive's central directory, every one of them (the zip crate keeps one
+/// per name). None where it cannot be read plainly (ZIP64, whose counts and offsets are
+/// elsewhere), where the caller falls back to the zip crate's view.
+fn central_directory(fmu: &Path) -> Option<Vec<Listed>> {
     use std::io::{Seek, SeekFrom};
     let mut f = fs::File::open(fmu).ok()?;
     let len = f.metadata().ok()?.len();
-    // The record is 22 bytes, followed by a comment of up to 65535.
+    // The end record is 22 bytes, followed by a comment of up to 65535.
     let tail = len.min(22 + 65_535);
     f.seek(SeekFrom::Start(len - tail)).ok()?;
     let mut buf = Vec::with_capacity(tail as usize);
-    f.take(tail).read_to_end(&mut buf).ok()?;
+    (&mut f).take(tail).read_to_end(&mut buf).ok()?;
     let at = buf.windows(4).rposition(|w| w == b"PK\x05\x06")?;
-    let total = u16::from_le_bytes(buf.get(at + 10..at + 12)?.try_into().ok()?);
-    (total != 0xFFFF).then_some(total as u64)
+    let u16_at = |b: &[u8], i: usize| Some(u16::from_le_bytes(b.get(i..i + 2)?.try_into().ok()?));
+    let u32_at = |b: &[u8], i: usize| Some(u32::from_le_bytes(b.get(i..i + 4)?.try_into().ok()?));
+    let total = u16_at(&buf, at + 10)?;
+    let (size, start) = (u32_at(&buf, at + 12)?, u32_at(&buf, at + 16)?);
+    if total == 0xFFFF || size == u32::MAX || start == u32::MAX || u64::from(size) > len {
+        return None;
+    }
+    f.seek(SeekFrom::Start(start.into())).ok()?;
+    let mut dir = Vec::with_capacity(size as usize);
+    f.take(size.into()).read_to_end(&mut dir).ok()?;
+    let mut listed = Vec::with_capacity(total.into());
+    let mut i = 0;
+    while listed.len() < usize::from(total) {
+        if dir.get(i..i + 4)? != b"PK\x01\x02" {
+            return None;
+        }
+        let (n, extra, comment) = (
+            usize::from(u16_at(&dir, i + 28)?),
+            usize::from(u16_at(&dir, i + 30)?),
+            usize::from(u16_at(&dir, i + 32)?),
+        );
+        listed.push(Listed {
+            name: dir.get(i + 46..i + 46 + n)?.to_vec(),
+            method: u16_at(&dir, i + 10)?,
+            crc32: u32_at(&dir, i + 16)?,
+            compressed: u32_at(&dir, i + 20)?.into(),
+            size: u32_at(&dir, i + 24)?.into(),
+            offset: u32_at(&dir, i + 42)?.into(),
+        });
+        i += 46 + n + extra + comment;
+    }
+    Some(listed)
+}
+
+/// The contents of entry `e` (stored or deflated), read from its local header on.
+fn contents(fmu: &Path, e: &Listed) -> Option<Vec<u8>> {
+    use std::io::{Seek, SeekFrom};
+    let mut f = fs::File::open(fmu).ok()?;
+    f.seek(SeekFrom::Start(e.offset)).ok()?;
+    let mut head = [0u8; 30];
+    f.read_exact(&mut head).ok()?;
+    if &head[..4] != b"PK\x03\x04" {
+        return None;
+    }
+    let skip = u64::from(u16::from_le_bytes([head[26], head[27]]))
+        + u64::from(u16::from_le_bytes([head[28], head[29]]));
+    f.seek(SeekFrom::Current(skip as i64)).ok()?;
+    let raw = (&mut f).take(e.compressed);
+    let mut out = Vec::new();
+    match e.method {
+        0 => raw.take(e.size + 1).read_to_end(&mut out).ok()?,
+        8 => flate2::read::DeflateDecoder::new(raw)
+            .take(e.size + 1)
+            .read_to_end(&mut out)
+            .ok()?,
+        _ => return None,
+    };
+    (out.len() as u64 == e.size && crc32fast::hash(&out) == e.crc32).then_some(out)
+}
+
+/// Why the entries that share a name make the archive ambiguous, if they do: entries of one
+/// name with the same contents are harmless (the Reference FMUs' Roberts.fmu lists its extra/
+/// files twice), with different contents it is not known which one is meant. An entry larger
+/// than `largest` is not compared, and so not taken as harmless.
+fn ambiguous_duplicates(fmu: &Path, listed: &[Listed], largest: u64) -> Option<String> {
+    let mut by_name: std::collections::BTreeMap<&[u8], Vec<&Listed>> = Default::default();
+    for e in listed {
+        by_name.entry(&e.name).or_default().push(e);
+    }
+    for (name, same) in by_name.into_iter().filter(|(_, v)| v.len() > 1) {
+        let shown = String::from_utf8_lossy(name);
+        let first = same[0];
+        let alike = same
+            .iter()
+            .all(|e| e.crc32 == first.crc32 && e.size == first.size)
+            && first.size <= largest
+            && contents(fmu, first).is_some_and(|bytes| {
+                same[1..]
+                    .iter()
+                    .all(|e| contents(fmu, e).is_some_and(|b| b == bytes))
+            });
+        if !alike {
+            return Some(format!(
+                "entry \"{shown}\" is in the archive {} times with different contents (which one is meant?)",
+                same.len()
+            ));
+        }
+    }
+    None
 }
 
 /// Extracts `fmu` into a new private folder after checking every entry, within `budget`.
@@ -159,17 +258,16 @@ pub fn check(fmu: &Path, budget: &mut Budget) -> anyhow::Result<Checked> {
             ),
         ));
     }
-    // The zip crate keeps one entry per name; the directory's own count tells of the others.
-    if let Some(n) = directory_entries(fmu) {
-        if n != zip.len() as u64 {
-            return Err(bad(
-                fmu,
-                format!(
-                    "its directory lists {n} entries but only {} distinct names: a name is in the archive twice (which one is meant?)",
-                    zip.len()
-                ),
-            ));
+    // The zip crate keeps one entry per name; the directory itself lists the others. Entries
+    // of one name are accepted only with the same contents.
+    match central_directory(fmu) {
+        Some(listed) if listed.len() != zip.len() => {
+            if let Some(why) = ambiguous_duplicates(fmu, &listed, limits.max_total) {
+                return Err(bad(fmu, why));
+            }
         }
+        // ZIP64 keeps its counts elsewhere: the zip crate's view is all there is.
+        Some(_) | None => {}
     }
     // Check the whole table of contents before writing anything.
     let (mut declared, mut compressed) = (0u64, 0u64);

@@ -975,22 +975,36 @@ fn a_null_from_fmi2_get_version_is_an_error_not_a_crash() {
 
 #[test]
 fn an_archive_or_description_with_two_of_a_kind_is_refused_not_picked_from() {
-    // Two entries of the same name: made as a.txt and b.txt, then renamed in the bytes.
-    let fmu = rewritten(
-        keep,
-        &[("resources/a.txt", b"one"), ("resources/b.txt", b"two")],
-    );
-    let bytes = std::fs::read(fmu.path()).unwrap();
-    let mut twice = bytes.clone();
-    let (from, to) = (b"resources/b.txt", b"resources/a.txt");
-    let mut i = 0;
-    while let Some(p) = twice[i..].windows(from.len()).position(|w| w == from) {
-        twice[i + p..i + p + from.len()].copy_from_slice(to);
-        i += p + from.len();
-    }
-    std::fs::write(fmu.path(), &twice).unwrap();
+    // Two entries of the same name: made as a.txt and b.txt, then renamed in the bytes. With
+    // different contents it is not known which is meant; with the same, either will do (the
+    // Reference FMUs' Roberts.fmu lists its extra/ files twice).
+    let twice = |second: &[u8]| {
+        let fmu = rewritten(
+            keep,
+            &[("resources/a.txt", b"one"), ("resources/b.txt", second)],
+        );
+        let mut bytes = std::fs::read(fmu.path()).unwrap();
+        let (from, to) = (b"resources/b.txt", b"resources/a.txt");
+        let mut i = 0;
+        while let Some(p) = bytes[i..].windows(from.len()).position(|w| w == from) {
+            bytes[i + p..i + p + from.len()].copy_from_slice(to);
+            i += p + from.len();
+        }
+        std::fs::write(fmu.path(), &bytes).unwrap();
+        fmu
+    };
+    let fmu = twice(b"two");
     let e = Fmu::open(fmu.path()).err().unwrap().to_string();
-    assert!(e.contains("twice") || e.contains("Duplicate"), "{e}");
+    assert!(
+        e.ends_with(
+            "entry \"resources/a.txt\" is in the archive 2 times with different contents \
+             (which one is meant?)"
+        ),
+        "{e}"
+    );
+    let fmu = twice(b"one");
+    let opened = Fmu::open(fmu.path()).unwrap();
+    drop(opened);
     // A variable name used twice.
     let dup = rewritten(
         |n, b| {
