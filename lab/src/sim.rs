@@ -57,7 +57,7 @@ pub enum Mode {
 
 /// The parameters of the Controller page, by the controller FMU's names, with the manual's
 /// limits (Task 8: K <= 30; a lead needs 0 < alpha < 1).
-pub const PARAMETERS: [(&str, f64, f64); 9] = [
+pub const PARAMETERS: [(&str, f64, f64); 11] = [
     ("K_phi", 0.0, 30.0),
     ("K_psi", 0.0, 30.0),
     ("U_FF_phi", -16.0, 16.0),
@@ -67,6 +67,8 @@ pub const PARAMETERS: [(&str, f64, f64); 9] = [
     ("omega_E_psi", 1e-3, 1e3),
     ("alpha_psi", 0.0, 1.0),
     ("T_ref", 0.0, 10.0),
+    ("V_phi", 0.0, 10.0),
+    ("V_psi", 0.0, 10.0),
 ];
 
 /// What the page asks for.

@@ -147,6 +147,24 @@ fn automatic_mode_with_the_shipped_design_flies_task_9_2_and_a_gain_applies_mid_
     let after = lab.status().now.unwrap().U_R;
     assert!((after - before).abs() > 0.1, "{before} -> {after}");
     assert_eq!(lab.status().parameters[0], ("K_phi".to_string(), 2.0 * k));
+    // The prefilter V_phi (1 in the shipped design) is on the Controller page too.
+    let v = |lab: &Lab| {
+        lab.status()
+            .parameters
+            .iter()
+            .find(|(n, _)| n == "V_phi")
+            .unwrap()
+            .1
+    };
+    assert_eq!(v(&lab), 1.0);
+    ok(
+        &mut lab,
+        Command::SetParameter {
+            name: "V_phi".into(),
+            value: 0.5878,
+        },
+    );
+    assert_eq!(v(&lab), 0.5878);
 }
 
 #[test]
