@@ -116,6 +116,9 @@ def test_a_sweep_s_frame_and_table_are_heli_sweep_s(task7_table):
     whole = heli.sweep(TASK7)
     pd.testing.assert_frame_equal(whole, expected, check_exact=True)
     assert whole['converged'].dtype == bool and whole['converged'].sum() == 990
+    # Resting is not meeting the specification: 33 runs meet it on phi, 22 on psi (heli sweep's figures).
+    assert whole['phi.meets_spec'].dtype == bool and whole['phi.meets_spec'].sum() == 33
+    assert whole['psi.meets_spec'].sum() == 22
 
 
 def test_a_dask_sweep_on_two_worker_processes_equals_heli_sweep_byte_for_byte(task7_table):
