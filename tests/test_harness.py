@@ -62,6 +62,14 @@ def test_a_reference_or_start_angle_beyond_the_stops_is_refused_once_with_units_
         r = heli('run', '--quiet', '--out', tmp_path, f)
         assert r.returncode == 1 and r.stderr.count(needle) == 1, (needle, r.stderr)
         assert not list(tmp_path.glob('bad.*.csv')) and not (tmp_path / 'bad.csv').exists()
+    # 70 deg is within phi_ref's range but beyond the plant's stop: the run says so.
+    f = tmp_path / 'far.toml'
+    f.write_text(step.replace('after = 0.08726646259971647', 'after = 1.2217304763960306')
+                 .replace('../dist/', f'{ROOT}/dist/'))
+    r = heli('run', '--out', tmp_path, f)
+    note = ('phi: NOTE: the target 1.221730 rad (70.00 deg) lies beyond every value the output took '
+            '(0.000000 rad (0.00 deg) to 1.047198 rad (60.00 deg)): beyond a stop, or never reached')
+    assert r.returncode == 0 and note in r.stdout and note in (tmp_path / 'far.summary.txt').read_text(), r.stdout
 
 
 @pytest.mark.parametrize('name', SCENARIOS)

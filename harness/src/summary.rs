@@ -22,6 +22,18 @@ pub struct AxisFigures {
     pub steady_state_error: f64,
     /// The output's unit ("" for none).
     pub unit: String,
+    /// The least and the greatest value the output took.
+    pub output_range: [f64; 2],
+}
+
+impl AxisFigures {
+    /// Whether the target lies beyond every value the output took (by more than the settling
+    /// band's 2 % of the distance): a reference beyond a stop, or one the run never reached.
+    pub fn target_beyond_output(&self) -> bool {
+        let band = 0.02 * (self.target - self.initial).abs();
+        let [lo, hi] = self.output_range;
+        self.target > hi + band || self.target < lo - band
+    }
 }
 
 /// The bounds a step response must keep to meet the specification. The manual states its
@@ -136,6 +148,8 @@ pub struct StepResponse {
     /// The first time after the last sample outside the band (None while outside).
     settled_at: Option<f64>,
     last: f64,
+    /// The least and the greatest output so far.
+    range: [f64; 2],
 }
 
 impl StepResponse {
@@ -155,6 +169,7 @@ impl StepResponse {
             most: f64::MIN,
             settled_at: Some(t0),
             last: y0,
+            range: [y0, y0],
         };
         s.push(t0, y0);
         s
@@ -184,6 +199,7 @@ impl StepResponse {
             self.settled_at = Some(t);
         }
         self.last = y;
+        self.range = [self.range[0].min(y), self.range[1].max(y)];
     }
 
     /// The target of the step.
@@ -203,6 +219,7 @@ impl StepResponse {
             settling_time: self.settled_at,
             steady_state_error: self.target - self.last,
             unit: unit.to_string(),
+            output_range: self.range,
         }
     }
 }
@@ -273,10 +290,11 @@ fn opt(x: Option<f64>, unit: &str) -> String {
 
 /// `x` with its unit, and in degrees too where the unit is rad (the lab speaks degrees).
 pub fn with_unit(x: f64, digits: usize, unit: &str) -> String {
+    let shown = rounded(x, digits);
     match unit {
-        "" => format!("{x:.digits$}"),
-        "rad" => format!("{x:.digits$} rad ({} deg)", rounded(x.to_degrees(), 2)),
-        u => format!("{x:.digits$} {u}"),
+        "" => shown,
+        "rad" => format!("{shown} rad ({} deg)", rounded(x.to_degrees(), 2)),
+        u => format!("{shown} {u}"),
     }
 }
 
@@ -312,6 +330,16 @@ impl Summary {
                 a.overshoot_percent.map_or("-".into(), |v| format!("{v:.2} %")),
                 opt(a.settling_time, "s"),
             ));
+            if a.target_beyond_output() {
+                out.push_str(&format!(
+                    "{}: NOTE: the target {} lies beyond every value the output took ({} to {}): \
+                     beyond a stop, or never reached\n",
+                    a.name,
+                    with_unit(a.target, 6, &a.unit),
+                    with_unit(a.output_range[0], 6, &a.unit),
+                    with_unit(a.output_range[1], 6, &a.unit)
+                ));
+            }
         }
         for l in &self.limits {
             let u = if l.unit.is_empty() {
@@ -347,6 +375,7 @@ mod text_tests {
                 settling_time: Some(2.01),
                 steady_state_error: -8.6e-7,
                 unit: "rad".into(),
+                output_range: [-2e-4, 0.17453292519943295],
             }],
             limits: vec![LimitFigures {
                 signal: "controller.U_R".into(),
@@ -391,6 +420,42 @@ mod text_tests {
 }
 
 #[cfg(test)]
+mod beyond_tests {
+    use super::*;
+
+    #[test]
+    fn a_target_beyond_every_value_the_output_took_is_noted_in_the_summary() {
+        // A 70 deg reference on an axis that stops at 60 deg.
+        let mut step = StepResponse::new(0.0, 0.0, 70f64.to_radians());
+        for k in 1..=100 {
+            step.push(k as f64 * 0.1, (k as f64 * 0.6).min(60.0).to_radians());
+        }
+        let stopped = step.figures("phi", "rad");
+        assert_eq!(stopped.output_range, [0.0, 60f64.to_radians()]);
+        assert!(stopped.target_beyond_output());
+        let text = Summary {
+            axes: vec![stopped],
+            ..Summary::default()
+        }
+        .text();
+        assert!(
+            text.contains(
+                "phi: NOTE: the target 1.221730 rad (70.00 deg) lies beyond every value the \
+                 output took (0.000000 rad (0.00 deg) to 1.047198 rad (60.00 deg)): beyond a \
+                 stop, or never reached"
+            ),
+            "{text}"
+        );
+        // One that overshoots and settles back is no note.
+        let mut step = StepResponse::new(0.0, 0.0, 1.0);
+        for (k, y) in [0.5, 1.2, 1.0, 1.0].into_iter().enumerate() {
+            step.push(k as f64 + 1.0, y);
+        }
+        assert!(!step.figures("phi", "").target_beyond_output());
+    }
+}
+
+#[cfg(test)]
 mod specification_tests {
     use super::*;
 
@@ -404,6 +469,7 @@ mod specification_tests {
             settling_time: settling,
             steady_state_error: error,
             unit: "rad".into(),
+            output_range: [0.0, 0.17],
         }
     }
 

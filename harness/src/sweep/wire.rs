@@ -112,6 +112,7 @@ mod tests {
                     settling_time: Some(4.06),
                     steady_state_error: -8.619e-7,
                     unit: "rad".into(),
+                    output_range: [-1e-3, 0.17453292519943295],
                 }],
                 limits: vec![],
                 flags: vec![FlagFigures {
