@@ -132,7 +132,7 @@ fn column_index(file: &Path, name: &str) -> anyhow::Result<i64> {
 /// An FMU file as the package carries it: the file, and for a component's own copy the table
 /// and the start values it carries (resources/table.csv, resources/start_values.txt and the
 /// start attributes of its modelDescription.xml).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Packed {
     from: PathBuf,
     table: Option<PathBuf>,
@@ -358,18 +358,17 @@ fn fmu_component(
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut starts = Vec::new();
+    // The parameters as (name, text, SSV element), for the parameter set and the copy alike.
+    let mut values = Vec::new();
     for (pname, value) in &spec.parameters {
         let v = m
             .description
             .variable(pname)
             .expect("checked when the system was described");
-        starts.push((
-            pname.clone(),
-            parameter_value(&value.for_type(v.kind)?, v.kind).0,
-        ));
+        let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
+        values.push((pname.clone(), text, element));
     }
-    let carries = !starts.is_empty() && reads_start_values(&m.description.md);
+    let carries = !values.is_empty() && reads_start_values(&m.description.md);
     let source = if carries {
         format!("resources/{}/{file}", m.name)
     } else {
@@ -415,23 +414,21 @@ fn fmu_component(
         end(w, "ssd:Connector");
     }
     end(w, "ssd:Connectors");
-    if !spec.parameters.is_empty() {
-        let mut values = Vec::new();
-        for (pname, value) in &spec.parameters {
-            let v = m
-                .description
-                .variable(pname)
-                .expect("checked when the system was described");
-            let (text, element) = parameter_value(&value.for_type(v.kind)?, v.kind);
-            values.push((pname.clone(), text, element));
-        }
+    if !values.is_empty() {
         parameter_set(w, &values);
     }
     end(w, "ssd:Component");
     let packed = Packed {
         from: m.description.path.clone(),
         table: None,
-        starts: if carries { starts } else { Vec::new() },
+        starts: if carries {
+            values
+                .into_iter()
+                .map(|(name, text, _)| (name, text))
+                .collect()
+        } else {
+            Vec::new()
+        },
     };
     Ok((source, packed))
 }
