@@ -39,15 +39,15 @@ impl fmt::Display for ReadError {
 
 impl std::error::Error for ReadError {}
 
-struct Element {
-    name: String,
-    line: usize,
+pub(crate) struct Element {
+    pub(crate) name: String,
+    pub(crate) line: usize,
     attrs: Vec<(String, String)>,
-    children: Vec<Element>,
+    pub(crate) children: Vec<Element>,
 }
 
 impl Element {
-    fn error(&self, attribute: Option<&str>, message: impl Into<String>) -> ReadError {
+    pub(crate) fn error(&self, attribute: Option<&str>, message: impl Into<String>) -> ReadError {
         ReadError {
             line: self.line,
             element: self.name.clone(),
@@ -56,19 +56,19 @@ impl Element {
         }
     }
 
-    fn attr(&self, key: &str) -> Option<&str> {
+    pub(crate) fn attr(&self, key: &str) -> Option<&str> {
         self.attrs
             .iter()
             .find(|(k, _)| k == key)
             .map(|(_, v)| v.as_str())
     }
 
-    fn required(&self, key: &str) -> Result<&str, ReadError> {
+    pub(crate) fn required(&self, key: &str) -> Result<&str, ReadError> {
         self.attr(key)
             .ok_or_else(|| self.error(Some(key), "required attribute is missing"))
     }
 
-    fn parsed<T: FromStr>(&self, key: &str) -> Result<Option<T>, ReadError>
+    pub(crate) fn parsed<T: FromStr>(&self, key: &str) -> Result<Option<T>, ReadError>
     where
         T::Err: fmt::Display,
     {
@@ -82,7 +82,7 @@ impl Element {
         }
     }
 
-    fn double(&self, key: &str) -> Result<Option<f64>, ReadError> {
+    pub(crate) fn double(&self, key: &str) -> Result<Option<f64>, ReadError> {
         match self.attr(key) {
             None => Ok(None),
             Some(text) => parse_double(text)
@@ -91,7 +91,7 @@ impl Element {
         }
     }
 
-    fn boolean(&self, key: &str) -> Result<Option<bool>, ReadError> {
+    pub(crate) fn boolean(&self, key: &str) -> Result<Option<bool>, ReadError> {
         match self.attr(key).map(str::trim) {
             None => Ok(None),
             Some("true" | "1") => Ok(Some(true)),
@@ -103,19 +103,22 @@ impl Element {
         }
     }
 
-    fn flag(&self, key: &str) -> Result<bool, ReadError> {
+    pub(crate) fn flag(&self, key: &str) -> Result<bool, ReadError> {
         Ok(self.boolean(key)?.unwrap_or(false))
     }
 
-    fn child(&self, name: &str) -> Option<&Element> {
+    pub(crate) fn child(&self, name: &str) -> Option<&Element> {
         self.children.iter().find(|c| c.name == name)
     }
 
-    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+    pub(crate) fn children_named<'a>(
+        &'a self,
+        name: &'a str,
+    ) -> impl Iterator<Item = &'a Element> + 'a {
         self.children.iter().filter(move |c| c.name == name)
     }
 
-    fn list<T: FromStr>(&self, key: &str) -> Result<Option<Vec<T>>, ReadError>
+    pub(crate) fn list<T: FromStr>(&self, key: &str) -> Result<Option<Vec<T>>, ReadError>
     where
         T::Err: fmt::Display,
     {
@@ -134,7 +137,7 @@ impl Element {
 }
 
 /// xs:double, including INF, -INF and NaN.
-fn parse_double(text: &str) -> Option<f64> {
+pub(crate) fn parse_double(text: &str) -> Option<f64> {
     match text.trim() {
         "INF" | "+INF" => Some(f64::INFINITY),
         "-INF" => Some(f64::NEG_INFINITY),
@@ -216,7 +219,7 @@ fn element_from(e: &BytesStart, line: usize) -> Result<Element, ReadError> {
 /// (a tree is dropped recursively).
 pub const MAX_DEPTH: usize = 64;
 
-fn parse_tree(text: &str) -> Result<Element, ReadError> {
+pub(crate) fn parse_tree(text: &str) -> Result<Element, ReadError> {
     let mut reader = Reader::from_str(text);
     reader.config_mut().trim_text(true);
     let mut stack: Vec<Element> = Vec::new();
@@ -282,7 +285,27 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
 /// a variable leaves out (quantity, unit, displayUnit, min, max, nominal) are those of its
 /// declaredType, as the standard has it, so that every variable carries its own unit.
 pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
+    from_tree(&parse_tree(text)?)
+}
+
+/// An FMI 2.0 or an FMI 3.0 description, as its fmiVersion says.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyDescription {
+    Fmi2(ModelDescription),
+    Fmi3(crate::read3::Fmi3Description),
+}
+
+/// Reads modelDescription.xml text of FMI 2.0 or FMI 3.0 (the text is parsed once).
+pub fn from_any_xml(text: &str) -> Result<AnyDescription, ReadError> {
     let root = parse_tree(text)?;
+    if root.attr("fmiVersion").is_some_and(|v| v.starts_with("3.")) {
+        crate::read3::from_fmi3_tree(&root).map(AnyDescription::Fmi3)
+    } else {
+        from_tree(&root).map(AnyDescription::Fmi2)
+    }
+}
+
+fn from_tree(root: &Element) -> Result<ModelDescription, ReadError> {
     if root.name != "fmiModelDescription" {
         return Err(root.error(None, "the root element must be <fmiModelDescription>"));
     }
@@ -326,32 +349,13 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     if let Some(cs) = root.child("CoSimulation") {
         md.co_simulation = Some(read_co_simulation(cs)?);
     }
-    if let Some(units) = root.child("UnitDefinitions") {
-        for u in units.children_named("Unit") {
-            md.unit_definitions.push(read_unit(u)?);
-        }
-    }
+    read_unit_definitions(root, &mut md)?;
     if let Some(types) = root.child("TypeDefinitions") {
         for t in types.children_named("SimpleType") {
             md.type_definitions.push(read_simple_type(t)?);
         }
     }
-    if let Some(cats) = root.child("LogCategories") {
-        for c in cats.children_named("Category") {
-            md.log_categories.push(LogCategory {
-                name: c.required("name")?.to_string(),
-                description: c.attr("description").map(str::to_string),
-            });
-        }
-    }
-    if let Some(de) = root.child("DefaultExperiment") {
-        md.default_experiment = Some(DefaultExperiment {
-            start_time: de.double("startTime")?,
-            stop_time: de.double("stopTime")?,
-            tolerance: de.double("tolerance")?,
-            step_size: de.double("stepSize")?,
-        });
-    }
+    read_log_categories_and_experiment(root, &mut md)?;
     let vars = root
         .child("ModelVariables")
         .ok_or_else(|| root.error(None, "the required element <ModelVariables> is missing"))?;
@@ -389,6 +393,43 @@ fn read_co_simulation(cs: &Element) -> Result<CoSimulation, ReadError> {
         can_serialize_fmu_state: cs.flag("canSerializeFMUstate")?,
         provides_directional_derivative: cs.flag("providesDirectionalDerivative")?,
     })
+}
+
+/// `<UnitDefinitions>` of `root`, the same in FMI 2.0 and 3.0.
+pub(crate) fn read_unit_definitions(
+    root: &Element,
+    md: &mut ModelDescription,
+) -> Result<(), ReadError> {
+    if let Some(units) = root.child("UnitDefinitions") {
+        for u in units.children_named("Unit") {
+            md.unit_definitions.push(read_unit(u)?);
+        }
+    }
+    Ok(())
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>` of `root`, the same in FMI 2.0 and 3.0.
+pub(crate) fn read_log_categories_and_experiment(
+    root: &Element,
+    md: &mut ModelDescription,
+) -> Result<(), ReadError> {
+    if let Some(cats) = root.child("LogCategories") {
+        for c in cats.children_named("Category") {
+            md.log_categories.push(LogCategory {
+                name: c.required("name")?.to_string(),
+                description: c.attr("description").map(str::to_string),
+            });
+        }
+    }
+    if let Some(de) = root.child("DefaultExperiment") {
+        md.default_experiment = Some(DefaultExperiment {
+            start_time: de.double("startTime")?,
+            stop_time: de.double("stopTime")?,
+            tolerance: de.double("tolerance")?,
+            step_size: de.double("stepSize")?,
+        });
+    }
+    Ok(())
 }
 
 fn read_unit(u: &Element) -> Result<Unit, ReadError> {
@@ -460,10 +501,10 @@ fn read_simple_type(t: &Element) -> Result<SimpleType, ReadError> {
 }
 
 /// min, max and nominal.
-type Bounds = (Option<f64>, Option<f64>, Option<f64>);
+pub(crate) type Bounds = (Option<f64>, Option<f64>, Option<f64>);
 
 /// min, max and nominal of a type element, as the type allows them.
-fn bounds(e: &Element, kind: VariableType) -> Result<Bounds, ReadError> {
+pub(crate) fn bounds(e: &Element, kind: VariableType) -> Result<Bounds, ReadError> {
     Ok(match kind {
         VariableType::Real => (e.double("min")?, e.double("max")?, e.double("nominal")?),
         VariableType::Integer | VariableType::Enumeration => (
@@ -477,7 +518,7 @@ fn bounds(e: &Element, kind: VariableType) -> Result<Bounds, ReadError> {
 
 /// Fills what a variable leaves out from its declaredType: the type's attributes are the
 /// defaults (FMI 2.0, section 2.2.7). Tools export most units this way.
-fn inherit(
+pub(crate) fn inherit(
     v: &mut ScalarVariable,
     types: &HashMap<&str, &SimpleType>,
     at: &Element,

@@ -18,7 +18,7 @@ pub fn format_f64(x: f64) -> String {
     }
 }
 
-fn bool_str(b: bool) -> &'static str {
+pub(crate) fn bool_str(b: bool) -> &'static str {
     if b {
         "true"
     } else {
@@ -26,7 +26,7 @@ fn bool_str(b: bool) -> &'static str {
     }
 }
 
-fn list<T: ToString>(items: &[T]) -> String {
+pub(crate) fn list<T: ToString>(items: &[T]) -> String {
     items
         .iter()
         .map(|i| i.to_string())
@@ -36,26 +36,26 @@ fn list<T: ToString>(items: &[T]) -> String {
 
 /// The attributes of one element, in order; `None` values are left out.
 #[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
+pub(crate) struct Attrs(Vec<(&'static str, String)>);
 
 impl Attrs {
-    fn put(&mut self, key: &'static str, value: impl Into<String>) -> &mut Self {
+    pub(crate) fn put(&mut self, key: &'static str, value: impl Into<String>) -> &mut Self {
         self.0.push((key, value.into()));
         self
     }
-    fn opt<T: ToString>(&mut self, key: &'static str, value: &Option<T>) -> &mut Self {
+    pub(crate) fn opt<T: ToString>(&mut self, key: &'static str, value: &Option<T>) -> &mut Self {
         if let Some(v) = value {
             self.0.push((key, v.to_string()));
         }
         self
     }
-    fn opt_f64(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
+    pub(crate) fn opt_f64(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
         if let Some(v) = value {
             self.0.push((key, format_f64(v)));
         }
         self
     }
-    fn flag(&mut self, key: &'static str, value: bool) -> &mut Self {
+    pub(crate) fn flag(&mut self, key: &'static str, value: bool) -> &mut Self {
         // Flags are written only when they differ from the default "false".
         if value {
             self.0.push((key, "true".into()));
@@ -71,20 +71,20 @@ impl Attrs {
     }
 }
 
-type W = Writer<Vec<u8>>;
-type R = quick_xml::Result<()>;
+pub(crate) type W = Writer<Vec<u8>>;
+pub(crate) type R = quick_xml::Result<()>;
 
-fn empty(w: &mut W, name: &str, attrs: &Attrs) -> R {
+pub(crate) fn empty(w: &mut W, name: &str, attrs: &Attrs) -> R {
     w.write_event(Event::Empty(attrs.start(name)))?;
     Ok(())
 }
 
-fn open(w: &mut W, name: &str, attrs: &Attrs) -> R {
+pub(crate) fn open(w: &mut W, name: &str, attrs: &Attrs) -> R {
     w.write_event(Event::Start(attrs.start(name)))?;
     Ok(())
 }
 
-fn close(w: &mut W, name: &str) -> R {
+pub(crate) fn close(w: &mut W, name: &str) -> R {
     w.write_event(Event::End(BytesEnd::new(name.to_string())))?;
     Ok(())
 }
@@ -142,13 +142,7 @@ fn write_document(w: &mut W, md: &ModelDescription) -> R {
     if let Some(cs) = &md.co_simulation {
         write_co_simulation(w, cs)?;
     }
-    if !md.unit_definitions.is_empty() {
-        open(w, "UnitDefinitions", &Attrs::default())?;
-        for u in &md.unit_definitions {
-            write_unit(w, u)?;
-        }
-        close(w, "UnitDefinitions")?;
-    }
+    write_unit_definitions(w, md)?;
     if !md.type_definitions.is_empty() {
         open(w, "TypeDefinitions", &Attrs::default())?;
         for t in &md.type_definitions {
@@ -167,24 +161,7 @@ fn write_document(w: &mut W, md: &ModelDescription) -> R {
         }
         close(w, "TypeDefinitions")?;
     }
-    if !md.log_categories.is_empty() {
-        open(w, "LogCategories", &Attrs::default())?;
-        for c in &md.log_categories {
-            let mut a = Attrs::default();
-            a.put("name", c.name.clone())
-                .opt("description", &c.description);
-            empty(w, "Category", &a)?;
-        }
-        close(w, "LogCategories")?;
-    }
-    if let Some(de) = &md.default_experiment {
-        let mut a = Attrs::default();
-        a.opt_f64("startTime", de.start_time)
-            .opt_f64("stopTime", de.stop_time)
-            .opt_f64("tolerance", de.tolerance)
-            .opt_f64("stepSize", de.step_size);
-        empty(w, "DefaultExperiment", &a)?;
-    }
+    write_log_categories_and_experiment(w, md)?;
     open(w, "ModelVariables", &Attrs::default())?;
     for v in &md.model_variables {
         write_variable(w, v)?;
@@ -225,6 +202,41 @@ fn write_co_simulation(w: &mut W, cs: &CoSimulation) -> R {
             cs.provides_directional_derivative,
         );
     empty(w, "CoSimulation", &a)
+}
+
+/// `<UnitDefinitions>`, the same in FMI 2.0 and 3.0.
+pub(crate) fn write_unit_definitions(w: &mut W, md: &ModelDescription) -> R {
+    if !md.unit_definitions.is_empty() {
+        open(w, "UnitDefinitions", &Attrs::default())?;
+        for u in &md.unit_definitions {
+            write_unit(w, u)?;
+        }
+        close(w, "UnitDefinitions")?;
+    }
+    Ok(())
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, the same in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories_and_experiment(w: &mut W, md: &ModelDescription) -> R {
+    if !md.log_categories.is_empty() {
+        open(w, "LogCategories", &Attrs::default())?;
+        for c in &md.log_categories {
+            let mut a = Attrs::default();
+            a.put("name", c.name.clone())
+                .opt("description", &c.description);
+            empty(w, "Category", &a)?;
+        }
+        close(w, "LogCategories")?;
+    }
+    if let Some(de) = &md.default_experiment {
+        let mut a = Attrs::default();
+        a.opt_f64("startTime", de.start_time)
+            .opt_f64("stopTime", de.stop_time)
+            .opt_f64("tolerance", de.tolerance)
+            .opt_f64("stepSize", de.step_size);
+        empty(w, "DefaultExperiment", &a)?;
+    }
+    Ok(())
 }
 
 fn write_unit(w: &mut W, u: &Unit) -> R {
@@ -299,7 +311,7 @@ fn write_variable(w: &mut W, v: &ScalarVariable) -> R {
     close(w, "ScalarVariable")
 }
 
-fn min_max(a: &mut Attrs, kind: VariableType, min: Option<f64>, max: Option<f64>) {
+pub(crate) fn min_max(a: &mut Attrs, kind: VariableType, min: Option<f64>, max: Option<f64>) {
     if matches!(kind, VariableType::Integer | VariableType::Enumeration) {
         // Integer bounds are xs:int: no fraction, no exponent.
         a.opt("min", &min.map(|x| x as i64))

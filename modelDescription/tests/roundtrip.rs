@@ -371,3 +371,59 @@ fn a_name_used_twice_is_ambiguous_and_a_continuous_integer_is_a_problem() {
         "{p:?}"
     );
 }
+
+#[test]
+fn the_fmi3_form_reads_back_as_the_same_description() {
+    let mut md = sample();
+    let mut time = ScalarVariable::new(
+        "time",
+        0,
+        VariableType::Real,
+        Causality::Independent,
+        Variability::Continuous,
+    );
+    time.description = Some("Simulation time".into());
+    md.model_variables.push(time);
+    let xml = to_fmi3_xml(&md, Fmi3Capabilities::default()).expect("writes");
+    assert!(xml.contains("<Start value=\"a &lt; b\"/>"), "{xml}");
+    let back = from_fmi3_xml(&xml).expect("reads back");
+    // What FMI 3.0 has no word for comes back as its default.
+    let mut expected = md.clone();
+    expected.fmi_version = "3.0".into();
+    expected.number_of_event_indicators = Some(0);
+    assert_eq!(back.md, expected);
+    assert_eq!(back.co_simulation, Some(Fmi3CoSimulation::default()));
+    assert_eq!(
+        to_fmi3_xml(&back.md, Fmi3Capabilities::default()).unwrap(),
+        xml
+    );
+}
+
+#[test]
+fn fmi3_what_a_scalar_importer_cannot_exchange_is_named() {
+    let doc = |variable: &str| {
+        format!(
+            "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"M\" instantiationToken=\"t\">\
+             <CoSimulation modelIdentifier=\"M\"/><ModelVariables>{variable}</ModelVariables>\
+             <ModelStructure/></fmiModelDescription>"
+        )
+    };
+    let err = |variable: &str| from_fmi3_xml(&doc(variable)).unwrap_err().to_string();
+    let e = err("<Float64 name=\"A\" valueReference=\"1\"><Dimension start=\"2\"/></Float64>");
+    assert!(e.contains("\"A\" is an array"), "{e}");
+    let e = err("<UInt64 name=\"n\" valueReference=\"1\" causality=\"parameter\" start=\"1\"/>");
+    assert!(e.contains("\"n\" is a UInt64"), "{e}");
+    let e =
+        err("<Float64 name=\"x\" valueReference=\"1\"/><Int32 name=\"y\" valueReference=\"1\"/>");
+    assert!(e.contains("also the value reference of \"x\""), "{e}");
+    let e = err("<Float64 name=\"x\" valueReference=\"1\" derivative=\"9\"/>");
+    assert!(
+        e.contains("attribute \"derivative\"") && e.contains("9"),
+        "{e}"
+    );
+    assert!(from_fmi3_xml(&doc("")).is_ok());
+    assert!(from_xml(&doc(""))
+        .unwrap_err()
+        .to_string()
+        .contains("not an FMI 2.0"));
+}
