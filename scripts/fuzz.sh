@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Random FMI call sequences against the FMUs (fmi2_export::fuzz): CALLS calls each (default
+# Random FMI call sequences against the FMUs (fmi_export::fuzz): CALLS calls each (default
 # 10^6; the test suite runs 3*10^5), printing the calls per status. Fails on a broken promise.
 #   bash scripts/fuzz.sh [CALLS]
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"

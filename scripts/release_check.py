@@ -29,7 +29,8 @@ PLATFORMS = {
     "x86_64-darwin": ("Mach-O 64-bit x86-64", "x86_64", r"macosx_\d+_\d+_x86_64", "_native.abi3.so"),
     "aarch64-darwin": ("Mach-O arm64", "aarch64", r"macosx_\d+_\d+_arm64", "_native.abi3.so"),
 }
-SHIPPED = ["dist/HeliPlant.fmu", "dist/HeliController.fmu", "dist/HeliSignal.fmu", "dist/heli_lab.wasm",
+SHIPPED = ["dist/HeliPlant.fmu", "dist/HeliController.fmu", "dist/HeliSignal.fmu",
+           "dist/HeliPlant-fmi3.fmu", "dist/HeliController-fmi3.fmu", "dist/HeliSignal-fmi3.fmu", "dist/heli_lab.wasm",
            "scenarios/task9_2_nonlinear.toml", "scenarios/joystick.toml", "scenarios/joystick.csv",
            "scenarios/sweeps/task7_robustness.toml"]
 

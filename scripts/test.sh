@@ -27,7 +27,7 @@ CARGO_TARGET_DIR="$ROOT/target/msrv" timed cargo "+$MSRV" check --workspace --al
 timed cargo clippy --release --target wasm32-unknown-unknown -p heli-lab-web --quiet -- -D warnings
 timed cargo test --workspace --release
 # Debug assertions run in the model and export crates.
-timed cargo test -p fmi-model -p fmi2-export -p heli-plant -p heli-controller -p heli-signal
+timed cargo test -p fmi-model -p fmi-export -p heli-plant -p heli-controller -p heli-signal
 timed cargo run --release -q -p heli -- dist
 # heli for Windows, which tests/test_windows.py runs under Wine.
 timed cargo clippy --release -q --target x86_64-pc-windows-gnu -p heli -- -D warnings

@@ -20,7 +20,7 @@ def test_validates_with_no_problems(plant_fmu):
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController'])
-def test_the_linux64_binary_exports_only_fmi2_functions_and_needs_glibc_2_17_at_most(
+def test_the_linux64_binary_exports_only_the_fmi2_and_fmi3_functions_and_needs_glibc_2_17_at_most(
         plant_unzipped, controller_unzipped, which):
     import re
     import subprocess
@@ -28,9 +28,12 @@ def test_the_linux64_binary_exports_only_fmi2_functions_and_needs_glibc_2_17_at_
     so = f'{folder}/binaries/linux64/{which}.so'
     out = subprocess.run(['nm', '-D', '--defined-only', so], capture_output=True, text=True, check=True).stdout
     names = [line.split()[-1] for line in out.splitlines() if line.strip()]
-    assert names and all(n.startswith('fmi2') for n in names), names
-    # All of fmi2Functions.h: the common, co-simulation and Model Exchange functions.
-    assert len(names) == 44 and 'fmi2EnterEventMode' in names and 'fmi2GetDerivatives' in names
+    assert names and all(n.startswith(('fmi2', 'fmi3')) for n in names), names
+    # All of fmi2Functions.h (the common, co-simulation and Model Exchange functions) and of
+    # fmi3Functions.h: one library serves the FMI 2.0 and the FMI 3.0 archive.
+    fmi2 = [n for n in names if n.startswith('fmi2')]
+    assert len(fmi2) == 44 and 'fmi2EnterEventMode' in fmi2 and 'fmi2GetDerivatives' in fmi2
+    assert len(names) - len(fmi2) == 75 and 'fmi3DoStep' in names and 'fmi3GetAdjointDerivative' in names
     # Built against glibc 2.17 (heli dist links with zig): it loads on RHEL 7 and later.
     dynamic = subprocess.run(['objdump', '-T', so], capture_output=True, text=True, check=True).stdout
     versions = {tuple(int(x) for x in v.split('.')) for v in re.findall(r'GLIBC_([0-9.]+)', dynamic)}

@@ -43,6 +43,15 @@ def llvm(tool):
 
 
 PLATFORMS = ['aarch64-darwin', 'aarch64-linux', 'darwin64', 'linux64', 'win64']
+# One library serves an FMU's FMI 2.0 and FMI 3.0 archives: it exports both C APIs.
+N_FMI2, N_FMI3 = 44, 75
+
+
+def exports_both_apis(names):
+    """The 44 fmi2* and the 75 fmi3* functions, nothing else (names with or without Mach-O's _)."""
+    bare = [n.lstrip('_') for n in names]
+    return (len(bare) == N_FMI2 + N_FMI3 and sum(n.startswith('fmi2') for n in bare) == N_FMI2
+            and sum(n.startswith('fmi3') for n in bare) == N_FMI3)
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
@@ -66,11 +75,37 @@ def test_the_archive_holds_binaries_for_the_five_platforms_in_the_standard_s_fol
     assert all('not run' in tested[f] for f in ('darwin64', 'aarch64-darwin'))
 
 
+FMI3_TWINS = {'x86_64-linux': 'linux64', 'aarch64-linux': 'aarch64-linux', 'x86_64-windows': 'win64',
+              'aarch64-darwin': 'aarch64-darwin'}
+
+
+@pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
+def test_the_fmi3_archive_holds_the_fmi2_archives_libraries_under_the_five_platform_tuples(which, tmp_path):
+    fmu3 = os.path.join(DIST, f'{which}-fmi3.fmu')
+    with zipfile.ZipFile(fmu3) as z3, zipfile.ZipFile(os.path.join(DIST, f'{which}.fmu')) as z2:
+        folders = sorted({n.split('/')[1] for n in z3.namelist() if n.startswith('binaries/') and n.count('/') == 2})
+        assert folders == sorted([*FMI3_TWINS, 'x86_64-darwin'])
+        ext = {'x86_64-windows': 'dll', 'win64': 'dll', 'x86_64-darwin': 'dylib', 'aarch64-darwin': 'dylib'}
+        for tuple_, twin in FMI3_TWINS.items():
+            assert z3.read(f'binaries/{tuple_}/{which}.{ext.get(tuple_, "so")}') == \
+                z2.read(f'binaries/{twin}/{which}.{ext.get(twin, "so")}'), tuple_
+        page = z3.read('documentation/index.html').decode()
+        intel = tmp_path / f'{which}.dylib'
+        intel.write_bytes(z3.read(f'binaries/x86_64-darwin/{which}.dylib'))
+    # FMI 3.0's x86_64-darwin is the Intel library alone; FMI 2.0's darwin64 is universal.
+    archs = subprocess.run([llvm('llvm-lipo'), '-archs', intel], capture_output=True, text=True, check=True)
+    assert archs.stdout.split() == ['x86_64']
+    tested = dict(re.findall(r'<li><code>binaries/([\w-]+)</code>: [^<]*Tested: ([^<]*)</li>', page))
+    assert sorted(tested) == folders, page
+    assert tested['x86_64-linux'].startswith('run by every test')
+    assert 'Wine' in tested['x86_64-windows'] and 'not run' in tested['x86_64-darwin']
+
+
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
 @pytest.mark.parametrize('folder, arch', [('darwin64', 'x86_64'), ('darwin64', 'arm64'),
                                          ('aarch64-darwin', 'arm64')])
-def test_each_darwin_folder_holds_its_architectures_exporting_exactly_the_44_fmi2_functions(which, folder, arch,
-                                                                                           tmp_path):
+def test_each_darwin_folder_holds_its_architectures_exporting_exactly_the_fmi2_and_fmi3_functions(which, folder, arch,
+                                                                                                 tmp_path):
     dylib = extract(f'{which}.fmu', f'binaries/{folder}/{which}.dylib', tmp_path)
     # darwin64 is one universal file of both (fmpy loads darwin64 on any Mac); aarch64-darwin,
     # the standard's folder for Apple silicon, holds the arm64 library alone.
@@ -80,7 +115,7 @@ def test_each_darwin_folder_holds_its_architectures_exporting_exactly_the_44_fmi
     dump = subprocess.run([llvm('llvm-objdump'), '--macho', f'--arch={arch}', '--exports-trie', '--dylibs-used',
                            dylib], capture_output=True, text=True, check=True).stdout
     exports = [line.split()[-1] for line in dump.split('Exports trie:', 1)[1].strip().splitlines()]
-    assert len(exports) == 44 and all(e.startswith('_fmi2') for e in exports), exports
+    assert exports_both_apis(exports) and all(e.startswith('_fmi') for e in exports), exports
     # Only the system library, and the install name is the file's, not a build folder.
     used = [line.split()[0] for line in dump.split('Exports trie:', 1)[0].splitlines()[1:] if line.strip()]
     assert used[0].startswith('@rpath/') and used[1:] == ['/usr/lib/libSystem.B.dylib'], used
@@ -92,13 +127,13 @@ def test_each_darwin_folder_holds_its_architectures_exporting_exactly_the_44_fmi
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
-def test_the_aarch64_linux_library_needs_glibc_2_17_and_exports_exactly_the_44_fmi2_functions(which, tmp_path):
+def test_the_aarch64_linux_library_needs_glibc_2_17_and_exports_exactly_the_fmi2_and_fmi3_functions(which, tmp_path):
     so = extract(f'{which}.fmu', f'binaries/aarch64-linux/{which}.so', tmp_path)
     assert 'ARM aarch64' in subprocess.run(['file', '-b', so], capture_output=True, text=True).stdout
     symbols = subprocess.run([llvm('llvm-nm'), '-D', '--defined-only', so], capture_output=True, text=True,
                              check=True).stdout.split('\n')
     names = [line.split()[-1] for line in symbols if line.strip()]
-    assert len(names) == 44 and all(n.startswith('fmi2') for n in names), names
+    assert exports_both_apis(names), names
     needed = subprocess.run([llvm('llvm-readelf'), '--version-info', so], capture_output=True, text=True,
                             check=True).stdout
     versions = {tuple(int(x) for x in v.split('.')) for v in re.findall(r'GLIBC_(\d+\.\d+(?:\.\d+)?)', needed)}
@@ -151,13 +186,13 @@ def test_the_aarch64_linux_binaries_run_task3_and_the_task9_2_loop_under_qemu_as
 
 
 @pytest.mark.parametrize('which', ['HeliPlant', 'HeliController', 'HeliSignal'])
-def test_the_win64_dll_exports_exactly_the_44_fmi2_functions(which, tmp_path):
+def test_the_win64_dll_exports_exactly_the_fmi2_and_fmi3_functions(which, tmp_path):
     dll = extract(f'{which}.fmu', f'binaries/win64/{which}.dll', tmp_path)
     dump = subprocess.run(['x86_64-w64-mingw32-objdump', '-p', dll], capture_output=True, text=True,
                           check=True).stdout
     table = dump.split('[Ordinal/Name Pointer] Table', 1)[1].split('\n\n', 1)[0]
     names = [line.split()[-1] for line in table.strip().splitlines()]
-    assert len(names) == 44 and all(n.startswith('fmi2') for n in names), names
+    assert exports_both_apis(names), names
 
 
 def test_the_win64_dll_runs_task3_under_wine_with_the_angles_of_linux64(tmp_path):

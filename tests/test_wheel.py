@@ -83,7 +83,7 @@ def test_a_misspelled_shipped_name_is_refused_with_the_names_there_are(fresh, tm
                          'try:\n    heli.scenario("task9_2_nonlinar")\nexcept heli.HeliError as e:\n    print(e)\n'
                          'try:\n    heli.fmu("HeliPlnt")\nexcept heli.HeliError as e:\n    print(e)', tmp_path)
     assert "no scenario named 'task9_2_nonlinar'; did you mean 'task9_2_nonlinear'?" in out, out
-    assert "no FMU named 'HeliPlnt'; did you mean 'HeliPlant'?" in out and 'HeliController, HeliPlant' in out, out
+    assert "no FMU named 'HeliPlnt'; did you mean 'HeliPlant'?" in out and 'HeliController, HeliController-fmi3, HeliPlant' in out, out
 
 
 def test_the_readme_s_fmpy_example_runs_on_the_installed_fmu(fresh, tmp_path):

@@ -52,6 +52,20 @@ def test_every_shipped_scenario_under_wine_gives_linux64_s_reference_bit_for_bit
     assert check.returncode == 0 and 'agree' in check.stdout, check.stdout + check.stderr
 
 
+def test_the_fmi3_fmus_x86_64_windows_libraries_run_task9_2_under_wine_to_the_reference(heli_exe, tmp_path,
+                                                                                        plant_fmu, controller_fmu):
+    # The FMI 3.0 archives' x86_64-windows libraries, through their fmi3* functions.
+    text = (ROOT / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
+    for model in ['HeliPlant', 'HeliController']:
+        text = text.replace(f'../dist/{model}.fmu', str(ROOT / 'dist' / f'{model}-fmi3.fmu'))
+    assert text.count('-fmi3.fmu') == 2
+    (tmp_path / 'task9_2_nonlinear.toml').write_text(text)
+    r = wine(heli_exe, 'run', '--quiet', '--out', tmp_path / 'out', tmp_path / 'task9_2_nonlinear.toml')
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / 'out' / 'task9_2_nonlinear.csv').read_text() == \
+        (ROOT / 'references' / 'task9_2_nonlinear.csv').read_text()
+
+
 def test_the_task7_sweep_under_wine_gives_linux64_s_table_within_2e_12(heli_exe, tmp_path, plant_fmu,
                                                                        controller_fmu):
     sweep = ROOT / 'scenarios' / 'sweeps' / 'task7_robustness.toml'

@@ -51,7 +51,7 @@ fn status(status: Status) -> fmi2Status {
 /// An fmi2Component as an entry point receives it: NULL, or an instance of `M` that
 /// fmi2Instantiate returned and fmi2FreeInstance has not freed. Made once per call by an
 /// entry point, which is where the importer's promise is taken; everything after it is safe.
-struct Component<M: Model>(*mut Instance<M>);
+pub(crate) struct Component<M: Model>(*mut Instance<M>);
 
 impl<M: Model> Component<M> {
     /// # Safety
@@ -59,13 +59,13 @@ impl<M: Model> Component<M> {
     /// fmi2FreeInstance has not freed, and no other call on it runs at the same time (the
     /// standard's contract for every function but fmi2Instantiate).
     #[inline(always)]
-    unsafe fn new(c: fmi2Component) -> Self {
+    pub(crate) unsafe fn new(c: fmi2Component) -> Self {
         Component(c as *mut Instance<M>)
     }
 
     /// The instance, or None for NULL.
     #[inline(always)]
-    fn instance(&mut self) -> Option<&mut Instance<M>> {
+    pub(crate) fn instance(&mut self) -> Option<&mut Instance<M>> {
         // SAFETY: a non-null pointer is a live instance that nothing else refers to during
         // this call (the contract of Component::new).
         unsafe { self.0.as_mut() }
@@ -135,7 +135,7 @@ fn with_me<M: Model>(
 ///
 /// # Safety
 /// A non-null `p` points to `n` initialized elements that live for `'a`.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -150,7 +150,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 ///
 /// # Safety
 /// As [`slice`], and nothing else refers to the array while it is written.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -399,7 +399,7 @@ value_functions! {
 ///
 /// # Safety
 /// `state` is NULL or points to an fmi2FMUstate the importer owns.
-unsafe fn store<M: Model>(
+pub(crate) unsafe fn store<M: Model>(
     inst: &mut Instance<M>,
     state: *mut fmi2FMUstate,
     snapshot: impl FnOnce(&Instance<M>) -> Result<Snapshot<M>, Refusal>,

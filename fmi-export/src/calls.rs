@@ -2,7 +2,7 @@
 //! [`crate::api`] turn pointers into slices and values, call these, and turn a [`Refusal`]
 //! into the status and the log line the standard prescribes.
 
-use crate::instance::Instance;
+use crate::instance::{Instance, Standard};
 use crate::logging::EVENTS;
 use crate::model::{Access, Causality, Model, StepContext, StepError, Variable};
 use crate::snapshot::Snapshot;
@@ -279,8 +279,12 @@ impl<M: Model> Instance<M> {
         if let Some(stop) = self.stop_time {
             if t + h > stop + slack {
                 return error(format!(
-                    "the step would end at t = {}, after stopTime = {stop} of fmi2SetupExperiment",
-                    t + h
+                    "the step would end at t = {}, after stopTime = {stop} of {}",
+                    t + h,
+                    match self.standard {
+                        Standard::Fmi2 => "fmi2SetupExperiment",
+                        Standard::Fmi3 => "fmi3EnterInitializationMode",
+                    }
                 ));
             }
         }
@@ -306,8 +310,12 @@ impl<M: Model> Instance<M> {
                 self.time = at;
                 self.last_successful_time = at;
                 self.terminated = true;
+                let flag = match self.standard {
+                    Standard::Fmi2 => "fmi2Terminated",
+                    Standard::Fmi3 => "terminateSimulation",
+                };
                 Err(Refusal::Discard(format!(
-                    "the simulation ends at t = {at} (fmi2Terminated): {why}"
+                    "the simulation ends at t = {at} ({flag}): {why}"
                 )))
             }
         }
@@ -320,11 +328,14 @@ impl<M: Model> Instance<M> {
             .iter()
             .position(|s| std::ptr::eq(&**s, address))
             .ok_or_else(|| {
-                Refusal::Error(
-                    "FMUstate is not a live FMU state of this instance (not made by its \
-                     fmi2GetFMUstate or fmi2DeSerializeFMUstate, or freed)"
-                        .into(),
-                )
+                let (get, deserialize) = match self.standard {
+                    Standard::Fmi2 => ("fmi2GetFMUstate", "fmi2DeSerializeFMUstate"),
+                    Standard::Fmi3 => ("fmi3GetFMUState", "fmi3DeserializeFMUState"),
+                };
+                Refusal::Error(format!(
+                    "FMUstate is not a live FMU state of this instance (not made by its {get} \
+                     or {deserialize}, or freed)"
+                ))
             })
     }
 
@@ -392,6 +403,17 @@ pub enum Continuous {
 }
 
 impl Continuous {
+    /// The FMI 3.0 function.
+    pub fn function3(self) -> &'static str {
+        match self {
+            Continuous::Derivatives => "fmi3GetContinuousStateDerivatives",
+            Continuous::EventIndicators => "fmi3GetEventIndicators",
+            Continuous::States => "fmi3GetContinuousStates",
+            Continuous::Nominals => "fmi3GetNominalsOfContinuousStates",
+        }
+    }
+
+    /// The FMI 2.0 function.
     pub fn function(self) -> &'static str {
         match self {
             Continuous::Derivatives => "fmi2GetDerivatives",
@@ -411,10 +433,12 @@ impl Continuous {
         }
     }
 
-    fn length(self) -> &'static str {
-        match self {
-            Continuous::EventIndicators => "ni",
-            _ => "nx",
+    fn length(self, standard: Standard) -> &'static str {
+        match (self, standard) {
+            (Continuous::EventIndicators, Standard::Fmi2) => "ni",
+            (_, Standard::Fmi2) => "nx",
+            (Continuous::EventIndicators, Standard::Fmi3) => "nEventIndicators",
+            (_, Standard::Fmi3) => "nContinuousStates",
         }
     }
 }
@@ -428,9 +452,13 @@ impl<M: Model> Instance<M> {
         if self.model_exchange {
             Ok(())
         } else if crate::model::has_model_exchange::<M>() {
+            let how = match self.standard {
+                Standard::Fmi2 => "fmuType = fmi2CoSimulation",
+                Standard::Fmi3 => "by fmi3InstantiateCoSimulation",
+            };
             error(format!(
                 "{function} is a Model Exchange function, and this instance was instantiated \
-                 for Co-Simulation (fmuType = fmi2CoSimulation)"
+                 for Co-Simulation ({how})"
             ))
         } else {
             error(format!(
@@ -468,7 +496,8 @@ impl<M: Model> Instance<M> {
         let n = crate::model::state_count::<M>();
         if x.len() != n {
             return error(format!(
-                "nx = {}, but {} has {n} continuous states",
+                "{} = {}, but {} has {n} continuous states",
+                Continuous::States.length(self.standard),
                 x.len(),
                 M::INFO.identifier
             ));
@@ -501,7 +530,7 @@ impl<M: Model> Instance<M> {
         if out.len() != n {
             return error(format!(
                 "{} = {}, but {} has {n} {}",
-                what.length(),
+                what.length(self.standard),
                 out.len(),
                 M::INFO.identifier,
                 if what == Continuous::EventIndicators {
@@ -529,7 +558,10 @@ impl<M: Model> Instance<M> {
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return error(format!(
                 "{}: value {i} is {} at t = {} ({})",
-                what.function(),
+                match self.standard {
+                    Standard::Fmi2 => what.function(),
+                    Standard::Fmi3 => what.function3(),
+                },
                 out[i],
                 self.time,
                 changed_parameters(&self.model)

@@ -99,7 +99,8 @@ impl<M: Model> Instance<M> {
                 FATAL,
                 Status::Fatal,
                 &format!(
-                    "{function}: the instance had a fatal error; only fmi2FreeInstance is allowed"
+                    "{function}: the instance had a fatal error; only {} is allowed",
+                    self.standard.function("FreeInstance")
                 ),
             );
             return Status::Fatal;

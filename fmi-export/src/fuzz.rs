@@ -26,23 +26,23 @@ pub struct Report {
 }
 
 /// xorshift64*: small, seeded, good enough to pick calls and arguments.
-struct Rng(u64);
+pub(crate) struct Rng(pub(crate) u64);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
     }
-    fn below(&mut self, n: u64) -> u64 {
+    pub(crate) fn below(&mut self, n: u64) -> u64 {
         self.next() % n.max(1)
     }
-    fn chance(&mut self, one_in: u64) -> bool {
+    pub(crate) fn chance(&mut self, one_in: u64) -> bool {
         self.below(one_in) == 0
     }
     /// A Real an importer might pass: ordinary, huge, tiny, negative, zero, NaN, infinite.
-    fn real(&mut self) -> f64 {
+    pub(crate) fn real(&mut self) -> f64 {
         match self.below(12) {
             0 => f64::NAN,
             1 => f64::INFINITY,
@@ -54,7 +54,7 @@ impl Rng {
             _ => (self.below(2_000_000) as f64 - 1_000_000.0) * 1e-5,
         }
     }
-    fn integer(&mut self) -> i32 {
+    pub(crate) fn integer(&mut self) -> i32 {
         match self.below(4) {
             0 => i32::MIN,
             1 => i32::MAX,
@@ -64,7 +64,7 @@ impl Rng {
 }
 
 /// Every variable's value of `m` as bits, to see whether a call changed anything.
-fn values<M: Model>(m: &M) -> Vec<u64> {
+pub(crate) fn values<M: Model>(m: &M) -> Vec<u64> {
     M::variables()
         .iter()
         .map(|v| match v.access {
@@ -359,13 +359,19 @@ pub fn fuzz<M: Model>(seed: u64, calls: u64) -> Report {
 /// [`fuzz`] from each of `seeds`, `calls` calls in all (the number `HELI_FUZZ_CALLS` says, when
 /// it is set), with the reports added up.
 pub fn fuzz_seeds<M: Model>(seeds: &[u64], calls: u64) -> Report {
+    seeded(seeds, calls, fuzz::<M>)
+}
+
+/// `run` from each of `seeds`, `calls` calls in all (`HELI_FUZZ_CALLS` when set), the reports
+/// added up.
+pub(crate) fn seeded(seeds: &[u64], calls: u64, run: fn(u64, u64) -> Report) -> Report {
     let calls = std::env::var("HELI_FUZZ_CALLS")
         .ok()
         .and_then(|n| n.parse().ok())
         .unwrap_or(calls);
     let mut total = Report::default();
     for &seed in seeds {
-        let r = fuzz::<M>(seed, calls / seeds.len() as u64);
+        let r = run(seed, calls / seeds.len() as u64);
         total.calls += r.calls;
         total.instances += r.instances;
         for (t, n) in total.by_status.iter_mut().zip(r.by_status) {

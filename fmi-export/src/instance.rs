@@ -19,7 +19,7 @@ pub trait Logger: Send {
 pub struct LogSink {
     name: String,
     logger: Box<dyn Logger>,
-    categories_on: [bool; CATEGORIES.len()],
+    pub(crate) categories_on: [bool; CATEGORIES.len()],
 }
 
 impl LogSink {
@@ -37,9 +37,51 @@ impl LogSink {
     }
 }
 
+/// The FMI standard whose C API an instance serves: the names its messages give to functions
+/// and states. The state machine is one: FMI 3.0's Step Mode is FMI 2.0's stepComplete, and
+/// after an error both standards allow the same calls (FMI 2.0 names that state Error, FMI 3.0
+/// Terminated).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+impl Standard {
+    /// The C name of the function `name` ("FreeInstance" is fmi2FreeInstance or
+    /// fmi3FreeInstance).
+    pub fn function(self, name: &str) -> String {
+        match self {
+            Standard::Fmi2 => format!("fmi2{name}"),
+            Standard::Fmi3 => format!("fmi3{name}"),
+        }
+    }
+
+    /// The name the standard gives to `state`.
+    pub fn state_name(self, state: State) -> &'static str {
+        match (self, state) {
+            (Standard::Fmi3, State::StepComplete) => "StepMode",
+            (Standard::Fmi3, State::StepFailed) => "StepMode (after a discarded step)",
+            (Standard::Fmi3, State::Error) => "Terminated (after an error)",
+            (_, State::Instantiated) => "Instantiated",
+            (_, State::InitializationMode) => "InitializationMode",
+            (_, State::StepComplete) => "StepComplete",
+            (_, State::StepFailed) => "StepFailed",
+            (_, State::StepCanceled) => "StepCanceled",
+            (_, State::Terminated) => "Terminated",
+            (_, State::Error) => "Error",
+            (_, State::Fatal) => "Fatal",
+            (_, State::EventMode) => "EventMode",
+            (_, State::ContinuousTimeMode) => "ContinuousTimeMode",
+        }
+    }
+}
+
 /// An FMU instance of model `M`.
 pub struct Instance<M: Model> {
     pub(crate) sink: LogSink,
+    /// The standard of the C API that made the instance.
+    pub(crate) standard: Standard,
     pub(crate) state: State,
     pub(crate) time: f64,
     pub(crate) start_time: f64,
@@ -97,6 +139,7 @@ impl<M: Model> Instance<M> {
                 logger,
                 categories_on: CATEGORIES.map(|c| logging_on || c.on_by_default),
             },
+            standard: Standard::Fmi2,
             state: State::Instantiated,
             time: 0.0,
             start_time: 0.0,
@@ -125,6 +168,11 @@ impl<M: Model> Instance<M> {
     /// The instance name given to fmi2Instantiate.
     pub fn instance_name(&self) -> &str {
         &self.sink.name
+    }
+
+    /// The standard whose C API made the instance.
+    pub fn standard(&self) -> Standard {
+        self.standard
     }
 
     /// The current state.
@@ -162,7 +210,8 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn illegal_call(&mut self, function: &str, allowed: Allowed) -> Status {
-        let states: Vec<String> = allowed.states().iter().map(|s| format!("{s:?}")).collect();
+        let names = |s: State| self.standard.state_name(s);
+        let states: Vec<&str> = allowed.states().into_iter().map(names).collect();
         let expected = if states.is_empty() {
             "never, since this FMU does not run steps asynchronously".to_string()
         } else {
@@ -171,8 +220,8 @@ impl<M: Model> Instance<M> {
         self.error(
             function,
             &format!(
-                "illegal call sequence: called in state {:?}; allowed {expected}",
-                self.state
+                "illegal call sequence: called in state {}; allowed {expected}",
+                names(self.state)
             ),
         )
     }
@@ -225,14 +274,17 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn lookup(&self, kind: VariableType, vr: u32) -> Result<&'static Variable<M>, String> {
         self.variable(kind, vr)
-            .ok_or_else(|| Self::unknown_reference(kind, vr))
+            .ok_or_else(|| self.unknown_reference(kind, vr))
     }
 
     #[cold]
-    fn unknown_reference(kind: VariableType, vr: u32) -> String {
+    fn unknown_reference(&self, kind: VariableType, vr: u32) -> String {
+        let element = match self.standard {
+            Standard::Fmi2 => kind.element(),
+            Standard::Fmi3 => model_description::fmi3_element(kind),
+        };
         format!(
-            "unknown value reference {vr}: no {} variable of {} has it",
-            kind.element(),
+            "unknown value reference {vr}: no {element} variable of {} has it",
             M::INFO.identifier
         )
     }
@@ -289,13 +341,19 @@ impl<M: Model> Instance<M> {
         };
         (!allowed).then(|| {
             let when = if v.causality == Causality::Input || v.variability == Variability::Tunable {
-                "Instantiated, InitializationMode and StepComplete"
+                match self.standard {
+                    Standard::Fmi2 => "Instantiated, InitializationMode and StepComplete",
+                    Standard::Fmi3 => "Instantiated, InitializationMode and StepMode",
+                }
             } else {
                 "Instantiated and InitializationMode"
             };
             format!(
-                "\"{}\" ({} {}) can be set only in {when}, not in {:?}",
-                v.name, v.variability, v.causality, self.state
+                "\"{}\" ({} {}) can be set only in {when}, not in {}",
+                v.name,
+                v.variability,
+                v.causality,
+                self.standard.state_name(self.state)
             )
         })
     }

@@ -1,11 +1,13 @@
-//! A generic FMI 2.0 export layer (co-simulation and model exchange).
+//! A generic FMI export layer: FMI 2.0 (Co-Simulation and Model Exchange) and FMI 3.0
+//! (Co-Simulation, [`fmi3`]) over one safe core.
 //!
 //! A model is a plain Rust struct that implements [`Model`] (crate `fmi-model`): a variable
 //! table (names, value references, causality, units, bounds, getters and setters) and its
 //! physics (`update`, `start`, `do_step`). This crate owns everything of the C API: the state
 //! machine, argument checks, logging through the importer's logger, FMU states and their
 //! serialization.
-//! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model.
+//! [`export_fmi2!`] exports the C API of `fmi2Functions.h` for one model, [`export_fmi3!`]
+//! that of `fmi3Functions.h`.
 //!
 //! The safe core ([`functions`], [`calls`], [`instance`], ...) knows no C: with the default
 //! feature `c-api` off it builds without the official headers, for a master that links the
@@ -17,9 +19,12 @@ pub mod api;
 #[cfg(feature = "c-api")]
 mod c_logger;
 pub mod calls;
+pub mod fmi3;
 pub mod functions;
 #[cfg(feature = "testing")]
 pub mod fuzz;
+#[cfg(feature = "testing")]
+pub mod fuzz3;
 pub mod instance;
 pub mod resources;
 pub mod snapshot;
@@ -34,7 +39,7 @@ pub mod values;
 // the layer re-exports it so that an FMU crate needs only this one.
 pub use fmi_model::model::*;
 pub use fmi_model::{description, docs, field, logging, model, units};
-pub use fmi_model::{guid, model_description};
+pub use fmi_model::{guid, model_description, model_description_fmi3, time_value_reference};
 
 #[cfg(feature = "c-api")]
 #[doc(hidden)]
@@ -51,7 +56,7 @@ pub use fmi_sys;
 macro_rules! export_fmi2 {
     ($model:ty) => {
         #[allow(non_snake_case, clippy::missing_safety_doc)]
-        mod fmi2_exports {
+        mod fmi_exports {
             use super::*;
             use $crate::api;
             use $crate::fmi_sys::fmi2::*;

@@ -63,6 +63,17 @@ const CONT: u16 = State::ContinuousTimeMode as u16;
 pub struct Allowed(u16);
 
 impl Allowed {
+    /// The set of `states`.
+    pub const fn of(states: &[State]) -> Allowed {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= states[i] as u16;
+            i += 1;
+        }
+        Allowed(bits)
+    }
+
     /// Whether `state` is in the set.
     pub fn contains(self, state: State) -> bool {
         self.0 & state as u16 != 0

@@ -169,3 +169,83 @@ impl FmiType for FmiString {
     }
     fn set<M>(_: &Access<M>, _: &mut M, _: Fmi2String) {}
 }
+
+/// FMI 3.0's fmi3Boolean: a C `bool`, one byte, read as a byte so that a value other than 0
+/// and 1 from an importer is refused instead of being undefined behaviour in Rust.
+pub type Fmi3Boolean = u8;
+
+/// FMI 3.0's names of the same values: fmi3Float64 is FMI 2.0's Real, fmi3Int32 its Integer;
+/// only the function names and fmi3Boolean's width differ.
+pub struct Float64;
+pub struct Int32;
+pub struct Boolean3;
+
+impl FmiType for Float64 {
+    type C = f64;
+    const TYPE: VariableType = VariableType::Real;
+    const GET: &'static str = "fmi3GetFloat64";
+    const SET: &'static str = "fmi3SetFloat64";
+    #[inline]
+    fn get<M>(access: &Access<M>, model: &M) -> f64 {
+        Real::get(access, model)
+    }
+    #[inline]
+    fn admits(bounds: &Bounds, x: f64) -> bool {
+        Real::admits(bounds, x)
+    }
+    #[inline]
+    fn check<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
+        Real::check(v, x)
+    }
+    #[inline]
+    fn set<M>(access: &Access<M>, model: &mut M, x: f64) {
+        Real::set(access, model, x)
+    }
+}
+
+impl FmiType for Int32 {
+    type C = i32;
+    const TYPE: VariableType = VariableType::Integer;
+    const GET: &'static str = "fmi3GetInt32";
+    const SET: &'static str = "fmi3SetInt32";
+    fn get<M>(access: &Access<M>, model: &M) -> i32 {
+        Integer::get(access, model)
+    }
+    fn admits(bounds: &Bounds, x: i32) -> bool {
+        Integer::admits(bounds, x)
+    }
+    fn check<M>(v: &Variable<M>, x: i32) -> Result<(), String> {
+        Integer::check(v, x)
+    }
+    fn set<M>(access: &Access<M>, model: &mut M, x: i32) {
+        Integer::set(access, model, x)
+    }
+}
+
+impl FmiType for Boolean3 {
+    type C = Fmi3Boolean;
+    const TYPE: VariableType = VariableType::Boolean;
+    const GET: &'static str = "fmi3GetBoolean";
+    const SET: &'static str = "fmi3SetBoolean";
+    fn get<M>(access: &Access<M>, model: &M) -> Fmi3Boolean {
+        match access {
+            Access::Boolean { get, .. } => get(model) as Fmi3Boolean,
+            _ => unreachable!("looked up as Boolean"),
+        }
+    }
+    fn admits(_: &Bounds, x: Fmi3Boolean) -> bool {
+        x <= 1
+    }
+    fn check<M>(v: &Variable<M>, x: Fmi3Boolean) -> Result<(), String> {
+        if x <= 1 {
+            Ok(())
+        } else {
+            Err(not_allowed(v, x, "fmi3True (1) and fmi3False (0)"))
+        }
+    }
+    fn set<M>(access: &Access<M>, model: &mut M, x: Fmi3Boolean) {
+        if let Access::Boolean { set: Some(set), .. } = access {
+            set(model, x != 0)
+        }
+    }
+}

@@ -3,9 +3,9 @@
 mod common;
 
 use common::*;
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::state::State;
-use fmi2_export::testing::{instantiate, Instance};
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::state::State;
+use fmi_export::testing::{instantiate, Instance};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -88,7 +88,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "SetDebugLogging",
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
-            |i| unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 0, std::ptr::null()) },
+            |i| unsafe { fmi_export::api::set_debug_logging::<Lag>(i.c, 1, 0, std::ptr::null()) },
             ANY,
             OK,
         ),
@@ -125,7 +125,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
-                fmi2_export::api::get_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null_mut())
+                fmi_export::api::get_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null_mut())
             },
             GET,
             OK,
@@ -138,7 +138,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
-                fmi2_export::api::set_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null())
+                fmi_export::api::set_string::<Lag>(i.c, std::ptr::null(), 0, std::ptr::null())
             },
             SET,
             OK,
@@ -202,7 +202,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             // layer must refuse) are to buffers of the lengths passed.
             |i| unsafe {
                 let (u, k, seed, mut out) = ([1u32], [1u32], [1.0], [0.0]);
-                fmi2_export::api::get_directional_derivative::<Lag>(
+                fmi_export::api::get_directional_derivative::<Lag>(
                     i.c,
                     u.as_ptr(),
                     1,
@@ -219,7 +219,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "SetRealInputDerivatives",
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
-            |i| unsafe { fmi2_export::api::set_real_input_derivatives::<Lag>(i.c) },
+            |i| unsafe { fmi_export::api::set_real_input_derivatives::<Lag>(i.c) },
             SET,
             ERROR,
         ),
@@ -227,7 +227,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "GetRealOutputDerivatives",
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
-            |i| unsafe { fmi2_export::api::get_real_output_derivatives::<Lag>(i.c) },
+            |i| unsafe { fmi_export::api::get_real_output_derivatives::<Lag>(i.c) },
             &[StepComplete, StepFailed, Terminated, Error],
             ERROR,
         ),
@@ -236,7 +236,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
             "CancelStep",
             // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
             // layer must refuse) are to buffers of the lengths passed.
-            |i| unsafe { fmi2_export::api::cancel_step::<Lag>(i.c) },
+            |i| unsafe { fmi_export::api::cancel_step::<Lag>(i.c) },
             &[],
             OK,
         ),
@@ -247,11 +247,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
                 // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
-                    fmi2_export::api::get_status::<Lag>(
-                        i.c,
-                        fmi2StatusKind_fmi2DoStepStatus,
-                        &mut v,
-                    )
+                    fmi_export::api::get_status::<Lag>(i.c, fmi2StatusKind_fmi2DoStepStatus, &mut v)
                 }
             },
             STATUS,
@@ -264,7 +260,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
                 // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
-                    fmi2_export::api::get_real_status::<Lag>(
+                    fmi_export::api::get_real_status::<Lag>(
                         i.c,
                         fmi2StatusKind_fmi2LastSuccessfulTime,
                         &mut v,
@@ -281,7 +277,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
                 // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
-                    fmi2_export::api::get_integer_status::<Lag>(
+                    fmi_export::api::get_integer_status::<Lag>(
                         i.c,
                         fmi2StatusKind_fmi2DoStepStatus,
                         &mut v,
@@ -298,7 +294,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
                 // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
-                    fmi2_export::api::get_boolean_status::<Lag>(
+                    fmi_export::api::get_boolean_status::<Lag>(
                         i.c,
                         fmi2StatusKind_fmi2Terminated,
                         &mut v,
@@ -315,7 +311,7 @@ fn operations() -> Vec<(&'static str, Op, &'static [State], fmi2Status)> {
                 // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
                 // layer must refuse) are to buffers of the lengths passed.
                 unsafe {
-                    fmi2_export::api::get_string_status::<Lag>(
+                    fmi_export::api::get_string_status::<Lag>(
                         i.c,
                         fmi2StatusKind_fmi2PendingStatus,
                         &mut v,
@@ -385,20 +381,20 @@ fn a_step_follows_the_exact_solution() {
 
 #[test]
 fn instantiate_refuses_bad_arguments_and_says_why() {
-    let guid = fmi2_export::guid::<Lag>();
+    let guid = fmi_export::guid::<Lag>();
     assert!(instantiate::<Lag>("g1", "{not-the-guid}", fmi2Type_fmi2CoSimulation, false).is_none());
-    assert!(fmi2_export::testing::lines_of("g1")
+    assert!(fmi_export::testing::lines_of("g1")
         .iter()
         .any(|l| l.contains("fmuGUID \"{not-the-guid}\" does not match")));
     assert!(instantiate::<Lag>("me", &guid, fmi2Type_fmi2ModelExchange, false).is_none());
-    assert!(fmi2_export::testing::lines_of("me")
+    assert!(fmi_export::testing::lines_of("me")
         .iter()
         .any(|l| l.contains("Co-Simulation only")));
     assert!(instantiate::<Lag>("", &guid, fmi2Type_fmi2CoSimulation, false).is_none());
     // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
     // layer must refuse) are to buffers of the lengths passed.
     let null = unsafe {
-        fmi2_export::api::instantiate::<Lag>(
+        fmi_export::api::instantiate::<Lag>(
             c"x".as_ptr(),
             1,
             c"g".as_ptr(),
@@ -409,13 +405,13 @@ fn instantiate_refuses_bad_arguments_and_says_why() {
         )
     };
     assert!(null.is_null());
-    let mut cb = fmi2_export::testing::callbacks();
+    let mut cb = fmi_export::testing::callbacks();
     cb.logger = None;
     let g = std::ffi::CString::new(guid).unwrap();
     // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
     // layer must refuse) are to buffers of the lengths passed.
     let no_logger = unsafe {
-        fmi2_export::api::instantiate::<Lag>(
+        fmi_export::api::instantiate::<Lag>(
             c"x".as_ptr(),
             1,
             g.as_ptr(),
@@ -500,9 +496,8 @@ fn bad_values_are_refused_whole_and_named() {
     i.initialize();
     // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
     // layer must refuse) are to buffers of the lengths passed.
-    let s = unsafe {
-        fmi2_export::api::get_real::<Lag>(i.c, std::ptr::null(), 1, std::ptr::null_mut())
-    };
+    let s =
+        unsafe { fmi_export::api::get_real::<Lag>(i.c, std::ptr::null(), 1, std::ptr::null_mut()) };
     assert_eq!(s, ERROR);
     assert!(i.last_line().contains("vr[] must not be NULL"));
 }
@@ -592,7 +587,7 @@ fn discard_keeps_the_state_and_reports_the_last_time() {
         // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
         // layer must refuse) are to buffers of the lengths passed.
         unsafe {
-            fmi2_export::api::get_real_status::<Lag>(
+            fmi_export::api::get_real_status::<Lag>(
                 i.c,
                 fmi2StatusKind_fmi2LastSuccessfulTime,
                 &mut t,
@@ -621,7 +616,7 @@ fn debug_logging_categories() {
     assert_eq!(
         // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
         // layer must refuse) are to buffers of the lengths passed.
-        unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 1, cats.as_ptr()) },
+        unsafe { fmi_export::api::set_debug_logging::<Lag>(i.c, 1, 1, cats.as_ptr()) },
         OK
     );
     i.initialize();
@@ -631,7 +626,7 @@ fn debug_logging_categories() {
     assert_eq!(
         // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
         // layer must refuse) are to buffers of the lengths passed.
-        unsafe { fmi2_export::api::set_debug_logging::<Lag>(i.c, 1, 1, bad.as_ptr()) },
+        unsafe { fmi_export::api::set_debug_logging::<Lag>(i.c, 1, 1, bad.as_ptr()) },
         ERROR
     );
     assert!(
@@ -708,7 +703,7 @@ fn fmu_state_round_trips_and_rejects_bad_bytes() {
     // SAFETY: the instance is live, the pointers (NULL or stray on purpose, which the
     // layer must refuse) are to buffers of the lengths passed.
     let s = unsafe {
-        fmi2_export::api::serialize_fmu_state::<Lag>(
+        fmi_export::api::serialize_fmu_state::<Lag>(
             k.c,
             st,
             buf.as_mut_ptr() as *mut fmi2Byte,
@@ -721,7 +716,7 @@ fn fmu_state_round_trips_and_rejects_bad_bytes() {
 
 #[test]
 fn model_description_of_the_table_is_consistent() {
-    let md = fmi2_export::model_description::<Lag>("2026-01-01T00:00:00Z").unwrap();
+    let md = fmi_export::model_description::<Lag>("2026-01-01T00:00:00Z").unwrap();
     assert!(
         model_description::problems(&md).is_empty(),
         "{:?}",
@@ -732,5 +727,5 @@ fn model_description_of_the_table_is_consistent() {
     assert_eq!(md.variable("tau").unwrap().start.as_deref(), Some("2.0"));
     assert_eq!(md.variable("rate").unwrap().start, None);
     assert_eq!(md.model_structure.outputs[0].dependencies, Some(vec![]));
-    assert_eq!(md.guid, fmi2_export::guid::<Lag>());
+    assert_eq!(md.guid, fmi_export::guid::<Lag>());
 }

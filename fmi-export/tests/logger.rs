@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use fmi2_export::api;
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::testing::Instance;
+use fmi_export::api;
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::testing::Instance;
 use std::ffi::{c_char, CStr, CString};
 use std::sync::Mutex;
 
@@ -67,7 +67,7 @@ fn a_logger_that_cannot_read_varargs_sees_the_message_itself() {
         componentEnvironment: std::ptr::null_mut(),
     };
     let name = CString::new("plain").unwrap();
-    let guid = CString::new(fmi2_export::guid::<Lag>()).unwrap();
+    let guid = CString::new(fmi_export::guid::<Lag>()).unwrap();
     // SAFETY: the instance is live, the pointers are to buffers of the lengths passed
     // (or NULL, which the layer refuses).
     let c = unsafe {

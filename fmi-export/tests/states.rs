@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::testing::Instance;
-use fmi2_export::*;
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::testing::Instance;
+use fmi_export::*;
 use std::sync::atomic::{AtomicIsize, Ordering};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -273,8 +273,8 @@ fn a_crafted_state_in_a_state_no_fmu_state_can_have_is_refused_and_the_instance_
     let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     let at = 16 + guid_len;
     for bad in [
-        fmi2_export::state::State::Fatal,
-        fmi2_export::state::State::StepCanceled,
+        fmi_export::state::State::Fatal,
+        fmi_export::state::State::StepCanceled,
     ] {
         let mut b = bytes.clone();
         b[at] = bad.index();

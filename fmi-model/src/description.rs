@@ -153,7 +153,7 @@ pub fn model_description<M: Model>(
         .iter()
         .map(|u| {
             crate::units::unit(u)
-                .ok_or_else(|| format!("unit \"{u}\" is not known to fmi2-export's unit table"))
+                .ok_or_else(|| format!("unit \"{u}\" is not known to fmi-export's unit table"))
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(ModelDescription {
@@ -163,7 +163,7 @@ pub fn model_description<M: Model>(
         description: Some(info.description.into()),
         author: Some(info.author.into()),
         version: Some(info.version.into()),
-        generation_tool: Some(format!("fmi2-export {}", env!("CARGO_PKG_VERSION"))),
+        generation_tool: Some(format!("fmi-export {}", env!("CARGO_PKG_VERSION"))),
         generation_date_and_time: Some(generation_date_and_time.into()),
         variable_naming_convention: Some("flat".into()),
         number_of_event_indicators: Some(M::EVENT_INDICATORS as u32),
@@ -199,7 +199,97 @@ pub fn model_description<M: Model>(
             outputs,
             derivatives,
             initial_unknowns,
+            event_indicators: vec![],
         },
         ..ModelDescription::default()
     })
+}
+
+/// The value reference of the FMI 3.0 description's independent variable `time`, which FMI 3.0
+/// requires and the variable table does not hold: the one after the table's largest.
+pub fn time_value_reference<M: Model>() -> u32 {
+    M::variables()
+        .iter()
+        .map(|v| v.value_reference + 1)
+        .max()
+        .unwrap_or(0)
+}
+
+/// The FMI 3.0 variable of event indicator `i`: its value reference (after `time`'s) and name.
+pub fn event_indicator<M: Model>(i: usize) -> (u32, String) {
+    let name = match M::EVENT_INDICATOR_NAMES.get(i) {
+        Some(n) if M::EVENT_INDICATOR_NAMES.len() == M::EVENT_INDICATORS => n.to_string(),
+        _ => format!("event_indicator_{}", i + 1),
+    };
+    (time_value_reference::<M>() + 1 + i as u32, name)
+}
+
+/// FMI 3.0 modelDescription.xml for the model: the FMI 2.0 description in FMI 3.0's spelling,
+/// Co-Simulation and (for a model with states) Model Exchange, with the independent variable
+/// `time` that FMI 3.0 requires, the event indicators as variables after it, and
+/// fmi3GetAdjointDerivative wherever there is fmi3GetDirectionalDerivative.
+pub fn model_description_fmi3<M: Model>(generation_date_and_time: &str) -> Result<String, String> {
+    let mut md = model_description::<M>(generation_date_and_time)?;
+    md.fmi_version = "3.0".into();
+    if md.model_exchange.is_none() {
+        md.number_of_event_indicators = None;
+    }
+    if let Some(v) = M::variables().iter().find(|v| v.name == "time") {
+        return Err(format!(
+            "\"time\" (value reference {}) is the name FMI 3.0's independent variable takes",
+            v.value_reference
+        ));
+    }
+    let mut time = ScalarVariable::new(
+        "time",
+        time_value_reference::<M>(),
+        VariableType::Real,
+        Causality::Independent,
+        Variability::Continuous,
+    );
+    time.description = Some("Simulation time".into());
+    time.unit = Some("s".into());
+    if !md.unit_definitions.iter().any(|u| u.name == "s") {
+        md.unit_definitions
+            .push(crate::units::unit("s").ok_or("unit \"s\" is not known")?);
+        md.unit_definitions.sort_by(|a, b| a.name.cmp(&b.name));
+    }
+    // Appended, so that ModelStructure's indices still name the same variables.
+    md.model_variables.push(time);
+    if md.model_exchange.is_some() {
+        for i in 0..M::EVENT_INDICATORS {
+            let (vr, name) = event_indicator::<M>(i);
+            if M::variables().iter().any(|v| v.name == name) {
+                return Err(format!(
+                    "event indicator {} is named \"{name}\", which a variable of the table has",
+                    i + 1
+                ));
+            }
+            let mut z = ScalarVariable::new(
+                &name,
+                vr,
+                VariableType::Real,
+                Causality::Local,
+                Variability::Continuous,
+            );
+            z.description = Some(format!(
+                "Event indicator {} of {}: an event where it changes sign",
+                i + 1,
+                M::EVENT_INDICATORS
+            ));
+            z.initial = Some(Initial::Calculated);
+            md.model_variables.push(z);
+            md.model_structure.event_indicators.push(Unknown {
+                index: md.model_variables.len() as u32,
+                dependencies: None,
+                dependencies_kind: None,
+            });
+        }
+    }
+    to_fmi3_xml(
+        &md,
+        Fmi3Capabilities {
+            provides_adjoint_derivatives: M::DIRECTIONAL_DERIVATIVE,
+        },
+    )
 }

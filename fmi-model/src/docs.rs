@@ -74,6 +74,44 @@ pub fn write_fmu_files<M: Model>(
     std::fs::write(dir.join("documentation").join("index.html"), page)
 }
 
+/// What the FMI 3.0 build of an FMU says before the model's own page, which speaks of the
+/// FMI 2.0 functions: the same behaviour under FMI 3.0's names, and what the build offers.
+const FMI3_NOTE: &str =
+    "<p><strong>This is the FMI 3.0 build</strong> of {{identifier}}: the same \
+shared library as its FMI 2.0 FMU, through the functions of <code>fmi3Functions.h</code>. It \
+offers Co-Simulation without event mode (the stops are located within each step) and, where \
+the FMI 2.0 FMU does, Model Exchange with the event indicators as variables; the independent \
+variable <code>time</code>, FMU states with serialization, and directional and adjoint \
+derivatives where the FMI 2.0 FMU has directional ones. The page below names the FMI 2.0 \
+functions: <code>fmi2SetupExperiment</code> and \
+<code>fmi2EnterInitializationMode</code> are <code>fmi3EnterInitializationMode</code> here, \
+<code>fmi2DoStep</code> is <code>fmi3DoStep</code>, <code>fmi2Error</code> is \
+<code>fmi3Error</code> (after which the instance is Terminated), and no message is logged with \
+<code>loggingOn = false</code>. The GUID is the <code>instantiationToken</code>.</p>";
+
+/// Writes the FMI 3.0 `modelDescription.xml` and `documentation/index.html` of model `M` into
+/// `dir`, as [`write_fmu_files`] does for FMI 2.0.
+pub fn write_fmu_files_fmi3<M: Model>(
+    dir: &std::path::Path,
+    template: &str,
+    generation_date_and_time: &str,
+) -> std::io::Result<()> {
+    let xml = crate::description::model_description_fmi3::<M>(generation_date_and_time)
+        .map_err(std::io::Error::other)?;
+    std::fs::create_dir_all(dir.join("documentation"))?;
+    std::fs::write(dir.join("modelDescription.xml"), xml)?;
+    let template = match template.find("</h1>") {
+        Some(i) => format!("{}</h1>\n{FMI3_NOTE}{}", &template[..i], &template[i + 5..]),
+        None => format!("{FMI3_NOTE}{template}"),
+    };
+    let page = template
+        .replace("{{variables}}", &variable_table::<M>())
+        .replace("{{guid}}", &crate::guid::<M>())
+        .replace("{{identifier}}", M::INFO.identifier)
+        .replace("{{version}}", M::INFO.version);
+    std::fs::write(dir.join("documentation").join("index.html"), page)
+}
+
 /// The current UTC time as an xs:dateTime, e.g. "2026-12-14T04:17:36Z".
 pub fn utc_now() -> String {
     let secs = std::time::SystemTime::now()
@@ -101,15 +139,30 @@ pub fn utc_now() -> String {
 
 /// The `main` of a describe binary: writes modelDescription.xml and documentation/index.html
 /// (from `template`) into the folder given as the first argument, with the generation date
-/// and time given as the second or now; exits 2 on a usage error, 1 if it cannot write.
+/// and time given as the second or now, for FMI 2.0, or with `--fmi3` first for FMI 3.0;
+/// exits 2 on a usage error, 1 if it cannot write.
 pub fn describe_main<M: Model>(template: &str) -> std::process::ExitCode {
-    let program = std::env::args().next().unwrap_or_else(|| "describe".into());
-    let Some(dir) = std::env::args().nth(1) else {
-        eprintln!("usage: {program} <folder> [generationDateAndTime]");
+    let mut args: Vec<String> = std::env::args().collect();
+    let program = if args.is_empty() {
+        "describe".to_string()
+    } else {
+        args.remove(0)
+    };
+    let fmi3 = args.first().is_some_and(|a| a == "--fmi3");
+    if fmi3 {
+        args.remove(0);
+    }
+    let Some(dir) = args.first().cloned() else {
+        eprintln!("usage: {program} [--fmi3] <folder> [generationDateAndTime]");
         return std::process::ExitCode::from(2);
     };
-    let date = std::env::args().nth(2).unwrap_or_else(utc_now);
-    match write_fmu_files::<M>(dir.as_ref(), template, &date) {
+    let date = args.get(1).cloned().unwrap_or_else(utc_now);
+    let written = if fmi3 {
+        write_fmu_files_fmi3::<M>(dir.as_ref(), template, &date)
+    } else {
+        write_fmu_files::<M>(dir.as_ref(), template, &date)
+    };
+    match written {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{program}: cannot write the FMU files into {dir}: {e}");

@@ -3,7 +3,7 @@
 //! the documentation's variable table.
 //!
 //! A model crate depends on this crate only, so that it builds for every target, WebAssembly
-//! included; `fmi2-export` turns a [`Model`] into the C API of `fmi2Functions.h`.
+//! included; `fmi-export` turns a [`Model`] into the C API of `fmi2Functions.h`.
 
 // Only the AVX dispatch that `avx_multiversion!` writes into a model crate is unsafe; this
 // crate's own code has none.
@@ -16,5 +16,7 @@ pub mod logging;
 pub mod model;
 pub mod units;
 
-pub use description::{guid, model_description};
+pub use description::{
+    event_indicator, guid, model_description, model_description_fmi3, time_value_reference,
+};
 pub use model::*;

@@ -410,6 +410,10 @@ pub trait Model: Clone + Default + Send + 'static {
     /// The number of event indicators.
     const EVENT_INDICATORS: usize = 0;
 
+    /// The names of the event indicators, which FMI 3.0 makes variables (one per indicator,
+    /// or none: then `event_indicator_1`, ...).
+    const EVENT_INDICATOR_NAMES: &'static [&'static str] = &[];
+
     /// The continuous states, in the order of the derivatives in the table.
     fn continuous_states(&self, _x: &mut [f64]) {}
 

@@ -1,7 +1,7 @@
 // The FMI layer's one recipe for the exports of an FMU's shared library.
-include!("../../fmi2-export/link/exports.rs");
+include!("../../fmi-export/link/exports.rs");
 
 fn main() {
-    println!("cargo:rerun-if-changed=../../fmi2-export/link/exports.rs");
-    export_only_fmi2_functions();
+    println!("cargo:rerun-if-changed=../../fmi-export/link/exports.rs");
+    export_only(Exports::Fmi2AndFmi3);
 }

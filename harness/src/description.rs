@@ -4,7 +4,7 @@
 
 use crate::fmu_log;
 use anyhow::anyhow;
-use model_description::{ModelDescription, ScalarVariable};
+use model_description::{AnyDescription, Fmi3CoSimulation, ModelDescription, ScalarVariable};
 use std::path::{Path, PathBuf};
 
 /// The largest modelDescription.xml read (tools write a few MB for large models).
@@ -26,6 +26,8 @@ fn is_identifier(s: &str) -> bool {
 pub struct Description {
     pub path: PathBuf,
     pub md: ModelDescription,
+    /// An FMI 3.0 FMU: what its `<CoSimulation>` says beyond FMI 2.0's.
+    pub fmi3: Option<Fmi3CoSimulation>,
 }
 
 impl Description {
@@ -50,12 +52,33 @@ impl Description {
             xml.map_err(|e| anyhow!("{}: no readable modelDescription.xml: {e}", path.display()))?;
         let xml = String::from_utf8(xml).map_err(|_| {
             anyhow!(
-                "{}: modelDescription.xml is not UTF-8 text (FMI 2.0 requires UTF-8)",
+                "{}: modelDescription.xml is not UTF-8 text (FMI requires UTF-8)",
                 path.display()
             )
         })?;
-        let md =
-            model_description::from_xml(&xml).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let (md, fmi3) = match model_description::from_any_xml(&xml)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?
+        {
+            AnyDescription::Fmi2(md) => (md, None),
+            AnyDescription::Fmi3(d) => {
+                let Some(cs) = d.co_simulation else {
+                    let offers = match (d.md.model_exchange.is_some(), d.scheduled_execution) {
+                        (true, true) => "Model Exchange and Scheduled Execution",
+                        (true, false) => "Model Exchange only",
+                        (false, true) => "Scheduled Execution only",
+                        (false, false) => "no interface",
+                    };
+                    return Err(anyhow!(
+                        "{}: \"{}\" is an FMI 3.0 FMU with {offers}: the harness runs \
+                         Co-Simulation FMUs (Model Exchange needs the master's own integrator, \
+                         Scheduled Execution its scheduler); export it for Co-Simulation",
+                        path.display(),
+                        d.md.model_name
+                    ));
+                };
+                (d.md, Some(cs))
+            }
+        };
         let ambiguous = model_description::ambiguities(&md);
         if !ambiguous.is_empty() {
             return Err(anyhow!(
@@ -95,6 +118,7 @@ impl Description {
         Ok(Description {
             path: path.to_path_buf(),
             md,
+            fmi3,
         })
     }
 

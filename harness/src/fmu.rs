@@ -1,10 +1,12 @@
-//! Importing an FMI 2.0 co-simulation FMU: extract it safely, read and check its
-//! modelDescription.xml, load its linux64 binary, instantiate it, and check every status.
+//! Importing a co-simulation FMU of FMI 2.0 or 3.0: extract it safely, read and check its
+//! modelDescription.xml, load its binary for this machine, instantiate it, and check every
+//! status. FMI 3.0's library and instances are in [`crate::fmu3`].
 use anyhow::anyhow;
 
 use crate::archive::{self, Extracted};
 pub use crate::description::Description;
 use crate::description::{model_identifier, shareable};
+use crate::fmu3::Library3;
 use crate::fmu_log;
 use crate::unit::Unit;
 use fmi_sys::fmi2::*;
@@ -146,7 +148,14 @@ struct Hot {
 pub struct Fmu {
     pub path: PathBuf,
     pub md: ModelDescription,
-    inner: Arc<Loaded>,
+    inner: Inner,
+}
+
+/// The loaded library of an FMI 2.0 or an FMI 3.0 FMU, with its extraction.
+#[derive(Clone)]
+enum Inner {
+    Fmi2(Arc<Loaded>),
+    Fmi3(Arc<Library3>),
 }
 
 struct Loaded {
@@ -175,7 +184,10 @@ impl Fmu {
 
     /// The bytes its extraction wrote.
     pub fn extracted_bytes(&self) -> u64 {
-        self.inner.extracted.written
+        match &self.inner {
+            Inner::Fmi2(l) => l.extracted.written,
+            Inner::Fmi3(l) => l.extracted().written,
+        }
     }
 
     /// The FMU that `description` describes, from its archive whose table of contents is
@@ -196,7 +208,7 @@ impl Fmu {
 
     /// The FMU `description` describes from its extraction: the binary and its functions.
     fn load(description: Description, extracted: Extracted) -> anyhow::Result<Fmu> {
-        let Description { path, md } = description;
+        let Description { path, md, fmi3 } = description;
         let path = path.as_path();
         let identifier = model_identifier(&md).to_string();
         let file = format!("{identifier}.{SUFFIX}");
@@ -229,6 +241,14 @@ impl Fmu {
                     found.join(", ")
                 }
             ));
+        }
+        if fmi3.is_some() {
+            let library = Library3::load(path, &binary, extracted)?;
+            return Ok(Fmu {
+                path: path.to_path_buf(),
+                md,
+                inner: Inner::Fmi3(Arc::new(library)),
+            });
         }
         // SAFETY: loading an FMU's library runs its initializers; that is what importing means.
         let binding = unsafe { Fmi2Binding::new(&binary) }
@@ -281,11 +301,11 @@ impl Fmu {
         Ok(Fmu {
             path: path.to_path_buf(),
             md,
-            inner: Arc::new(Loaded {
+            inner: Inner::Fmi2(Arc::new(Loaded {
                 binding,
                 hot,
                 extracted,
-            }),
+            })),
         })
     }
 
@@ -296,7 +316,11 @@ impl Fmu {
 
     /// Whether `other` is this same loaded library.
     pub fn same_library(&self, other: &Fmu) -> bool {
-        Arc::ptr_eq(&self.inner, &other.inner)
+        match (&self.inner, &other.inner) {
+            (Inner::Fmi2(a), Inner::Fmi2(b)) => Arc::ptr_eq(a, b),
+            (Inner::Fmi3(a), Inner::Fmi3(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
     }
 
     /// The variable called `name`.
@@ -304,8 +328,32 @@ impl Fmu {
         self.md.variable(name)
     }
 
-    /// Instantiates the FMU as `name`, with the harness's logger and the resource location URI.
-    pub fn instantiate(&self, name: &str, logging_on: bool) -> anyhow::Result<Instance> {
+    /// Instantiates the FMU as `name`, with the harness's logger and its resources folder
+    /// (as a URI for FMI 2.0, a path for FMI 3.0).
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> anyhow::Result<Box<dyn Unit>> {
+        let loaded = match &self.inner {
+            Inner::Fmi2(loaded) => loaded,
+            Inner::Fmi3(library) => {
+                let resources = library.extracted().path().join("resources");
+                return Ok(Box::new(Library3::instantiate(
+                    library,
+                    &self.path,
+                    name,
+                    &self.md.guid,
+                    &resources,
+                    logging_on,
+                )?) as Box<dyn Unit>);
+            }
+        };
+        Ok(Box::new(self.instantiate2(loaded, name, logging_on)?))
+    }
+
+    fn instantiate2(
+        &self,
+        loaded: &Arc<Loaded>,
+        name: &str,
+        logging_on: bool,
+    ) -> anyhow::Result<Instance> {
         fmu_log::install();
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
@@ -314,10 +362,10 @@ impl Fmu {
             stepFinished: None,
             componentEnvironment: std::ptr::null_mut(),
         });
-        let resources = self.inner.extracted.path().join("resources");
+        let resources = loaded.extracted.path().join("resources");
         let uri = file_uri(&resources);
         let (n, g, r) = (cstr(name), cstr(&self.md.guid), cstr(&uri));
-        let b = &self.inner.binding;
+        let b = &loaded.binding;
         fmu_log::forget(name);
         in_progress::mark(name, "fmi2Instantiate");
         // SAFETY: the library exports fmi2Instantiate (checked at load); the strings are live
@@ -344,7 +392,7 @@ impl Fmu {
         Ok(Instance {
             name: name.to_string(),
             component: c,
-            inner: self.inner.clone(),
+            inner: loaded.clone(),
             _callbacks: callbacks,
             freed: false,
         })

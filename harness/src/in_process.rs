@@ -1,25 +1,26 @@
 //! A model linked into the process as a member of a system: the export layer's safe core
-//! (`fmi2_export::functions`, the very methods behind its C API, with the same call-sequence
+//! (`fmi_export::functions`, the very methods behind its C API, with the same call-sequence
 //! checks, refusals and log lines) driven through [`Unit`], without a library or an archive.
 
 use crate::description::Description;
 use crate::unit::{check_status, CallError, Unit};
-use fmi2_export::functions::{LAST_SUCCESSFUL_TIME, TERMINATED};
-use fmi2_export::instance::{Instance, Logger};
-use fmi2_export::status::Status;
-use fmi2_export::values::{Boolean, FmiString, Integer, Real};
-use fmi2_export::Model;
+use fmi_export::functions::{LAST_SUCCESSFUL_TIME, TERMINATED};
+use fmi_export::instance::{Instance, Logger};
+use fmi_export::status::Status;
+use fmi_export::values::{Boolean, FmiString, Integer, Real};
+use fmi_export::Model;
 use model_description::ScalarVariable;
 use std::path::PathBuf;
 
 /// The model's description, as its FMU's modelDescription.xml says it (made from the same
 /// variable table); `path` names it in messages.
 pub fn description<M: Model>() -> anyhow::Result<Description> {
-    let md = fmi2_export::model_description::<M>("")
+    let md = fmi_export::model_description::<M>("")
         .map_err(|e| anyhow::anyhow!("{}: {e}", M::INFO.identifier))?;
     Ok(Description {
         path: PathBuf::from(format!("{} (in-process)", M::INFO.identifier)),
         md,
+        fmi3: None,
     })
 }
 

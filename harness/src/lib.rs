@@ -1,8 +1,10 @@
-//! A co-simulation master for FMI 2.0 co-simulation FMUs (the `heli` command's library). It
-//! knows nothing of the helicopter: any FMU of any tool runs in it.
+//! A co-simulation master for FMI 2.0 and FMI 3.0 co-simulation FMUs, side by side in one
+//! system (the `heli` command's library). It knows nothing of the helicopter: any FMU of any
+//! tool runs in it.
 //!
 //! - [`unit`](mod@unit): what the master calls on a member; [`archive`]: safe extraction of `.fmu`
-//!   files; [`fmu`]: loading, instantiation and status-checked calls of FMUs;
+//!   files; [`fmu`]: loading, instantiation and status-checked calls of FMUs ([`fmu3`]: FMI
+//!   3.0's);
 //!   [`in_process`]: a model linked into the process as a member; [`fmu_log`]: where the
 //!   members' log lines go.
 //! - [`scenario`]: the TOML scenario format; [`signal`]: external inputs.
@@ -24,6 +26,8 @@ pub mod described;
 pub mod description;
 #[cfg(feature = "import")]
 pub mod fmu;
+#[cfg(feature = "import")]
+pub mod fmu3;
 pub mod fmu_log;
 pub mod in_process;
 pub mod input;

@@ -153,9 +153,7 @@ impl System {
         }
         let mut loaded_fmus: Vec<Option<Fmu>> = vec![None; units.len()];
         for (i, fmu) in fmus {
-            units[i] = Some(Box::new(
-                fmu.instantiate(&described.members[i].name, logging_on)?,
-            ));
+            units[i] = Some(fmu.instantiate(&described.members[i].name, logging_on)?);
             loaded_fmus[i] = Some(fmu);
         }
         let units = units

@@ -248,6 +248,29 @@ pub fn export(
     signal_fmu: &Path,
     to: &Path,
 ) -> anyhow::Result<()> {
+    // SSP 1.0's components are FMUs of FMI 1.0 and 2.0 (its connectors have their types:
+    // Real, Integer, Boolean, String); FMI 3.0 components come with SSP 2.0.
+    if let Some(m) = system.members.iter().find(|m| m.description.fmi3.is_some()) {
+        let twin = m
+            .description
+            .path
+            .to_string_lossy()
+            .replace("-fmi3.fmu", ".fmu");
+        let hint = if twin.ends_with(".fmu")
+            && Path::new(&twin).is_file()
+            && twin != m.description.path.to_string_lossy()
+        {
+            format!(": give the package its FMI 2.0 twin {twin}")
+        } else {
+            ": give the package an FMI 2.0 export of the model".into()
+        };
+        return Err(anyhow!(
+            "[[fmu]] \"{}\" is an FMI 3.0 FMU ({}), and SSP 1.0, the version heli ssp writes, \
+             takes FMUs of FMI 1.0 and 2.0 (FMI 3.0 components come with SSP 2.0){hint}",
+            m.name,
+            m.description.path.display()
+        ));
+    }
     let signals = signal_components(&system.scenario, system)?;
     if !signals.is_empty() && !signal_fmu.is_file() {
         return Err(anyhow!(
@@ -344,7 +367,7 @@ fn system_structure(
 
 /// The component of member `m` (its FMU's path in the package, and what goes there): its
 /// connectors and its parameter set. A member with parameters whose FMU reads
-/// resources/start_values.txt (made by fmi2-export) gets its own copy that carries them.
+/// resources/start_values.txt (made by fmi-export) gets its own copy that carries them.
 fn fmu_component(
     w: &mut W,
     spec: &crate::scenario::FmuSpec,
@@ -434,11 +457,11 @@ fn fmu_component(
 }
 
 /// Whether an FMU sets the start values of its resources/start_values.txt itself: those that
-/// fmi2-export made.
+/// fmi-export made.
 fn reads_start_values(md: &model_description::ModelDescription) -> bool {
     md.generation_tool
         .as_deref()
-        .is_some_and(|t| t.starts_with("fmi2-export "))
+        .is_some_and(|t| t.starts_with("fmi-export "))
 }
 
 /// The component of signal `g`: an instance of HeliSignal.fmu with the signal's parameters.
@@ -551,7 +574,7 @@ fn carrying(fmu: &[u8], packed: &Packed) -> anyhow::Result<Vec<u8>> {
     let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let start_values = format!("resources/{}", fmi2_export::start_values::FILE);
+    let start_values = format!("resources/{}", fmi_export::start_values::FILE);
     for i in 0..archive.len() {
         let mut entry = archive.by_index(i).map_err(anyhow::Error::from)?;
         let name = entry.name().to_string();

@@ -56,18 +56,21 @@ pub fn check_status(name: &str, function: &str, status: u32) -> Result<(), CallE
 
 #[cold]
 fn not_ok(name: &str, function: &str, status: u32) -> Result<(), CallError> {
-    let label = STATUS
-        .get(status as usize)
-        .copied()
-        .unwrap_or("an unknown status");
+    // The status names of the function's standard: fmi3Discard for fmi3DoStep.
+    let fmi3 = function.starts_with("fmi3");
+    let label = match STATUS.get(status as usize) {
+        Some(l) if fmi3 => l.replacen("fmi2", "fmi3", 1),
+        Some(l) => l.to_string(),
+        None => "an unknown status".into(),
+    };
     match status {
         0 => Ok(()),
         1 => {
-            log::warn!(target: "heli", "{name}: {function} returned fmi2Warning");
+            log::warn!(target: "heli", "{name}: {function} returned {label}");
             Ok(())
         }
         2 => Err(CallError::Discard(format!(
-            "{name}: {function} returned fmi2Discard{}",
+            "{name}: {function} returned {label}{}",
             fmu_log::last_lines(name)
         ))),
         _ => Err(CallError::Failed(format!(

@@ -20,6 +20,7 @@ fn test_fmus() -> &'static [PathBuf] {
                 describe_package: "test-fmu-gain",
                 describe: "test-fmu-gain-describe",
                 model_identifier: "Gain",
+                fmi3: false,
             },
             *heli_dist::repository_fmu("HeliSignal").expect("a repository FMU"),
         ];
@@ -583,10 +584,7 @@ fn broken_archives_are_refused_with_a_reason() {
         &[],
     );
     let e = Fmu::open(latin1.path()).err().unwrap().to_string();
-    assert!(
-        e.contains("is not UTF-8 text (FMI 2.0 requires UTF-8)"),
-        "{e}"
-    );
+    assert!(e.contains("is not UTF-8 text (FMI requires UTF-8)"), "{e}");
     let guid = rewritten(
         |n, b| {
             if n == "modelDescription.xml" {

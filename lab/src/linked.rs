@@ -15,7 +15,7 @@ const MODELS: [&str; 3] = ["HeliPlant", "HeliController", "HeliSignal"];
 
 /// The description and a new instance called `name` of the model of the FMU file `stem`.
 fn model(stem: &str, name: &str) -> Option<(Description, Box<dyn Unit>)> {
-    fn of<M: fmi2_export::Model>(name: &str) -> Option<(Description, Box<dyn Unit>)> {
+    fn of<M: fmi_export::Model>(name: &str) -> Option<(Description, Box<dyn Unit>)> {
         let description = in_process::description::<M>().ok()?;
         Some((
             description,

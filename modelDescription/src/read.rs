@@ -659,5 +659,6 @@ fn read_model_structure(ms: &Element, n: usize) -> Result<ModelStructure, ReadEr
         outputs: read_unknowns(ms.child("Outputs"), n)?,
         derivatives: read_unknowns(ms.child("Derivatives"), n)?,
         initial_unknowns: read_unknowns(ms.child("InitialUnknowns"), n)?,
+        event_indicators: Vec::new(),
     })
 }

@@ -233,8 +233,9 @@ pub(crate) fn from_fmi3_tree(root: &Element) -> Result<Fmi3Description, ReadErro
         outputs: unknowns("Output")?,
         derivatives: unknowns("ContinuousStateDerivative")?,
         initial_unknowns: unknowns("InitialUnknown")?,
+        event_indicators: unknowns("EventIndicator")?,
     };
-    md.number_of_event_indicators = Some(ms.children_named("EventIndicator").count() as u32);
+    md.number_of_event_indicators = Some(md.model_structure.event_indicators.len() as u32);
     Ok(Fmi3Description {
         md,
         co_simulation: fmi3_cs,

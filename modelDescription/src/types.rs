@@ -352,6 +352,8 @@ pub struct ModelStructure {
     pub outputs: Vec<Unknown>,
     pub derivatives: Vec<Unknown>,
     pub initial_unknowns: Vec<Unknown>,
+    /// FMI 3.0's `<EventIndicator>`s (FMI 2.0 only counts them, in numberOfEventIndicators).
+    pub event_indicators: Vec<Unknown>,
 }
 
 /// An `Unknown` of ModelStructure. `dependencies: None` means "depends on everything";

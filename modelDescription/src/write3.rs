@@ -34,8 +34,9 @@ pub fn fmi3_element(kind: VariableType) -> &'static str {
 
 /// FMI 3.0 modelDescription.xml for `md` (whose `fmi_version` is ignored), UTF-8, indented by
 /// two spaces; an error if a value reference is given twice (FMI 3.0 counts them across
-/// types), if an index of ModelStructure or `derivative` names no variable, or if `md` has
-/// event indicators (FMI 3.0 needs them as variables, which the FMI 2.0 form has not).
+/// types), if an index of ModelStructure or `derivative` names no variable, or if Model
+/// Exchange has event indicators that ModelStructure's `event_indicators` do not name as
+/// variables.
 pub fn to_fmi3_xml(md: &ModelDescription, extra: Fmi3Capabilities) -> Result<String, String> {
     let mut seen = std::collections::HashMap::new();
     for v in &md.model_variables {
@@ -47,10 +48,12 @@ pub fn to_fmi3_xml(md: &ModelDescription, extra: Fmi3Capabilities) -> Result<Str
             ));
         }
     }
-    if md.number_of_event_indicators.unwrap_or(0) > 0 && md.model_exchange.is_some() {
+    let n_indicators = md.number_of_event_indicators.unwrap_or(0) as usize;
+    if md.model_exchange.is_some() && n_indicators != md.model_structure.event_indicators.len() {
         return Err(format!(
-            "{} event indicators: FMI 3.0 Model Exchange needs them as variables",
-            md.number_of_event_indicators.unwrap_or(0)
+            "numberOfEventIndicators = {n_indicators}, but ModelStructure lists {} event \
+             indicators: FMI 3.0 Model Exchange needs each as a variable",
+            md.model_structure.event_indicators.len()
         ));
     }
     let vr_of = |index: u32| -> Result<u32, String> {
@@ -176,6 +179,7 @@ fn write_document(
         ("Output", &ms.outputs),
         ("ContinuousStateDerivative", &ms.derivatives),
         ("InitialUnknown", &ms.initial_unknowns),
+        ("EventIndicator", &ms.event_indicators),
     ] {
         for u in unknowns {
             if let Err(e) = write_unknown(w, element, u, vr_of)? {

@@ -121,6 +121,7 @@ fn sample() -> ModelDescription {
                 dependencies: Some(vec![1]),
                 dependencies_kind: Some(vec![DependencyKind::Dependent]),
             }],
+            event_indicators: vec![],
         },
         ..Default::default()
     }

@@ -1,4 +1,4 @@
-//! Packing FMUs made with `fmi2-export`: build their crates with cargo (cross-built for every
+//! Packing FMUs made with `fmi-export`: build their crates with cargo (cross-built for every
 //! platform with cargo-zigbuild), then zip each crate's
 //! modelDescription.xml, documentation and shared libraries into `<out>/<modelIdentifier>.fmu`.
 //! The repository's own FMUs are [`REPOSITORY_FMUS`]; the harness, which imports any FMU,
@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// One FMU made with `fmi2-export`: the crate of its shared library, that library's name as
+/// One FMU made with `fmi-export`: the crate of its shared library, that library's name as
 /// cargo writes it (`heli_plant_fmu` for `libheli_plant_fmu.so`, `heli_plant_fmu.dll`), and the
 /// binary that writes its modelDescription.xml and documentation.
 #[derive(Debug, Clone, Copy)]
@@ -24,6 +24,8 @@ pub struct FmuCrate {
     pub describe_package: &'static str,
     pub describe: &'static str,
     pub model_identifier: &'static str,
+    /// The library exports FMI 3.0 too (`export_fmi3!`): an FMI 3.0 FMU is packed beside.
+    pub fmi3: bool,
 }
 
 /// The FMUs this repository ships: each a thin cdylib crate under `fmus/` over its model crate
@@ -35,6 +37,7 @@ pub const REPOSITORY_FMUS: &[FmuCrate] = &[
         describe_package: "heli-plant",
         describe: "heli-plant-describe",
         model_identifier: "HeliPlant",
+        fmi3: true,
     },
     FmuCrate {
         package: "heli-controller-fmu",
@@ -42,6 +45,7 @@ pub const REPOSITORY_FMUS: &[FmuCrate] = &[
         describe_package: "heli-controller",
         describe: "heli-controller-describe",
         model_identifier: "HeliController",
+        fmi3: true,
     },
     FmuCrate {
         package: "heli-signal-fmu",
@@ -49,6 +53,7 @@ pub const REPOSITORY_FMUS: &[FmuCrate] = &[
         describe_package: "heli-signal",
         describe: "heli-signal-describe",
         model_identifier: "HeliSignal",
+        fmi3: true,
     },
 ];
 
@@ -124,9 +129,10 @@ pub enum Platforms {
 /// What each platform folder is, for the FMU's documentation.
 pub fn platform_text(folder: &str) -> &'static str {
     match folder {
-        "linux64" => "Linux on x86-64, glibc 2.17 and later",
+        "linux64" | "x86_64-linux" => "Linux on x86-64, glibc 2.17 and later",
         "aarch64-linux" => "Linux on 64-bit ARM (Raspberry Pi OS 64-bit, ARM servers, Docker on Apple silicon), glibc 2.17 and later",
-        "win64" => "Windows 10 and later on x86-64",
+        "win64" | "x86_64-windows" => "Windows 10 and later on x86-64",
+        "x86_64-darwin" => "macOS 10.12 and later on Intel",
         "darwin64" => "macOS 10.12 and later on Intel, and 11 and later on Apple silicon (one universal file, for the importers that look here on any Mac)",
         "aarch64-darwin" => "macOS 11 and later on Apple silicon",
         _ => "",
@@ -136,10 +142,11 @@ pub fn platform_text(folder: &str) -> &'static str {
 /// How each platform folder is tested here, for the FMU's documentation.
 pub fn platform_tested(folder: &str) -> &'static str {
     match folder {
-        "linux64" => "run by every test",
+        "linux64" | "x86_64-linux" => "run by every test",
         "aarch64-linux" => "run under qemu-user: Task 3 and the Task 9.2 loop give linux64's results bit for bit",
         "win64" => "run under Wine: every shipped scenario gives linux64's results bit for bit",
-        "darwin64" | "aarch64-darwin" => "built and checked (architectures, exports, linked libraries, signature), not run: it is built on Linux, with no Mac to run it",
+        "x86_64-windows" => "run under Wine: the Task 9.2 loop gives linux64's results bit for bit",
+        "darwin64" | "x86_64-darwin" | "aarch64-darwin" => "built and checked (architectures, exports, linked libraries, signature), not run: it is built on Linux, with no Mac to run it",
         _ => "",
     }
 }
@@ -189,8 +196,22 @@ const HOW_TO_INSTALL: &str = "scripts/setup.sh (ensure_tools) installs what the 
     binutils-mingw-w64-x86-64 and llvm; heli dist --host-only builds linux64 with this \
     machine's toolchain only";
 
-/// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` for
-/// each; returns their paths.
+/// What an FMI 3.0 FMU's file name adds to its FMI 2.0 twin's: `HeliPlant-fmi3.fmu` beside
+/// `HeliPlant.fmu` (FMI 2.0 and 3.0 cannot share one archive; the model's name in a tool is
+/// modelName, not the file name).
+pub const FMI3_SUFFIX: &str = "-fmi3";
+
+/// A platform's binaries: (FMI 2.0 folder, FMI 3.0 folder, extension, libraries).
+type Binaries = (
+    Option<&'static str>,
+    Option<&'static str>,
+    &'static str,
+    Vec<PathBuf>,
+);
+
+/// Builds `fmus` of the workspace at `root` in release mode and writes `<out>/<id>.fmu` (FMI
+/// 2.0) for each, and `<out>/<id>-fmi3.fmu` (FMI 3.0) for each that exports FMI 3.0; returns
+/// their paths, the FMI 2.0 ones first, in the order of `fmus`.
 pub fn build_and_pack(
     root: &Path,
     fmus: &[FmuCrate],
@@ -228,31 +249,33 @@ pub fn build_and_pack(
         let folder = rust_target.trim_end_matches(".2.17");
         anyhow::Ok(target.join(folder).join("release"))
     };
-    // (platform folder, extension, the libraries in the order of `fmus`)
-    let mut binaries: Vec<(&str, &str, Vec<PathBuf>)> = Vec::new();
+    // (FMI 2.0 folder, FMI 3.0 folder, extension, the libraries in the order of `fmus`): one
+    // library serves both archives, but for macOS, where FMI 2.0's darwin64 holds a universal
+    // file and FMI 3.0's x86_64-darwin the Intel one.
+    let mut binaries: Vec<Binaries> = Vec::new();
     let so = |name: &str| format!("lib{name}.so");
     match platforms {
         Platforms::Host => {
             let files = fmus.iter().map(|f| release.join(so(f.library))).collect();
-            binaries.push(("linux64", "so", files));
+            binaries.push((Some("linux64"), Some("x86_64-linux"), "so", files));
         }
         Platforms::All => {
             let dir = zigbuild(GLIBC_217_TARGET, &|_| {})?;
             let files = fmus.iter().map(|f| dir.join(so(f.library))).collect();
-            binaries.push(("linux64", "so", files));
+            binaries.push((Some("linux64"), Some("x86_64-linux"), "so", files));
 
             let dir = zigbuild(AARCH64_LINUX_TARGET, &|_| {})?;
             let files = fmus.iter().map(|f| dir.join(so(f.library))).collect();
-            binaries.push(("aarch64-linux", "so", files));
+            binaries.push((Some("aarch64-linux"), Some("aarch64-linux"), "so", files));
 
             let dll = |name: &str| format!("{name}.dll");
             let dir = zigbuild(WIN64_TARGET, &|_| {})?;
             let files = fmus.iter().map(|f| dir.join(dll(f.library))).collect();
-            binaries.push(("win64", "dll", files));
+            binaries.push((Some("win64"), Some("x86_64-windows"), "dll", files));
 
             let dylib = |name: &str| format!("lib{name}.dylib");
             let sdk = darwin_sdk(&target)?;
-            let linker = root.join("fmi2-export/link/ld64-fmi2.sh");
+            let linker = root.join("fmi-export/link/ld64-fmi.sh");
             let mut slices = Vec::new();
             for rust_target in DARWIN_TARGETS {
                 let variable = rust_target.to_uppercase().replace('-', "_");
@@ -279,33 +302,53 @@ pub fn build_and_pack(
                 run(&mut lipo)?;
                 files.push(file);
             }
-            binaries.push(("darwin64", "dylib", files));
-            let arm64 = fmus
-                .iter()
-                .map(|f| slices[1].join(dylib(f.library)))
-                .collect();
-            binaries.push(("aarch64-darwin", "dylib", arm64));
+            binaries.push((Some("darwin64"), None, "dylib", files));
+            let slice = |i: usize| -> Vec<PathBuf> {
+                fmus.iter()
+                    .map(|f| slices[i].join(dylib(f.library)))
+                    .collect()
+            };
+            binaries.push((None, Some("x86_64-darwin"), "dylib", slice(0)));
+            binaries.push((
+                Some("aarch64-darwin"),
+                Some("aarch64-darwin"),
+                "dylib",
+                slice(1),
+            ));
         }
     }
     fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
-    for (i, f) in fmus.iter().enumerate() {
-        let staging = out.join(format!(".{}", f.model_identifier));
-        let _ = fs::remove_dir_all(&staging);
-        run(Command::new(release.join(f.describe)).arg(&staging))?;
-        let platforms: Vec<&str> = binaries.iter().map(|(p, _, _)| *p).collect();
-        name_platforms(&staging, &platforms)?;
-        for (platform, extension, files) in &binaries {
-            let bin = staging.join("binaries").join(platform);
-            fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
-            let name = format!("{}.{extension}", f.model_identifier);
-            fs::copy(&files[i], bin.join(name))
-                .map_err(|e| anyhow!("cannot copy {}: {e}", files[i].display()))?;
+    for fmi3 in [false, true] {
+        for (i, f) in fmus.iter().enumerate().filter(|(_, f)| f.fmi3 || !fmi3) {
+            let folder_of = |b: &Binaries| if fmi3 { b.1 } else { b.0 };
+            let (suffix, describe_args): (&str, &[&str]) = if fmi3 {
+                (FMI3_SUFFIX, &["--fmi3"])
+            } else {
+                ("", &[])
+            };
+            let staging = out.join(format!(".{}{suffix}", f.model_identifier));
+            let _ = fs::remove_dir_all(&staging);
+            run(Command::new(release.join(f.describe))
+                .args(describe_args)
+                .arg(&staging))?;
+            let platforms: Vec<&str> = binaries.iter().filter_map(folder_of).collect();
+            name_platforms(&staging, &platforms)?;
+            for b in &binaries {
+                let Some(platform) = folder_of(b) else {
+                    continue;
+                };
+                let bin = staging.join("binaries").join(platform);
+                fs::create_dir_all(&bin).map_err(anyhow::Error::from)?;
+                let name = format!("{}.{}", f.model_identifier, b.2);
+                fs::copy(&b.3[i], bin.join(name))
+                    .map_err(|e| anyhow!("cannot copy {}: {e}", b.3[i].display()))?;
+            }
+            let fmu = out.join(format!("{}{suffix}.fmu", f.model_identifier));
+            zip_folder(&staging, &fmu)?;
+            fs::remove_dir_all(&staging).map_err(anyhow::Error::from)?;
+            written.push(fmu);
         }
-        let fmu = out.join(format!("{}.fmu", f.model_identifier));
-        zip_folder(&staging, &fmu)?;
-        fs::remove_dir_all(&staging).map_err(anyhow::Error::from)?;
-        written.push(fmu);
     }
     Ok(written)
 }

@@ -51,8 +51,9 @@ def _find(kind: str, folder: Path, name: str, suffix: str) -> str:
 
 
 def fmu(name: str) -> str:
-    """The path of a shipped FMU: "HeliPlant", "HeliController" or "HeliSignal" (for fmpy,
-    OpenModelica or a scenario of your own)."""
+    """The path of a shipped FMU: "HeliPlant", "HeliController" or "HeliSignal" (FMI 2.0), or
+    the same with "-fmi3" (FMI 3.0, Co-Simulation), for fmpy, OpenModelica or a scenario of
+    your own."""
     return _find("FMU", _shipped("dist"), name, ".fmu")
 
 

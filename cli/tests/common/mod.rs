@@ -15,6 +15,7 @@ pub fn gain_fmu() -> PathBuf {
             describe_package: "test-fmu-gain",
             describe: "test-fmu-gain-describe",
             model_identifier: "Gain",
+            fmi3: false,
         };
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
         let out = root.join("target").join("test-fmus-cli");

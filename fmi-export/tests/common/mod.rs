@@ -1,7 +1,7 @@
 //! A first-order lag y' = (u - y)/tau as a toy model for testing the layer.
 //! u = -1 makes the step discard, u = 666 makes it panic.
 
-use fmi2_export::*;
+use fmi_export::*;
 
 #[derive(Debug, Clone)]
 pub struct Lag {

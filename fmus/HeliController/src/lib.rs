@@ -1,5 +1,6 @@
 //! The shared library of HeliController.fmu: the FMI 2.0 functions of `fmi2Functions.h`, exported by
-//! `fmi2-export` for the model of the `heli-controller` crate. Nothing else lives here, so that
+//! `fmi-export` for the model of the `heli-controller` crate. Nothing else lives here, so that
 //! crates which use the model (the design workflow, tests) do not get the `fmi2*` symbols.
 
-fmi2_export::export_fmi2!(heli_controller::HeliController);
+fmi_export::export_fmi2!(heli_controller::HeliController);
+fmi_export::export_fmi3!(heli_controller::HeliController);

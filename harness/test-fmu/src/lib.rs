@@ -2,7 +2,7 @@
 //! discards the step that starts at or after `discard_at`, fails the one after `error_at`, and
 //! ends the simulation at `terminate_at`.
 
-use fmi2_export::*;
+use fmi_export::*;
 
 #[derive(Debug, Clone)]
 pub struct Gain {
@@ -106,4 +106,4 @@ impl Model for Gain {
     }
 }
 
-fmi2_export::export_fmi2!(crate::Gain);
+fmi_export::export_fmi2!(crate::Gain);

@@ -1,6 +1,6 @@
 //! What the harness asks of the controller in a closed loop at h = 1 ms, 20000 times: set both
 //! sensor voltages, get both rotor voltages, step. For profilers (valgrind --tool=callgrind).
-use fmi2_export::testing::Instance;
+use fmi_export::testing::Instance;
 use heli_controller::HeliController;
 
 fn main() {

@@ -1,5 +1,5 @@
 //! HeliController: the decoupled lead controllers of the IfA helicopter lab (Tasks 6, 8, 9), as
-//! a model for the FMI layer `fmi2-export` (`fmus/HeliController` exports its C API).
+//! a model for the FMI layer `fmi-export` (`fmus/HeliController` exports its C API).
 //!
 //! - [`lead`]: the compensators (2.8), (2.9) and the reference filters as one LTI system, and
 //!   its exact zero-order-hold discretization.

@@ -1,7 +1,7 @@
 //! HeliController through the FMI C entry points, against the analytic responses of (2.8), (2.9).
 
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::testing::Instance;
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::testing::Instance;
 use heli_controller::HeliController;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -129,7 +129,7 @@ fn the_filter_starts_at_the_reference() {
 
 #[test]
 fn the_table_is_valid_fmi_with_direct_feedthrough() {
-    let md = fmi2_export::model_description::<HeliController>("2026-01-01T00:00:00Z").unwrap();
+    let md = fmi_export::model_description::<HeliController>("2026-01-01T00:00:00Z").unwrap();
     assert!(
         model_description::problems(&md).is_empty(),
         "{:?}",

@@ -8,7 +8,7 @@
 //! (libm's sincos in no stage, instead of in every one).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use fmi2_export::testing::Instance;
+use fmi_export::testing::Instance;
 use heli_plant::HeliPlant;
 
 mod shared;
@@ -54,7 +54,7 @@ fn bench(c: &mut Criterion) {
     }
     // The same step without the FMI layer: the model's own do_step, as the layer calls it.
     {
-        use fmi2_export::{Model, StepContext};
+        use fmi_export::{Model, StepContext};
         let start = || {
             let mut m = HeliPlant::default();
             m.phistart_H = 0.17;

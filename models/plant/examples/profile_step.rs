@@ -1,7 +1,7 @@
 //! What the harness asks of the plant in a closed loop at h = 1 ms, 20000 times, in free
 //! flight: set both voltages, step, get both sensor voltages. For profilers
 //! (valgrind --tool=callgrind).
-use fmi2_export::testing::Instance;
+use fmi_export::testing::Instance;
 use heli_plant::HeliPlant;
 
 fn main() {

@@ -1,5 +1,5 @@
 //! HeliPlant: the nonlinear 2-DoF helicopter of the IfA lab (experiment 2.6), as a model for
-//! the FMI layer `fmi2-export`.
+//! the FMI layer `fmi-export`.
 //!
 //! - [`physics`]: Helipar.m's parameters, equations (1.1)-(1.10), the equilibrium (2.1) and
 //!   the linear model of section 2.1; pure functions, usable from Rust.

@@ -1,7 +1,7 @@
 //! HeliPlant through the FMI C entry points.
 
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::testing::Instance;
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::testing::Instance;
 use heli_plant::HeliPlant;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -41,7 +41,7 @@ fn run(i: &Instance<HeliPlant>, t0: f64, t1: f64, h: f64) -> f64 {
 
 #[test]
 fn the_table_is_valid_fmi_and_names_every_helipar_parameter() {
-    let md = fmi2_export::model_description::<HeliPlant>("2026-01-01T00:00:00Z").unwrap();
+    let md = fmi_export::model_description::<HeliPlant>("2026-01-01T00:00:00Z").unwrap();
     assert!(
         model_description::problems(&md).is_empty(),
         "{:?}",
@@ -172,7 +172,7 @@ fn the_stop_holds_the_axis_and_its_contact_is_located_inside_the_step() {
         let cats = [c"logEvents".as_ptr()];
         assert_eq!(
             // SAFETY: the instance is live, the categories are live C strings.
-            unsafe { fmi2_export::api::set_debug_logging::<HeliPlant>(i.c, 1, 1, cats.as_ptr()) },
+            unsafe { fmi_export::api::set_debug_logging::<HeliPlant>(i.c, 1, 1, cats.as_ptr()) },
             OK
         );
         i.initialize();

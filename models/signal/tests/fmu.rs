@@ -1,8 +1,8 @@
 //! HeliSignal through the FMI C entry points: each kind of signal on the communication grid,
 //! tables from the resources folder, and the errors that name the parameter.
 
-use fmi2_export::fmi_sys::fmi2::*;
-use fmi2_export::testing::{instantiate_at, Instance};
+use fmi_export::fmi_sys::fmi2::*;
+use fmi_export::testing::{instantiate_at, Instance};
 use heli_signal::HeliSignal;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -51,7 +51,7 @@ fn a_table_is_read_from_the_resources_folder() {
     let make = |name: &str| {
         instantiate_at::<HeliSignal>(
             name,
-            &fmi2_export::guid::<HeliSignal>(),
+            &fmi_export::guid::<HeliSignal>(),
             fmi2Type_fmi2CoSimulation,
             false,
             Some(&uri),
@@ -94,7 +94,7 @@ fn a_table_without_a_resources_folder_or_an_unknown_kind_is_refused_with_the_rea
 
 /// Sets `parameters` (by name, from the variable table) on `s`.
 fn set_parameters(s: &Instance<HeliSignal>, parameters: &[(&str, heli_signal::Parameter)]) {
-    use fmi2_export::Model;
+    use fmi_export::Model;
     for (name, p) in parameters {
         let vr = HeliSignal::variables()
             .iter()
@@ -154,7 +154,7 @@ fn the_parameters_of_a_shape_make_the_fmu_produce_that_shape() {
         assert_eq!(parameters.iter().any(|(n, _)| *n == "hold"), hold);
         let s = instantiate_at::<HeliSignal>(
             &format!("table{hold}"),
-            &fmi2_export::guid::<HeliSignal>(),
+            &fmi_export::guid::<HeliSignal>(),
             fmi2Type_fmi2CoSimulation,
             false,
             Some(&uri),

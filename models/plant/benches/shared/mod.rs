@@ -2,7 +2,7 @@
 //! plant's fmi2DoStep at h = 1 ms in free flight through the C entry point, and its peer, the
 //! bare right-hand side (1.1)-(1.7) evaluated as a step's stages would be.
 
-use fmi2_export::testing::Instance;
+use fmi_export::testing::Instance;
 use heli_plant::physics::{equilibrium, rhs, Coefficients, Equilibrium, Params, SinCos, State};
 use heli_plant::HeliPlant;
 use std::hint::black_box;

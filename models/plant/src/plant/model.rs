@@ -94,6 +94,18 @@ impl fmi_model::Model for HeliPlant {
 
     const EVENT_INDICATORS: usize = N_EVENTS;
 
+    /// FMI 3.0's variables of the event indicators: per axis its upper and its lower stop
+    /// (the distance to it in flight, the torque into it at rest), then the rotor speeds,
+    /// whose sign switches the friction.
+    const EVENT_INDICATOR_NAMES: &'static [&'static str] = &[
+        "z_phi_H_max",
+        "z_phi_H_min",
+        "z_phi_V_max",
+        "z_phi_V_min",
+        "z_omega_R",
+        "z_omega_S",
+    ];
+
     fn continuous_states(&self, x: &mut [f64]) {
         x.copy_from_slice(&self.state());
     }
