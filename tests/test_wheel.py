@@ -240,6 +240,18 @@ def test_the_aarch64_heli_runs_a_shipped_scenario_under_qemu_to_the_reference_bi
         (ROOT / 'references' / 'task9_2_nonlinear.csv').read_bytes()
 
 
+def test_the_aarch64_heli_runs_task9_2_on_the_fmi3_fmus_under_qemu_to_the_reference_bit_for_bit(aarch64):
+    folder, tmp = aarch64
+    # The FMI 3.0 archives' aarch64-linux libraries, through their fmi3* functions.
+    text = (folder / 'scenarios' / 'task9_2_nonlinear.toml').read_text()
+    text = text.replace('HeliPlant.fmu', 'HeliPlant-fmi3.fmu').replace('HeliController.fmu', 'HeliController-fmi3.fmu')
+    (folder / 'scenarios' / 'task9_2_fmi3.toml').write_text(text)
+    r = _qemu(['run', '--in-process', '--quiet', '--out', 'out3', 'scenarios/task9_2_fmi3.toml'], folder, tmp)
+    assert r.returncode == 0, r.stderr
+    assert (folder / 'out3' / 'task9_2_fmi3.csv').read_bytes() == \
+        (ROOT / 'references' / 'task9_2_nonlinear.csv').read_bytes()
+
+
 def test_where_heli_cannot_start_itself_again_a_run_and_a_sweep_say_so_and_leave_nothing_behind(aarch64):
     # qemu-user without binfmt_misc: the supervised child cannot be started.
     folder, tmp = aarch64
