@@ -192,7 +192,7 @@ pub unsafe fn instantiate<M: Model>(
         let shown = if name.is_empty() { "(no name)" } else { &name };
         let c_logger = CLogger::new(shown, f.componentEnvironment, logger);
         let mut inst = Instance::<M>::new(shown, Box::new(c_logger), logging_on != 0);
-        let refuse = |why: String| {
+        let refuse = |inst: Instance<M>, why: String| {
             inst.log(
                 crate::logging::ERROR,
                 Status::Error,
@@ -201,12 +201,12 @@ pub unsafe fn instantiate<M: Model>(
             ptr::null_mut()
         };
         if name.is_empty() {
-            return refuse("instanceName must be a non-empty string".into());
+            return refuse(inst, "instanceName must be a non-empty string".into());
         }
         let me = crate::model::has_model_exchange::<M>();
         if fmu_type != fmi2Type_fmi2CoSimulation && !(me && fmu_type == fmi2Type_fmi2ModelExchange)
         {
-            return refuse(if me {
+            let why = if me {
                 format!(
                     "fmuType {fmu_type} is not allowed; allowed values are \
                      fmi2ModelExchange = {fmi2Type_fmi2ModelExchange} and \
@@ -218,17 +218,21 @@ pub unsafe fn instantiate<M: Model>(
                     M::INFO.identifier,
                     fmi2Type_fmi2CoSimulation
                 )
-            });
+            };
+            return refuse(inst, why);
         }
         let expected = guid::<M>();
         // SAFETY: as for the instance name.
         match unsafe { rust_string(fmu_guid) } {
-            None => return refuse("fmuGUID is NULL".into()),
+            None => return refuse(inst, "fmuGUID is NULL".into()),
             Some(g) if g != expected => {
-                return refuse(format!(
-                    "fmuGUID \"{g}\" does not match the GUID of this binary, \"{expected}\" \
+                return refuse(
+                    inst,
+                    format!(
+                        "fmuGUID \"{g}\" does not match the GUID of this binary, \"{expected}\" \
                      (modelDescription.xml and the binary come from different builds)"
-                ))
+                    ),
+                )
             }
             Some(_) => {}
         }
@@ -239,12 +243,7 @@ pub unsafe fn instantiate<M: Model>(
             .and_then(crate::resources::folder_of)
         {
             if let Err(why) = inst.set_resources(folder) {
-                inst.log(
-                    crate::logging::ERROR,
-                    Status::Error,
-                    &format!("fmi2Instantiate: {why}"),
-                );
-                return ptr::null_mut();
+                return refuse(inst, why);
             }
         }
         Box::into_raw(Box::new(inst)) as fmi2Component

@@ -19,6 +19,15 @@ pub enum Refusal {
     Discard(String),
 }
 
+impl Refusal {
+    /// Why, whatever the status.
+    pub fn message(self) -> String {
+        match self {
+            Refusal::Error(m) | Refusal::Discard(m) => m,
+        }
+    }
+}
+
 /// What a call returns: nothing, or why it was refused.
 pub type Outcome = Result<(), Refusal>;
 

@@ -160,9 +160,8 @@ impl<M: Model> Instance<M> {
     pub fn set_resources(&mut self, folder: std::path::PathBuf) -> Result<(), String> {
         self.model.resources(&folder);
         self.resources = Some(folder);
-        self.apply_start_values().map_err(|r| match r {
-            crate::calls::Refusal::Error(m) | crate::calls::Refusal::Discard(m) => m,
-        })
+        self.apply_start_values()
+            .map_err(crate::calls::Refusal::message)
     }
 
     /// The instance name given to fmi2Instantiate.

@@ -63,8 +63,8 @@ impl<M: Model> Instance<M> {
                     _ => return at(format!("{name} = {value} is not true or false")),
                 },
             };
-            if let Err(crate::calls::Refusal::Error(m) | crate::calls::Refusal::Discard(m)) = set {
-                return at(m);
+            if let Err(refusal) = set {
+                return at(refusal.message());
             }
         }
         Ok(())

@@ -69,9 +69,34 @@ pub fn get_version() -> *const c_char {
     fmi3Version.as_ptr() as *const c_char
 }
 
+/// Logs why `function` makes no instance (if the importer asked for messages), through an
+/// instance made for that alone.
+///
+/// # Safety
+/// `name` is NULL or a NUL-terminated string.
+unsafe fn refuse_instance<M: Model>(
+    function: &str,
+    name: fmi3String,
+    logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log: Option<Callback>,
+    why: &str,
+) {
+    let _ = catch_unwind(|| {
+        // SAFETY: NULL or a NUL-terminated string (the caller's contract).
+        let name = unsafe { rust_string(name) }.unwrap_or_default();
+        let mut inst = Instance::<M>::new(&name, Box::new(Fmi3Logger::new(env, log)), logging_on);
+        inst.sink.categories_on = [logging_on; CATEGORIES.len()];
+        inst.log(
+            crate::logging::ERROR,
+            Status::Error,
+            &format!("{function}: {why}"),
+        );
+    });
+}
+
 /// An instance of an interface this FMU does not offer (Scheduled Execution; Model Exchange
-/// for a model without continuous states): NULL, with the reason logged if the importer asked
-/// for messages.
+/// for a model without continuous states): NULL, with the reason logged.
 ///
 /// # Safety
 /// `name` is NULL or a NUL-terminated string.
@@ -82,25 +107,15 @@ pub unsafe fn instantiate_not_offered<M: Model>(
     env: fmi3InstanceEnvironment,
     log: Option<Callback>,
 ) -> fmi3Instance {
-    let _ = catch_unwind(|| {
-        // SAFETY: NULL or a NUL-terminated string (the caller's contract).
-        let name = unsafe { rust_string(name) }.unwrap_or_default();
-        let mut inst = Instance::<M>::new(&name, Box::new(Fmi3Logger::new(env, log)), logging_on);
-        inst.sink.categories_on = [logging_on; CATEGORIES.len()];
-        let offers = if crate::model::has_model_exchange::<M>() {
-            "Co-Simulation and Model Exchange"
-        } else {
-            "Co-Simulation only (it has no continuous states for an importer to integrate)"
-        };
-        inst.log(
-            crate::logging::ERROR,
-            Status::Error,
-            &format!(
-                "fmi3Instantiate{interface}: {} offers {offers}",
-                M::INFO.identifier
-            ),
-        );
-    });
+    let offers = if crate::model::has_model_exchange::<M>() {
+        "Co-Simulation and Model Exchange"
+    } else {
+        "Co-Simulation only (it has no continuous states for an importer to integrate)"
+    };
+    let why = format!("{} offers {offers}", M::INFO.identifier);
+    let function = format!("fmi3Instantiate{interface}");
+    // SAFETY: the caller's string.
+    unsafe { refuse_instance::<M>(&function, name, logging_on, env, log, &why) };
     ptr::null_mut()
 }
 
@@ -175,18 +190,9 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         None
     };
     if let Some(why) = refusal {
-        let _ = catch_unwind(|| {
-            // SAFETY: NULL or a NUL-terminated string (the standard's contract).
-            let name = unsafe { rust_string(instance_name) }.unwrap_or_default();
-            let mut inst =
-                Instance::<M>::new(&name, Box::new(Fmi3Logger::new(env, log)), logging_on);
-            inst.sink.categories_on = [logging_on; CATEGORIES.len()];
-            inst.log(
-                crate::logging::ERROR,
-                Status::Error,
-                &format!("fmi3InstantiateCoSimulation: {why}"),
-            );
-        });
+        let function = "fmi3InstantiateCoSimulation";
+        // SAFETY: the importer's string (the standard's contract).
+        unsafe { refuse_instance::<M>(function, instance_name, logging_on, env, log, &why) };
         return ptr::null_mut();
     }
     let how = Interface::CoSimulation;
