@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[command(
     name = "heli",
     version,
-    about = "FMI 2.0 co-simulation harness of the IfA helicopter lab"
+    about = "FMI 2.0 and 3.0 co-simulation harness of the IfA helicopter lab"
 )]
 pub struct Cli {
     /// Print every log line of the FMUs, not only warnings and errors.
@@ -19,9 +19,10 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Build the FMU crates in release mode and pack them into OUT/MODEL_IDENTIFIER.fmu,
-    /// binaries for linux64 (against glibc 2.17), win64 and darwin64 (x86_64 and arm64), cross-built
-    /// with zig (cargo-zigbuild).
+    /// Build the FMU crates in release mode and pack them into OUT/MODEL_IDENTIFIER.fmu (FMI
+    /// 2.0) and OUT/MODEL_IDENTIFIER-fmi3.fmu (FMI 3.0, the same libraries), with binaries for
+    /// Linux (x86_64 and aarch64, against glibc 2.17), Windows and macOS (x86_64 and arm64),
+    /// cross-built with zig (cargo-zigbuild).
     Dist {
         /// Where the .fmu files go.
         #[arg(long, default_value = "dist")]

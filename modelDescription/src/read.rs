@@ -316,22 +316,8 @@ fn from_tree(root: &Element) -> Result<ModelDescription, ReadError> {
             format!("\"{fmi_version}\" is not an FMI 2.0 version (2.0, 2.0.x)"),
         ));
     }
-    let text_attr = |k: &str| root.attr(k).map(str::to_string);
-    let mut md = ModelDescription {
-        fmi_version,
-        model_name: root.required("modelName")?.to_string(),
-        guid: root.required("guid")?.to_string(),
-        description: text_attr("description"),
-        author: text_attr("author"),
-        version: text_attr("version"),
-        copyright: text_attr("copyright"),
-        license: text_attr("license"),
-        generation_tool: text_attr("generationTool"),
-        generation_date_and_time: text_attr("generationDateAndTime"),
-        variable_naming_convention: text_attr("variableNamingConvention"),
-        number_of_event_indicators: root.parsed("numberOfEventIndicators")?,
-        ..ModelDescription::default()
-    };
+    let mut md = header(root, fmi_version, "guid")?;
+    md.number_of_event_indicators = root.parsed("numberOfEventIndicators")?;
     if let Some(me) = root.child("ModelExchange") {
         md.model_exchange = Some(ModelExchange {
             model_identifier: me.required("modelIdentifier")?.to_string(),
@@ -392,6 +378,30 @@ fn read_co_simulation(cs: &Element) -> Result<CoSimulation, ReadError> {
         can_get_and_set_fmu_state: cs.flag("canGetAndSetFMUstate")?,
         can_serialize_fmu_state: cs.flag("canSerializeFMUstate")?,
         provides_directional_derivative: cs.flag("providesDirectionalDerivative")?,
+    })
+}
+
+/// What the root element says of the model in both FMI 2.0 and 3.0, the GUID under `token`
+/// (FMI 3.0's instantiationToken).
+pub(crate) fn header(
+    root: &Element,
+    fmi_version: String,
+    token: &str,
+) -> Result<ModelDescription, ReadError> {
+    let text_attr = |k: &str| root.attr(k).map(str::to_string);
+    Ok(ModelDescription {
+        fmi_version,
+        model_name: root.required("modelName")?.to_string(),
+        guid: root.required(token)?.to_string(),
+        description: text_attr("description"),
+        author: text_attr("author"),
+        version: text_attr("version"),
+        copyright: text_attr("copyright"),
+        license: text_attr("license"),
+        generation_tool: text_attr("generationTool"),
+        generation_date_and_time: text_attr("generationDateAndTime"),
+        variable_naming_convention: text_attr("variableNamingConvention"),
+        ..ModelDescription::default()
     })
 }
 

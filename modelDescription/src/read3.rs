@@ -6,8 +6,8 @@
 //! What FMI 3.0 adds to Co-Simulation is kept in [`Fmi3CoSimulation`].
 
 use crate::read::{
-    bounds, inherit, parse_double, read_log_categories_and_experiment, read_unit_definitions,
-    Element, ReadError,
+    bounds, header, inherit, parse_double, read_log_categories_and_experiment,
+    read_unit_definitions, Element, ReadError,
 };
 use crate::types::*;
 use std::collections::HashMap;
@@ -71,21 +71,7 @@ pub(crate) fn from_fmi3_tree(root: &Element) -> Result<Fmi3Description, ReadErro
             format!("\"{fmi_version}\" is not an FMI 3.0 version (3.0, 3.0.x)"),
         ));
     }
-    let text_attr = |k: &str| root.attr(k).map(str::to_string);
-    let mut md = ModelDescription {
-        fmi_version,
-        model_name: root.required("modelName")?.to_string(),
-        guid: root.required("instantiationToken")?.to_string(),
-        description: text_attr("description"),
-        author: text_attr("author"),
-        version: text_attr("version"),
-        copyright: text_attr("copyright"),
-        license: text_attr("license"),
-        generation_tool: text_attr("generationTool"),
-        generation_date_and_time: text_attr("generationDateAndTime"),
-        variable_naming_convention: text_attr("variableNamingConvention"),
-        ..ModelDescription::default()
-    };
+    let mut md = header(root, fmi_version, "instantiationToken")?;
     if let Some(me) = root.child("ModelExchange") {
         md.model_exchange = Some(ModelExchange {
             model_identifier: me.required("modelIdentifier")?.to_string(),

@@ -100,19 +100,8 @@ pub fn to_xml(md: &ModelDescription) -> String {
 
 fn write_document(w: &mut W, md: &ModelDescription) -> R {
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let mut a = Attrs::default();
-    a.put("fmiVersion", md.fmi_version.clone())
-        .put("modelName", md.model_name.clone())
-        .put("guid", md.guid.clone())
-        .opt("description", &md.description)
-        .opt("author", &md.author)
-        .opt("version", &md.version)
-        .opt("copyright", &md.copyright)
-        .opt("license", &md.license)
-        .opt("generationTool", &md.generation_tool)
-        .opt("generationDateAndTime", &md.generation_date_and_time)
-        .opt("variableNamingConvention", &md.variable_naming_convention)
-        .opt("numberOfEventIndicators", &md.number_of_event_indicators);
+    let mut a = header(md, &md.fmi_version, "guid");
+    a.opt("numberOfEventIndicators", &md.number_of_event_indicators);
     open(w, "fmiModelDescription", &a)?;
 
     if let Some(me) = &md.model_exchange {
@@ -202,6 +191,24 @@ fn write_co_simulation(w: &mut W, cs: &CoSimulation) -> R {
             cs.provides_directional_derivative,
         );
     empty(w, "CoSimulation", &a)
+}
+
+/// The root element's attributes of the model in both FMI 2.0 and 3.0, the GUID under `token`
+/// (FMI 3.0's instantiationToken).
+pub(crate) fn header(md: &ModelDescription, fmi_version: &str, token: &'static str) -> Attrs {
+    let mut a = Attrs::default();
+    a.put("fmiVersion", fmi_version)
+        .put("modelName", md.model_name.clone())
+        .put(token, md.guid.clone())
+        .opt("description", &md.description)
+        .opt("author", &md.author)
+        .opt("version", &md.version)
+        .opt("copyright", &md.copyright)
+        .opt("license", &md.license)
+        .opt("generationTool", &md.generation_tool)
+        .opt("generationDateAndTime", &md.generation_date_and_time)
+        .opt("variableNamingConvention", &md.variable_naming_convention);
+    a
 }
 
 /// `<UnitDefinitions>`, the same in FMI 2.0 and 3.0.

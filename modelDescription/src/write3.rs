@@ -8,7 +8,7 @@
 
 use crate::types::*;
 use crate::write::{
-    bool_str, close, empty, list, min_max, open, write_log_categories_and_experiment,
+    bool_str, close, empty, header, list, min_max, open, write_log_categories_and_experiment,
     write_unit_definitions, Attrs, R, W,
 };
 use quick_xml::events::{BytesDecl, Event};
@@ -80,19 +80,11 @@ fn write_document(
     vr_of: &VrOf,
 ) -> quick_xml::Result<Result<(), String>> {
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let mut a = Attrs::default();
-    a.put("fmiVersion", "3.0")
-        .put("modelName", md.model_name.clone())
-        .put("instantiationToken", md.guid.clone())
-        .opt("description", &md.description)
-        .opt("author", &md.author)
-        .opt("version", &md.version)
-        .opt("copyright", &md.copyright)
-        .opt("license", &md.license)
-        .opt("generationTool", &md.generation_tool)
-        .opt("generationDateAndTime", &md.generation_date_and_time)
-        .opt("variableNamingConvention", &md.variable_naming_convention);
-    open(w, "fmiModelDescription", &a)?;
+    open(
+        w,
+        "fmiModelDescription",
+        &header(md, "3.0", "instantiationToken"),
+    )?;
     if let Some(me) = &md.model_exchange {
         let mut a = Attrs::default();
         a.put("modelIdentifier", me.model_identifier.clone())
