@@ -13,7 +13,7 @@ use crate::c_logger::{rust_string, CLogger};
 use crate::calls::{Outcome, Refusal};
 use crate::description::guid;
 use crate::functions::{self, null};
-use crate::instance::Instance;
+use crate::instance::{Instance, Standard};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
 use crate::state::{self, Allowed};
@@ -398,7 +398,7 @@ value_functions! {
 ///
 /// # Safety
 /// `state` is NULL or points to an fmi2FMUstate the importer owns.
-pub(crate) unsafe fn store<M: Model>(
+unsafe fn store<M: Model>(
     inst: &mut Instance<M>,
     state: *mut fmi2FMUstate,
     snapshot: impl FnOnce(&Instance<M>) -> Result<Snapshot<M>, Refusal>,
@@ -415,47 +415,95 @@ pub(crate) unsafe fn store<M: Model>(
     Ok(())
 }
 
+/// The names of the FMU-state functions and of their state argument in each standard: FMI
+/// 2.0 and 3.0 share these functions, which differ only in spelling.
+struct StateNames {
+    get: &'static str,
+    set: &'static str,
+    free: &'static str,
+    size: &'static str,
+    serialize: &'static str,
+    deserialize: &'static str,
+    argument: &'static str,
+}
+
+fn state_names(standard: Standard) -> &'static StateNames {
+    match standard {
+        Standard::Fmi2 => &StateNames {
+            get: "fmi2GetFMUstate",
+            set: "fmi2SetFMUstate",
+            free: "fmi2FreeFMUstate",
+            size: "fmi2SerializedFMUstateSize",
+            serialize: "fmi2SerializeFMUstate",
+            deserialize: "fmi2DeSerializeFMUstate",
+            argument: "FMUstate",
+        },
+        Standard::Fmi3 => &StateNames {
+            get: "fmi3GetFMUState",
+            set: "fmi3SetFMUState",
+            free: "fmi3FreeFMUState",
+            size: "fmi3SerializedFMUStateSize",
+            serialize: "fmi3SerializeFMUState",
+            deserialize: "fmi3DeserializeFMUState",
+            argument: "FMUState",
+        },
+    }
+}
+
+/// fmi2GetFMUstate and fmi3GetFMUState.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2GetFMUstate", state::FMU_STATE, |inst| {
-        // SAFETY: state is NULL or the importer's fmi2FMUstate (the standard's contract).
-        unsafe { store(inst, state, |inst| Ok(Snapshot::of(inst))) }
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.get, state::FMU_STATE, |inst| {
+            // SAFETY: state is NULL or the importer's FMU state (the standard's contract).
+            unsafe { store(inst, state, |inst| Ok(Snapshot::of(inst))) }
+        })
     })
 }
 
+/// fmi2SetFMUstate and fmi3SetFMUState.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2SetFMUstate", state::FMU_STATE, |inst| {
-        if state.is_null() {
-            return Err(null("FMUstate"));
-        }
-        let i = inst.state_index(state as *const Snapshot<M>)?;
-        inst.restore_state(i)
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.set, state::FMU_STATE, |inst| {
+            if state.is_null() {
+                return Err(null(names.argument));
+            }
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            inst.restore_state(i)
+        })
     })
 }
 
+/// fmi2FreeFMUstate and fmi3FreeFMUState.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2FreeFMUstate", state::FREE_FMU_STATE, |inst| {
-        if state.is_null() {
-            return Ok(()); // nothing to free
-        }
-        // SAFETY: non-null, and the importer's fmi2FMUstate (the standard's contract).
-        let address = unsafe { *state } as *const Snapshot<M>;
-        if address.is_null() {
-            return Ok(());
-        }
-        let i = inst.state_index(address)?;
-        inst.free_state(i);
-        // SAFETY: as above.
-        unsafe { *state = ptr::null_mut() };
-        Ok(())
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.free, state::FREE_FMU_STATE, |inst| {
+            if state.is_null() {
+                return Ok(()); // nothing to free
+            }
+            // SAFETY: non-null, and the importer's FMU state (the standard's contract).
+            let address = unsafe { *state } as *const Snapshot<M>;
+            if address.is_null() {
+                return Ok(());
+            }
+            let i = inst.state_index(address)?;
+            inst.free_state(i);
+            // SAFETY: as above.
+            unsafe { *state = ptr::null_mut() };
+            Ok(())
+        })
     })
 }
 
+/// fmi2SerializedFMUstateSize and fmi3SerializedFMUStateSize.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -463,18 +511,23 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2SerializedFMUstateSize", state::FMU_STATE, |inst| {
-        if size.is_null() {
-            return Err(null("size"));
-        }
-        let i = inst.state_index(state as *const Snapshot<M>)?;
-        let n = inst.states[i].to_bytes().len();
-        // SAFETY: non-null, and the importer's (the standard's contract).
-        unsafe { *size = n };
-        Ok(())
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.size, state::FMU_STATE, |inst| {
+            if size.is_null() {
+                return Err(null("size"));
+            }
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            let n = inst.states[i].to_bytes().len();
+            // SAFETY: non-null, and the importer's (the standard's contract).
+            unsafe { *size = n };
+            Ok(())
+        })
     })
 }
 
+/// fmi2SerializeFMUstate and fmi3SerializeFMUState (whose fmi3Byte is a u8, fmi2Byte a char:
+/// the bytes are the same).
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -483,24 +536,29 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2SerializeFMUstate", state::FMU_STATE, |inst| {
-        let i = inst.state_index(state as *const Snapshot<M>)?;
-        let bytes = inst.states[i].to_bytes();
-        if size < bytes.len() {
-            return Err(Refusal::Error(format!(
-                "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )));
-        }
-        // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
-        // contract), and is the importer's, apart from our bytes.
-        let out = unsafe { slice_mut(out as *mut u8, bytes.len()) }
-            .ok_or_else(|| null("serializedState[]"))?;
-        out.copy_from_slice(&bytes);
-        Ok(())
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.serialize, state::FMU_STATE, |inst| {
+            let i = inst.state_index(state as *const Snapshot<M>)?;
+            let bytes = inst.states[i].to_bytes();
+            if size < bytes.len() {
+                return Err(Refusal::Error(format!(
+                    "size = {size} is too small: the state needs {} bytes ({})",
+                    bytes.len(),
+                    names.size
+                )));
+            }
+            // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
+            // contract), and is the importer's, apart from our bytes.
+            let out = unsafe { slice_mut(out as *mut u8, bytes.len()) }
+                .ok_or_else(|| null("serializedState[]"))?;
+            out.copy_from_slice(&bytes);
+            Ok(())
+        })
     })
 }
 
+/// fmi2DeSerializeFMUstate and fmi3DeserializeFMUState.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     bytes: *const fmi2Byte,
@@ -509,16 +567,19 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     // SAFETY: the importer's component, as Component::new requires (the standard's contract).
     let c = unsafe { Component::<M>::new(c) };
-    with::<M>(c, "fmi2DeSerializeFMUstate", state::FMU_STATE, |inst| {
-        // SAFETY: serializedState[] has `size` bytes (the standard's contract).
-        let data =
-            unsafe { slice(bytes as *const u8, size) }.ok_or_else(|| null("serializedState[]"))?;
-        // SAFETY: state is NULL or the importer's fmi2FMUstate (the standard's contract).
-        unsafe {
-            store(inst, state, |_| {
-                Snapshot::<M>::from_bytes(data).map_err(Refusal::Error)
-            })
-        }
+    on(c, |inst| {
+        let names = state_names(inst.standard());
+        inst.call_plain(names.deserialize, state::FMU_STATE, |inst| {
+            // SAFETY: serializedState[] has `size` bytes (the standard's contract).
+            let data = unsafe { slice(bytes as *const u8, size) }
+                .ok_or_else(|| null("serializedState[]"))?;
+            // SAFETY: state is NULL or the importer's FMU state (the standard's contract).
+            unsafe {
+                store(inst, state, |_| {
+                    Snapshot::<M>::from_bytes(data).map_err(Refusal::Error)
+                })
+            }
+        })
     })
 }
 

@@ -10,7 +10,7 @@
 
 use super::c_logger::{Callback, Fmi3Logger};
 use super::functions::{DiscreteStates, StepReport};
-use crate::api::{slice, slice_mut, store, Component};
+use crate::api::{slice, slice_mut, Component};
 use crate::c_logger::rust_string;
 use crate::calls::Continuous;
 use crate::calls::Refusal;
@@ -19,7 +19,6 @@ use crate::functions::null;
 use crate::instance::{Instance, Standard};
 use crate::logging::CATEGORIES;
 use crate::model::Model;
-use crate::snapshot::Snapshot;
 use crate::state;
 use crate::status::Status;
 use crate::values::{self, FmiType};
@@ -439,57 +438,28 @@ pub unsafe fn set<M: Model, T: FmiType>(
     on(c, |inst| inst.fmi3_set::<T>(vrs, values))
 }
 
+// The FMU-state functions are FMI 2.0's (crate::api), which name themselves by the instance's
+// standard: the two headers' types are the same pointers and byte arrays.
+
 pub unsafe fn get_fmu_state<M: Model>(
     instance: fmi3Instance,
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3GetFMUState", state::FMU_STATE, |inst| {
-            // SAFETY: state is NULL or the importer's fmi3FMUState (the standard's contract).
-            unsafe { store(inst, state, |inst| Ok(Snapshot::of(inst))) }
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them.
+    unsafe { crate::api::get_fmu_state::<M>(instance, state) as fmi3Status }
 }
 
 pub unsafe fn set_fmu_state<M: Model>(instance: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3SetFMUState", state::FMU_STATE, |inst| {
-            if state.is_null() {
-                return Err(null("FMUState"));
-            }
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            inst.restore_state(i)
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them.
+    unsafe { crate::api::set_fmu_state::<M>(instance, state) as fmi3Status }
 }
 
 pub unsafe fn free_fmu_state<M: Model>(
     instance: fmi3Instance,
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3FreeFMUState", state::FREE_FMU_STATE, |inst| {
-            if state.is_null() {
-                return Ok(());
-            }
-            // SAFETY: non-null, and the importer's fmi3FMUState (the standard's contract).
-            let address = unsafe { *state } as *const Snapshot<M>;
-            if address.is_null() {
-                return Ok(());
-            }
-            let i = inst.state_index(address)?;
-            inst.free_state(i);
-            // SAFETY: as above.
-            unsafe { *state = ptr::null_mut() };
-            Ok(())
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them.
+    unsafe { crate::api::free_fmu_state::<M>(instance, state) as fmi3Status }
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -497,20 +467,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3SerializedFMUStateSize", state::FMU_STATE, |inst| {
-            if size.is_null() {
-                return Err(null("size"));
-            }
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            let n = inst.states[i].to_bytes().len();
-            // SAFETY: non-null, and the importer's (the standard's contract).
-            unsafe { *size = n };
-            Ok(())
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them.
+    unsafe { crate::api::serialized_fmu_state_size::<M>(instance, state, size) as fmi3Status }
 }
 
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -519,27 +477,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     out: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3SerializeFMUState", state::FMU_STATE, |inst| {
-            let i = inst.state_index(state as *const Snapshot<M>)?;
-            let bytes = inst.states[i].to_bytes();
-            if size < bytes.len() {
-                return Err(Refusal::Error(format!(
-                    "size = {size} is too small: the state needs {} bytes \
-                     (fmi3SerializedFMUStateSize)",
-                    bytes.len()
-                )));
-            }
-            // SAFETY: serializedState[] has `size` >= bytes.len() bytes (the standard's
-            // contract), and is the importer's, apart from our bytes.
-            let out =
-                unsafe { slice_mut(out, bytes.len()) }.ok_or_else(|| null("serializedState[]"))?;
-            out.copy_from_slice(&bytes);
-            Ok(())
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them (bytes either way).
+    unsafe { crate::api::serialize_fmu_state::<M>(instance, state, out.cast(), size) as fmi3Status }
 }
 
 pub unsafe fn deserialize_fmu_state<M: Model>(
@@ -548,20 +487,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
-    // SAFETY: the importer's instance (the standard's contract).
-    let c = unsafe { component::<M>(instance) };
-    on(c, |inst| {
-        inst.call_plain("fmi3DeserializeFMUState", state::FMU_STATE, |inst| {
-            // SAFETY: serializedState[] has `size` bytes (the standard's contract).
-            let data = unsafe { slice(bytes, size) }.ok_or_else(|| null("serializedState[]"))?;
-            // SAFETY: state is NULL or the importer's fmi3FMUState (the standard's contract).
-            unsafe {
-                store(inst, state, |_| {
-                    Snapshot::<M>::from_bytes(data).map_err(Refusal::Error)
-                })
-            }
-        })
-    })
+    // SAFETY: the importer's arguments, as FMI 2.0's function takes them (bytes either way).
+    unsafe {
+        crate::api::deserialize_fmu_state::<M>(instance, bytes.cast(), size, state) as fmi3Status
+    }
 }
 
 /// fmi3GetDirectionalDerivative (`adjoint` false) and fmi3GetAdjointDerivative (true).
