@@ -258,31 +258,11 @@ impl Fmu {
             .filter(|(_, lacks)| lacks(&binding))
             .map(|(name, _)| *name)
             .collect();
-        if !absent.is_empty() {
-            return Err(anyhow!(
-                "{}: the binary does not export {}",
-                path.display(),
-                absent.join(", ")
-            ));
-        }
-        // SAFETY: the function exists (checked above) and takes no arguments.
-        let version = unsafe { binding.fmi2GetVersion() };
-        if version.is_null() {
-            return Err(anyhow!(
-                "{}: fmi2GetVersion returned NULL instead of \"2.0\"",
-                path.display()
-            ));
-        }
-        // SAFETY: non-null, and the standard makes it a NUL-terminated string.
-        let version = unsafe { CStr::from_ptr(version) }
-            .to_string_lossy()
-            .into_owned();
-        if !version.starts_with("2.") {
-            return Err(anyhow!(
-                "{}: fmi2GetVersion says \"{version}\", not 2.0",
-                path.display()
-            ));
-        }
+        // SAFETY: fmi2GetVersion exists if nothing is absent (checked first), and takes no
+        // arguments.
+        check_binary(path, &absent, "fmi2GetVersion", "2", || unsafe {
+            binding.fmi2GetVersion()
+        })?;
         let lost = |name: &str| anyhow!("{}: {name} went missing after the check", path.display());
         let hot = Hot {
             get_real: *binding
@@ -412,6 +392,40 @@ unsafe extern "C" fn libc_free(p: *mut std::ffi::c_void) {
 unsafe extern "C" {
     fn calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
     fn free(p: *mut std::ffi::c_void);
+}
+
+/// Refuses a binary of the FMU at `path` that lacks functions (`absent`), or whose
+/// `get_version` (called only if none is absent) does not say `major`.x.
+pub(crate) fn check_binary(
+    path: &Path,
+    absent: &[&str],
+    get_version: &str,
+    major: &str,
+    version: impl FnOnce() -> *const std::ffi::c_char,
+) -> anyhow::Result<()> {
+    if !absent.is_empty() {
+        return Err(anyhow!(
+            "{}: the binary does not export {}",
+            path.display(),
+            absent.join(", ")
+        ));
+    }
+    let version = version();
+    if version.is_null() {
+        return Err(anyhow!(
+            "{}: {get_version} returned NULL instead of \"{major}.0\"",
+            path.display()
+        ));
+    }
+    // SAFETY: non-null, and the standard makes it a NUL-terminated string.
+    let version = unsafe { CStr::from_ptr(version) }.to_string_lossy();
+    if !version.starts_with(&format!("{major}.")) {
+        return Err(anyhow!(
+            "{}: {get_version} says \"{version}\", not {major}.0",
+            path.display()
+        ));
+    }
+    Ok(())
 }
 
 fn cstr(s: &str) -> CString {

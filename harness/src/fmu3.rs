@@ -61,29 +61,11 @@ impl Library3 {
             .filter(|(_, lacks)| lacks(&binding))
             .map(|(name, _)| *name)
             .collect();
-        if !absent.is_empty() {
-            return Err(anyhow!(
-                "{}: the binary does not export {}",
-                path.display(),
-                absent.join(", ")
-            ));
-        }
-        // SAFETY: the function exists (checked above) and takes no arguments.
-        let version = unsafe { binding.fmi3GetVersion() };
-        if version.is_null() {
-            return Err(anyhow!(
-                "{}: fmi3GetVersion returned NULL instead of \"3.0\"",
-                path.display()
-            ));
-        }
-        // SAFETY: non-null, and the standard makes it a NUL-terminated string.
-        let version = unsafe { CStr::from_ptr(version) }.to_string_lossy();
-        if !version.starts_with("3.") {
-            return Err(anyhow!(
-                "{}: fmi3GetVersion says \"{version}\", not 3.0",
-                path.display()
-            ));
-        }
+        // SAFETY: fmi3GetVersion exists if nothing is absent (checked first), and takes no
+        // arguments.
+        crate::fmu::check_binary(path, &absent, "fmi3GetVersion", "3", || unsafe {
+            binding.fmi3GetVersion()
+        })?;
         Ok(Library3 { binding, extracted })
     }
 
