@@ -102,6 +102,9 @@ pub struct Instance<M: Model> {
     /// The variable of each value reference with the values it admits, one table per type
     /// (value references are per type): the lookup of every fmi2Get and fmi2Set.
     by_reference: [Vec<Option<Slot<M>>>; 3],
+    /// FMI 3.0's value reference of `time` (the event indicators' follow it), found once: every
+    /// fmi3GetFloat64 and fmi3SetFloat64 asks.
+    pub(crate) time_value_reference: u32,
 }
 
 /// A variable of the lookup table, with its [`Bounds`] made once.
@@ -152,6 +155,7 @@ impl<M: Model> Instance<M> {
             resources: None,
             states: Vec::new(),
             by_reference,
+            time_value_reference: fmi_model::time_value_reference::<M>(),
         }
     }
 

@@ -40,7 +40,7 @@ pub struct StepReport {
 impl<M: Model> Instance<M> {
     /// The value reference of the independent variable `time` (FMI 3.0 only).
     pub fn time_value_reference(&self) -> u32 {
-        fmi_model::time_value_reference::<M>()
+        self.time_value_reference
     }
 
     /// fmi3EnterInitializationMode: fmi2SetupExperiment's arguments, then the mode.
